@@ -78,13 +78,16 @@ class YoloDataset(torch.utils.data.Dataset):
     def __init__(self, root: str, imgsz: int, nc: int, augment: bool = False, train_size: int = 0,
                  mosaic: float = 0.0, scale: float = 0.3, translate: float = 0.1, hsv=(0.015, 0.6, 0.35),
                  flip: float = 0.5, seed: int = 0, limit: int = 0, skip: int = 0, focus: float = 0.6,
-                 log=print):
+                 focus_weights=None, log=print):
         self.root = root
         self.imgsz, self.nc, self.augment = imgsz, nc, augment
         self.train_size = train_size or imgsz
         self.mosaic, self.scale, self.translate, self.hsv, self.flip = mosaic, scale, translate, hsv, flip
         self.rng = np.random.default_rng(seed)
         self.limit, self.skip, self.focus = limit, skip, focus
+        # Per-class weight of a box when choosing the object a window is centred on: >1 for the
+        # small, rare classes makes them fill more of the samples (class-balanced sampling).
+        self.focus_weights = np.asarray(focus_weights if focus_weights is not None else [1.0] * nc, np.float64)
         self.files, self.blobs, self.labels = [], [], []  # labels: (k, 5) [cls, x1, y1, x2, y2] letterboxed px
         self.log = log
         self.refresh(final=True)
@@ -184,7 +187,10 @@ class YoloDataset(torch.utils.data.Dataset):
         win = out / g  # window side in source pixels
         # With probability `focus` the window is placed around a random object (crops of a large
         # frame are otherwise often empty); else uniformly.
-        target = labs[rng.integers(len(labs))] if len(labs) and rng.random() < self.focus else None
+        target = None
+        if len(labs) and rng.random() < self.focus:
+            cw = self.focus_weights[labs[:, 0].astype(int)]
+            target = labs[rng.choice(len(labs), p=cw / cw.sum())]
 
         def pick(n, axis):
             lo, hi = -self.translate * win, n - win + self.translate * win

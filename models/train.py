@@ -134,6 +134,8 @@ def main() -> int:
     ap.add_argument("--scale", type=float, default=0.5, help="scale jitter: zoom in [1-s, 1+s]")
     ap.add_argument("--translate", type=float, default=0.1)
     ap.add_argument("--fliplr", type=float, default=0.5)
+    ap.add_argument("--focus-weights", default="",
+                    help="comma-separated per-class weights for centring sample windows (e.g. 1,2.5,3,1)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N training images")
     ap.add_argument("--val-limit", type=int, default=0)
     ap.add_argument("--val-imgsz", type=int, default=0, help="default: --frame-size (full frames)")
@@ -169,7 +171,9 @@ def main() -> int:
     log(f"loading data (imgsz {args.imgsz})")
     train_ds = YoloDataset(args.train, args.frame_size, nc, augment=True, train_size=args.imgsz, mosaic=args.mosaic,
                            scale=args.scale, translate=args.translate, flip=args.fliplr, seed=args.seed,
-                           limit=args.limit, skip=0 if args.val else args.holdout, log=log)
+                           limit=args.limit, skip=0 if args.val else args.holdout, log=log,
+                           focus_weights=[float(x) for x in args.focus_weights.split(",")]
+                           if getattr(args, "focus_weights", "") else None)
     if args.val:
         val_ds = YoloDataset(args.val, args.val_imgsz or args.frame_size, nc, augment=False, limit=args.val_limit,
                              log=log)

@@ -34,6 +34,8 @@ void validate(const MappingConfig& c) {
     throw std::invalid_argument("mapping config: fusion.truncated_weight must be in (0, 1]");
   if (c.lift.min_uncut_edges < 0 || c.lift.min_uncut_edges > 4)
     throw std::invalid_argument("mapping config: lift.min_uncut_edges must be in [0, 4]");
+  if (c.lift.partial_building_min_uncut_edges < 0 || c.lift.partial_building_min_uncut_edges > 4)
+    throw std::invalid_argument("mapping config: lift.partial_building_min_uncut_edges must be in [0, 4]");
   if (c.fusion.confidence_top_k < 1) throw std::invalid_argument("mapping config: fusion.confidence_top_k must be >= 1");
   positive(c.fusion.threat.rho0, "fusion.rho0");
   if (!(c.fusion.threat.tau_floor > 0.0 && c.fusion.threat.tau_floor <= 1.0))

@@ -191,7 +191,7 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
     if (!l.is_object()) fail(w, "must be an object");
     rejectUnknown(l, {"ground_z", "max_range_m", "min_ray_depression",
                       "min_top_ray_angle_deg", "max_height_m", "default_height_m", "min_radius_m",
-                      "min_box_px", "border_margin_px", "reject_truncated_foot", "min_uncut_edges", "reject_building_side_cut", "tree_canopy_aspect", "tree_clear_height_m",
+                      "min_box_px", "border_margin_px", "reject_truncated_foot", "min_uncut_edges", "reject_building_side_cut", "partial_building_min_uncut_edges", "tree_canopy_aspect", "tree_clear_height_m",
                       "tree_clear_height_weight", "tree_max_clear_height_m", "refine",
                       "refine_iterations", "refine_max_rms_px"}, w);
     LiftConfig& L = c.lift;
@@ -205,6 +205,7 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
     read(l, "border_margin_px", L.border_margin_px, w);
     read(l, "reject_truncated_foot", L.reject_truncated_foot, w);
     read(l, "min_uncut_edges", L.min_uncut_edges, w);
+    read(l, "partial_building_min_uncut_edges", L.partial_building_min_uncut_edges, w);
     read(l, "reject_building_side_cut", L.reject_building_side_cut, w);
     read(l, "tree_canopy_aspect", L.tree_canopy_aspect, w);
     read(l, "tree_clear_height_m", L.tree_clear_height_m, w);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace gapf::mapping {
@@ -254,7 +255,6 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
                         (cut_left && foot_px.x() <= uL + 1e-6) || (cut_right && foot_px.x() >= uR - 1e-6);
   if (foot_cut && cfg_.reject_truncated_foot) return reject("the object's foot is outside the image");
   const int uncut = 4 - int(cut_left) - int(cut_right) - int(cut_top) - int(cut_bottom);
-  if (uncut < cfg_.min_uncut_edges) return reject("too much of the object is outside the image");
   // A cut edge that is neither the foot's nor the far end's hides the object's width. For a
   // building (many metres wide) that leaves its footprint undetermined.
   auto onEdge = [&](const Eigen::Vector2d& p, int e) {
@@ -271,9 +271,12 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   // Buildings are wide, so the centre line is a poor guide: only their top may be cut, and only
   // in views where the top is the far end (the nadir vanishing point below the box).
   const bool top_is_far = down_C.z() > 1e-6 && k_.cy + k_.fy * down_C.y() / down_C.z() > vB;
-  if (d.cls == ObstacleClass::Building && cfg_.reject_building_side_cut &&
-      (side_cut || cut_left || cut_right || cut_bottom || (cut_top && !top_is_far)))
-    return reject("building cut at the side by the image border");
+  const bool building_partial = d.cls == ObstacleClass::Building &&
+                                (side_cut || cut_left || cut_right || cut_bottom || (cut_top && !top_is_far));
+  if (building_partial && cfg_.reject_building_side_cut) return reject("building cut at the side by the image border");
+  const int min_uncut = building_partial ? std::min(cfg_.min_uncut_edges, cfg_.partial_building_min_uncut_edges)
+                                         : cfg_.min_uncut_edges;
+  if (uncut < min_uncut) return reject("too much of the object is outside the image");
 
   const Vec3 ray_foot = R * k_.ray(foot_px);
   if (ray_foot.z() > -cfg_.min_ray_depression) return reject("foot ray does not hit the ground in front of the camera");
@@ -291,7 +294,8 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   // Trees and signs stand on a thin trunk / post: the foot ray meets the ground at their axis.
   const bool thin_foot = tree || d.cls == ObstacleClass::Sign;
   const double lean_px = foot_below_camera ? 0.0 : std::abs(foot_px.x() - top_px.x());
-  const double width_px = std::max(0.25 * (uR - uL), (uR - uL) - lean_px);
+  // A partial building's visible width is the lower bound we keep: no lean correction.
+  const double width_px = building_partial ? uR - uL : std::max(0.25 * (uR - uL), (uR - uL) - lean_px);
   double r = std::max(cfg_.min_radius_m, 0.5 * width_px * depth / k_.fx);
   // The foot ray grazes the near side of a column's or box's base: its centre lies one radius
   // further along the horizontal viewing direction. A tree's foot is its (thin) trunk.
@@ -349,8 +353,12 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
     r_list.push_back(cut_bottom ? std::max(0.0, vB - box->y2) : box->y2 - vB);
     res.resize(static_cast<Eigen::Index>(r_list.size()) + kPriors);
     for (std::size_t i = 0; i < r_list.size(); ++i) res[static_cast<Eigen::Index>(i)] = r_list[i];
-    res[res.size() - 3] = 1.0 * (q[3] - std::log(h_prior));  // 1 px per e-fold of height
-    res[res.size() - 2] = 1.0 * (q[2] - std::log(r_prior));  // and of radius
+    // 1 px per e-fold of height and of radius. A partial building keeps the size of the part in
+    // view (the fit only places it against the uncut edges): a free fit would grow the footprint
+    // into the hidden part without evidence (README, "Boxes cut by the border").
+    const double size_weight = building_partial ? 1000.0 : 1.0;
+    res[res.size() - 3] = size_weight * (q[3] - std::log(h_prior));
+    res[res.size() - 2] = size_weight * (q[2] - std::log(r_prior));
     // Trees: the clear height under the crown. Hidden trunk: about tree_clear_height_m. Visible:
     // anything up to tree_max_clear_height_m (near nadir a tall thin tree whose trunk leans out
     // of the crown fits the same box as a short one hiding its trunk; this keeps the plausible one).

@@ -130,11 +130,16 @@ TEST(Lifting, BoxesCutByTheBorder) {
   // Without its top the lean of the pole is unknown, which blurs its lateral position a little.
   EXPECT_LT((r.observation->foot_W - Vec3(3, 45, 0)).norm(), 0.3);
   EXPECT_FALSE(Lifter(k).lift(*box, T).observation->truncated);
-  // Two edges cut: too little left to place it.
-  Detection2D corner{0.0, 0.0, 200.0, 150.0, ObstacleClass::Building, 0.9};
+  // Two edges cut: too little left to place a pole; a building (mapped as the part in view)
+  // needs two uncut edges, so three cut edges reject it too.
+  Detection2D corner{0.0, 0.0, 40.0, 150.0, ObstacleClass::Pole, 0.9};
   const auto c = Lifter(k).lift(corner, T);
   EXPECT_FALSE(c.observation);
   EXPECT_NE(c.rejected.find("outside the image"), std::string::npos) << c.rejected;
+  Detection2D three{0.0, 0.0, double(k.width), 150.0, ObstacleClass::Building, 0.9};
+  const auto t = Lifter(k).lift(three, T);
+  EXPECT_FALSE(t.observation);
+  EXPECT_NE(t.rejected.find("outside the image"), std::string::npos) << t.rejected;
 }
 
 TEST(Lifting, DirectEstimateWithoutRefinementIsCloseButCoarser) {
@@ -276,20 +281,15 @@ TEST(Lifting, NearNadirCrownIsNotMistakenForATallLeaningTree) {
   EXPECT_NEAR(r.observation->height, 2.0 + 2 * 0.75 * 1.8, 0.3);
 }
 
-TEST(Lifting, BuildingsCutAtTheSideAreRejected) {
+TEST(Lifting, BuildingsCutAtTheSideAreMappedAsThePartInView) {
   const CameraIntrinsics k = camera();
   const Transform T = cameraPose(Vec3(0, 0, 35), 0, -45, 0);
   const auto b = test::building(Vec3(-10, 40, 6), Vec3(5, 5, 6));
   auto box = boxOf(b, k, T);
   ASSERT_TRUE(box && test::insideImage(*box, k));
   EXPECT_TRUE(Lifter(k).lift(*box, T).observation);
-  Detection2D cut = *box;
-  cut.x1 = 0.0;  // the left side outside the image
-  const auto r = Lifter(k).lift(cut, T);
-  EXPECT_FALSE(r.observation);
-  EXPECT_NE(r.rejected.find("building cut at the side"), std::string::npos) << r.rejected;
-  // Its top cut in an oblique view is accepted: the footprint is in view, but the unknown height
-  // leaves the lean of the side walls open, which blurs the position by about a metre here.
+  // Its top cut in an oblique view: the footprint is in view, but the unknown height leaves the
+  // lean of the side walls open, which blurs the position by about a metre here.
   Detection2D top = *box;
   top.y1 = 0.0;
   const auto t = Lifter(k).lift(top, T);
@@ -297,4 +297,29 @@ TEST(Lifting, BuildingsCutAtTheSideAreRejected) {
   EXPECT_TRUE(t.observation->truncated);
   EXPECT_LT((t.observation->foot_W - Vec3(-10, 40, 0)).norm(), 1.5);
   EXPECT_GE(t.observation->height, 10.0);  // at least the class default when the top is not seen
+
+  // A wide building straddling the left border (and, seen this close, the top): only its
+  // right part is in view.
+  const auto wide = test::building(Vec3(-36, 32, 5), Vec3(9, 7, 5));
+  auto full = boxOf(wide, k, T);
+  ASSERT_TRUE(full);
+  ASSERT_LT(full->x1, 0.0);
+  ASSERT_GT(full->x2, 100.0);
+  Detection2D cut = *full;
+  cut.x1 = std::max(0.0, cut.x1);
+  cut.y1 = std::max(0.0, cut.y1);
+  const auto p = Lifter(k).lift(cut, T);
+  ASSERT_TRUE(p.observation) << p.rejected;
+  EXPECT_TRUE(p.observation->truncated);
+  // The part in view lies inside the true footprint, no larger than it: nothing is invented.
+  const Vec3 f = p.observation->foot_W;
+  EXPECT_LE(std::abs(f.x() - wide.p_W.x()), wide.half_extents.x()) << f.transpose();
+  EXPECT_LE(std::abs(f.y() - wide.p_W.y()), wide.half_extents.y()) << f.transpose();
+  EXPECT_LE(p.observation->radius, wide.half_extents.x());
+  // Rejected on request.
+  LiftConfig strict;
+  strict.reject_building_side_cut = true;
+  const auto r = Lifter(k, strict).lift(cut, T);
+  EXPECT_FALSE(r.observation);
+  EXPECT_NE(r.rejected.find("building cut at the side"), std::string::npos) << r.rejected;
 }

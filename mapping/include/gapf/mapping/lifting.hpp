@@ -40,7 +40,13 @@ struct LiftConfig {
   double border_margin_px = 1.0;  // a box edge this close to the image border is truncated
   bool reject_truncated_foot = true;  // the foot edge cut by the image border: reject
   int min_uncut_edges = 3;  // fewer box edges inside the image leave the shape undetermined: reject
-  bool reject_building_side_cut = true;  // a building's side cut by the border: footprint unknown
+  // A building cut by the border at a side (not only at its far end) shows only part of its
+  // footprint. Rejected if set; else mapped as the part in view (direct estimate, no shape fit,
+  // which would invent the hidden part), flagged truncated. A building the UAV flies past is often
+  // never in view whole, and leaving it out of the map is the worse error.
+  bool reject_building_side_cut = false;
+  // Such a partial building needs its foot edge and at least this many edges in all inside the image.
+  int partial_building_min_uncut_edges = 2;
   // Tree crowns are modelled as spheroids, vertical semi-axis = aspect x horizontal radius
   // (crowns are commonly wider than tall; 1 = a sphere). The planning obstacle is the sphere of the
   // horizontal radius around the crown's centre, which contains the crown.

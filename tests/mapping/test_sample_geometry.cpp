@@ -1,0 +1,127 @@
+// Mapping alone on the bundled sample: the renderer's exact ground-truth boxes of
+// data/sample/flight-01, lifted with its pose file and camera and fused, against the world's
+// ground truth. This separates the mapping's share of issue 4's accuracy bar from the detector's.
+#include "gapf/mapping/camera_file.hpp"
+#include "gapf/mapping/obstacle_map.hpp"
+#include "gapf/mapping/telemetry.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace gapf;
+using namespace gapf::mapping;
+
+namespace {
+
+const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
+
+struct Truth {
+  ObstacleClass cls;
+  Eigen::Vector2d foot;
+  Eigen::Vector2d half_xy;  // footprint half sizes (radius for round objects)
+};
+
+std::map<std::string, Truth> groundTruth() {
+  std::ifstream in(kSample / "obstacles.json");
+  const json gt = json::parse(in);
+  std::map<std::string, Truth> out;
+  for (const auto& j : gt.is_array() ? gt : gt.at("obstacles")) {
+    Truth t;
+    t.cls = *parseObstacleClass(j.at("cls").get<std::string>());
+    const auto p = j.at("p").get<std::vector<double>>();
+    t.foot = {p[0], p[1]};
+    if (j.contains("half_extents")) {
+      const auto h = j.at("half_extents").get<std::vector<double>>();
+      t.half_xy = {h[0], h[1]};
+    } else {
+      t.half_xy = Eigen::Vector2d::Constant(j.at("radius").get<double>());
+    }
+    out[j.at("id").get<std::string>()] = t;
+  }
+  return out;
+}
+
+struct SampleMap {
+  std::vector<FusedObstacle> fused;
+  std::set<std::string> in_view;
+  std::map<std::string, int> rejections;
+};
+
+SampleMap mapExactBoxes() {
+  const CameraIntrinsics k = loadCameraFile(kSample / "camera.json");
+  TelemetryTrack track = loadPoseFile(kSample / "poses.jsonl");
+  track.resolve(std::nullopt);
+  ObstacleMapper mapper(k);
+  SampleMap out;
+  std::ifstream in(kSample / "gt_boxes.jsonl");
+  std::string line;
+  int index = 0;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const json frame = json::parse(line);  // named: a range-for over a temporary's member dangles
+    std::vector<Detection2D> boxes;
+    for (const auto& b : frame.at("boxes")) {
+      const auto xywh = b.at("box").get<std::vector<double>>();
+      boxes.push_back({xywh[0], xywh[1], xywh[0] + xywh[2], xywh[1] + xywh[3],
+                       *parseObstacleClass(b.at("cls").get<std::string>()), 0.9});
+      out.in_view.insert(b.at("id").get<std::string>());
+    }
+    mapper.addFrame(index++, cameraPoseOf(track.frame(frame.at("frame").get<std::string>())), boxes);
+  }
+  out.fused = mapper.obstacles();
+  out.rejections = mapper.rejections();
+  return out;
+}
+
+}  // namespace
+
+// Every object in view is mapped, near its true place; a building seen only partly (B4, cut by
+// the image border in all its 16 frames) is mapped as the part in view, inside its footprint.
+TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
+  const auto truth = groundTruth();
+  const SampleMap m = mapExactBoxes();
+  ASSERT_FALSE(m.in_view.empty());
+  std::vector<bool> used(m.fused.size(), false);
+  std::vector<double> errors;
+  for (const std::string& id : m.in_view) {
+    const Truth& t = truth.at(id);
+    double best = 1e9;
+    int best_i = -1;
+    for (std::size_t i = 0; i < m.fused.size(); ++i) {
+      if (used[i] || m.fused[i].obstacle.cls != t.cls) continue;
+      const double d = (m.fused[i].obstacle.p_W.head<2>() - t.foot).norm();
+      if (d < best) {
+        best = d;
+        best_i = static_cast<int>(i);
+      }
+    }
+    SCOPED_TRACE(id);
+    ASSERT_GE(best_i, 0) << "not mapped";
+    used[static_cast<std::size_t>(best_i)] = true;
+    const Eigen::Vector2d foot = m.fused[static_cast<std::size_t>(best_i)].obstacle.p_W.head<2>();
+    std::printf("[ figures  ] %s (%s): mapped %.2f m from the truth\n", id.c_str(),
+                std::string(toString(t.cls)).c_str(), best);
+    if (t.cls == ObstacleClass::Building) {
+      // Within the true footprint (a partial view cannot give the centre).
+      EXPECT_LE(std::abs(foot.x() - t.foot.x()), t.half_xy.x());
+      EXPECT_LE(std::abs(foot.y() - t.foot.y()), t.half_xy.y());
+    } else {
+      EXPECT_LE(best, t.cls == ObstacleClass::Tree ? 1.5 : 0.5);  // a crown's trunk is often hidden
+      errors.push_back(best);
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  ASSERT_FALSE(errors.empty());
+  std::printf("[ figures  ] exact boxes: %zu objects in view, %zu fused, median error %.2f m (buildings aside)\n",
+              m.in_view.size(), m.fused.size(), errors[errors.size() / 2]);
+  EXPECT_LE(errors[errors.size() / 2], 0.5);
+}
