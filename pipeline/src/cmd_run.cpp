@@ -96,6 +96,7 @@ struct RunOptions {
   std::string planner = "gapf";
   int frame_step = 1;
   double safety_radius = 0.3;
+  double map_margin = RunConfig{}.map_margin_m;
   bool quiet = false, force = false, timings = true;
 };
 
@@ -114,6 +115,9 @@ int runCommand(const RunOptions& o) {
   cfg.frame_step = o.frame_step;
   if (cfg.frame_step < 1) throw UserError("--frame-step must be >= 1");
   cfg.safety_radius = o.safety_radius;
+  if (!(o.safety_radius >= 0.0)) throw UserError("--safety-radius must be >= 0");
+  cfg.map_margin_m = o.map_margin;
+  if (!(o.map_margin >= 0.0)) throw UserError("--map-margin must be >= 0");
   cfg.timings = o.timings;
   if (!o.exports.empty()) {
     std::stringstream ss(o.exports);
@@ -216,6 +220,8 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--seed", o->seed, "Random seed (default 1)");
   sub->add_option("--time-limit", o->time_limit, "Planning time budget per sequence [s] (default 10)");
   sub->add_option("--safety-radius", o->safety_radius, "UAV safety radius [m]")->capture_default_str();
+  sub->add_option("--map-margin", o->map_margin,
+                  "Extra distance [m] the path keeps from mapped obstacles, which are estimates")->capture_default_str();
   sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)");
   sub->add_option("--frame-step", o->frame_step, "Use every k-th frame")->capture_default_str();
   sub->add_option("--shard", o->shard, "k/n: process only the sequences of shard k of n (Slurm/Kubernetes array jobs)");

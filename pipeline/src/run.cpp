@@ -366,7 +366,13 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   if (progress) progress->stage("planning");
   const planning::PrimitiveWorld world(bounds, obstacles, cfg.threat);
   auto planner = planning::makePlanner(cfg.planner, cfg.planners);
-  const planning::PlanningProblem problem{&world, start, goal, cfg.safety_radius, cfg.seed};
+  double margin = cfg.map_margin_m;
+  if (margin > 0.0 && !(world.isFree(start, cfg.safety_radius + margin) && world.isFree(goal, cfg.safety_radius + margin))) {
+    log::warn("sequence '{}': the start or goal lies within the map margin ({} m) of a mapped obstacle: "
+              "planning with the safety radius alone", in.name, margin);
+    margin = 0.0;
+  }
+  const planning::PlanningProblem problem{&world, start, goal, cfg.safety_radius + margin, cfg.seed};
   const planning::PlanResult result = planner->solve(problem, cfg.stop.make());
   report.planning_s = since(t0);
   report.status = std::string(planning::toString(result.status));
@@ -395,6 +401,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
               {"planner", {{"name", planner->name()}, {"parameters", planning::plannerConfigJson(planner->name(), cfg.planners)}}},
               {"seed", cfg.seed},
               {"safety_radius_m", cfg.safety_radius},
+              {"map_margin_m", margin},
               {"bounds", {{"min", planning::toJson(bounds.min)}, {"max", planning::toJson(bounds.max)}}},
               {"start", endpointJson(start, geo)},
               {"goal", endpointJson(goal, geo)},

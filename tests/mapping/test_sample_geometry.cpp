@@ -28,6 +28,7 @@ struct Truth {
   ObstacleClass cls;
   Eigen::Vector2d foot;
   Eigen::Vector2d half_xy;  // footprint half sizes (radius for round objects)
+  double top = 0.0;         // highest point above the ground
 };
 
 std::map<std::string, Truth> groundTruth() {
@@ -45,6 +46,9 @@ std::map<std::string, Truth> groundTruth() {
     } else {
       t.half_xy = Eigen::Vector2d::Constant(j.at("radius").get<double>());
     }
+    t.top = j.at("shape") == "sphere" ? p[2] + j.at("radius").get<double>()
+            : j.at("shape") == "column" ? j.at("height").get<double>()
+                                        : p[2] + j.at("half_extents")[2].get<double>();
     out[j.at("id").get<std::string>()] = t;
   }
   return out;
@@ -108,8 +112,9 @@ TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
     ASSERT_GE(best_i, 0) << "not mapped";
     used[static_cast<std::size_t>(best_i)] = true;
     const Eigen::Vector2d foot = m.fused[static_cast<std::size_t>(best_i)].obstacle.p_W.head<2>();
-    std::printf("[ figures  ] %s (%s): mapped %.2f m from the truth\n", id.c_str(),
-                std::string(toString(t.cls)).c_str(), best);
+    const double top = m.fused[static_cast<std::size_t>(best_i)].obstacle.bounds().max.z();
+    std::printf("[ figures  ] %s (%s): mapped %.2f m from the truth, top %.2f m (true %.2f m)\n", id.c_str(),
+                std::string(toString(t.cls)).c_str(), best, top, t.top);
     if (t.cls == ObstacleClass::Building) {
       // Within the true footprint (a partial view cannot give the centre).
       EXPECT_LE(std::abs(foot.x() - t.foot.x()), t.half_xy.x());
