@@ -188,7 +188,11 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   for (const auto& w : path["waypoints"]) waypoints.push_back({Vec3(w["enu"][0], w["enu"][1], w["enu"][2]), planning::Stage::Iapf});
   const auto b = path["bounds"];
   const planning::Aabb bounds{Vec3(b["min"][0], b["min"][1], b["min"][2]), Vec3(b["max"][0], b["max"][1], b["max"][2])};
-  EXPECT_TRUE(gapf::testing::checkPath(fused, bounds, waypoints, path["safety_radius_m"].get<double>()).ok);
+  // ... plus the map margin (default 1 m), which the sample's start and goal leave in force.
+  EXPECT_EQ(path["map_margin_m"].get<double>(), 1.0);
+  const double kept = path["safety_radius_m"].get<double>() + path["map_margin_m"].get<double>();
+  const auto check = gapf::testing::checkPath(fused, bounds, waypoints, kept);
+  EXPECT_TRUE(check.ok) << "clearance to the mapped obstacles " << check.min_clearance << " < " << kept;
 }
 
 // Issue 4's accuracy bar. Disabled until the bundled model detects poles and signs well enough:
@@ -329,6 +333,15 @@ TEST_F(RunCli, NoReadableFrameIsFatal) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("no usable frame"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out/dead/path.json"));
+}
+
+TEST_F(RunCli, NegativeMarginsAreUsageErrors) {
+  for (const char* opt : {"--map-margin", "--safety-radius"}) {
+    const CliResult r = runGapf(runArgs(kSample, dir_ / "out") + " " + opt + " -1");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(std::string(opt) + " must be >= 0"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 TEST_F(RunCli, BadTelemetryNamesTheLine) {
