@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -70,7 +71,29 @@ struct VoxelWorld::Impl {
   double horizon = 0.0;
   double edt_range = 0.0;
   std::unique_ptr<octomap::OcTree> tree;
-  std::unique_ptr<DynamicEDTOctomap> edt;
+  // Built by finish(), or on the first distance query with eager_distance_field off
+  // (std::call_once keeps the const queries thread-safe).
+  mutable std::once_flag edt_once;
+  mutable std::unique_ptr<DynamicEDTOctomap> edt;
+
+  void buildEdt() const {
+    if (occupied == 0) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Vec3 cmin = centreOf(Eigen::Vector3i::Zero());
+    const Vec3 cmax = centreOf(n - Eigen::Vector3i::Ones());
+    edt = std::make_unique<DynamicEDTOctomap>(
+        static_cast<float>(edt_range), tree.get(),
+        octomap::point3d(static_cast<float>(cmin.x()), static_cast<float>(cmin.y()), static_cast<float>(cmin.z())),
+        octomap::point3d(static_cast<float>(cmax.x()), static_cast<float>(cmax.y()), static_cast<float>(cmax.z())),
+        false);
+    edt->update(true);
+    log::info("voxel world: EDT of {} x {} x {} cells in {:.2f} s", n.x(), n.y(), n.z(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  const DynamicEDTOctomap* distanceField() const {
+    std::call_once(edt_once, [this] { buildEdt(); });
+    return edt.get();
+  }
 
   // ---- indexing -------------------------------------------------------------------------------
   std::size_t linear(int x, int y, int z) const {
@@ -124,12 +147,13 @@ struct VoxelWorld::Impl {
   // DynamicEDTOctomap::getDistanceAndClosestObstacle is const and only reads its distance array.
   EdtHit edtAt(const Eigen::Vector3i& local_cell) const {
     EdtHit h;
-    if (!edt) return h;
+    const DynamicEDTOctomap* field = distanceField();
+    if (!field) return h;
     const Vec3 c = centreOf(local_cell);
     const float nan = std::numeric_limits<float>::quiet_NaN();
     octomap::point3d obstacle(nan, nan, nan);
     float d = -1.0f;
-    edt->getDistanceAndClosestObstacle(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()),
+    field->getDistanceAndClosestObstacle(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()),
                                                         static_cast<float>(c.z())),
                                        d, obstacle);
     if (d < 0.0f) return h;  // outside the EDT's box (cannot happen for grid cells)
@@ -419,19 +443,10 @@ VoxelWorld::Impl& finish(Impl& w) {
   // within the EDT's range of this cell's centre" proves "nothing within the horizon of any
   // point of the cell" (README-voxel.md).
   w.edt_range = w.horizon + (kSqrt3 + 1.0) * w.res;
-  if (w.occupied > 0) {
-    const Vec3 cmin = w.centreOf(Eigen::Vector3i::Zero());
-    const Vec3 cmax = w.centreOf(w.n - Eigen::Vector3i::Ones());
-    w.edt = std::make_unique<DynamicEDTOctomap>(
-        static_cast<float>(w.edt_range), w.tree.get(),
-        octomap::point3d(static_cast<float>(cmin.x()), static_cast<float>(cmin.y()), static_cast<float>(cmin.z())),
-        octomap::point3d(static_cast<float>(cmax.x()), static_cast<float>(cmax.y()), static_cast<float>(cmax.z())),
-        false);
-    w.edt->update(true);
-  }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  log::info("voxel world: {} x {} x {} cells of {} m, {} occupied, horizon {:.2f} m, tree+EDT in {:.2f} s",
+  log::info("voxel world: {} x {} x {} cells of {} m, {} occupied, horizon {:.2f} m, tree in {:.2f} s",
             w.n.x(), w.n.y(), w.n.z(), w.res, w.occupied, w.horizon, secs);
+  if (w.cfg.eager_distance_field) w.distanceField();
   return w;
 }
 
@@ -831,7 +846,7 @@ std::vector<Eigen::Vector3i> VoxelWorld::occupiedVoxels() const {
 double VoxelWorld::edtDistance(const Vec3& p_W) const {
   const Impl& w = *impl_;
   const Eigen::Vector3i c = w.localIndex(p_W);
-  if (!w.inGrid(c) || !w.edt) return kInf;
+  if (!w.inGrid(c) || !w.distanceField()) return kInf;
   const Impl::EdtHit h = w.edtAt(c);
   return h.state == Impl::EdtState::Nothing ? kInf : h.centre_distance;
 }

@@ -2,6 +2,7 @@
 // clearance, nearObstacles, segments, rasterised primitives and the .bt round trip.
 #include "gapf/planning/movingai.hpp"
 #include "gapf/planning/voxel_world.hpp"
+#include "gapf/common/atomic_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -573,4 +574,34 @@ TEST(VoxelWorld, ConcurrentQueriesMatchSerial) {
   t0.join();
   t1.join();
   EXPECT_EQ(par, serial);
+}
+
+// A world whose distance field is built on the first query (gapf run's map.bt) answers exactly
+// as an eager one, also when two threads race to build it.
+TEST(VoxelWorld, LazyDistanceFieldAnswersAsTheEagerOne) {
+  gp::VoxelWorldConfig eager_cfg;
+  eager_cfg.resolution = 0.5;
+  gp::VoxelWorldConfig lazy_cfg = eager_cfg;
+  lazy_cfg.eager_distance_field = false;
+  const gp::VoxelWorld eager = gp::VoxelWorld::fromObstacles(simpleWorld(), kSimpleBounds, eager_cfg);
+  const gp::VoxelWorld lazy = gp::VoxelWorld::fromObstacles(simpleWorld(), kSimpleBounds, lazy_cfg);
+  std::mt19937_64 rng(11);
+  std::vector<Vec3> pts(2000);
+  for (auto& p : pts) p = uniformIn(rng, kSimpleBounds);
+  std::vector<double> expected(pts.size()), got(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) expected[i] = eager.clearance(pts[i]) + eager.edtDistance(pts[i]);
+  auto work = [&](size_t begin) {
+    for (size_t i = begin; i < pts.size(); i += 2) got[i] = lazy.clearance(pts[i]) + lazy.edtDistance(pts[i]);
+  };
+  // Saved before any query, it writes the same file.
+  const fs::path dir = freshDir("gapf_voxel_lazy");
+  const gp::VoxelWorld fresh = gp::VoxelWorld::fromObstacles(simpleWorld(), kSimpleBounds, lazy_cfg);
+  fresh.saveBt(dir / "lazy.bt");
+  eager.saveBt(dir / "eager.bt");
+  EXPECT_EQ(gapf::readFile(dir / "lazy.bt"), gapf::readFile(dir / "eager.bt"));
+  fs::remove_all(dir);
+  std::thread t0(work, 0), t1(work, 1);
+  t0.join();
+  t1.join();
+  EXPECT_EQ(got, expected);
 }

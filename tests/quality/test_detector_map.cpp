@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 using namespace gapf;
@@ -81,7 +82,10 @@ struct Scores {
 const Scores& freshFrameScores() {
   static const Scores scores = [] {
     Scores out;
-    const std::filesystem::path model = std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+    // GAPF_TEST_MODEL may point at a candidate model while developing one.
+    const std::filesystem::path model = std::getenv("GAPF_TEST_MODEL")
+                                            ? std::filesystem::path(std::getenv("GAPF_TEST_MODEL"))
+                                            : std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
     detect::DetectorConfig dcfg;
     dcfg.conf_threshold = 0.001f;  // the whole precision-recall curve
     dcfg.max_detections = 300;

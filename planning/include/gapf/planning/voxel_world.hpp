@@ -44,6 +44,9 @@ struct VoxelWorldConfig {
   double default_confidence = 1.0;
   // ours: refuse grids with more cells than this (DynamicEDT3D keeps 24 bytes per cell).
   std::size_t max_cells = 64'000'000;
+  // ours: build the distance field (DynamicEDT3D) with the world. Off, it is built on the first
+  // query that needs it, so a world made only to be saved (gapf run's map.bt) never pays for it.
+  bool eager_distance_field = true;
 
   // Throws std::invalid_argument naming the field.
   void validate() const;
