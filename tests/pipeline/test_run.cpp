@@ -195,12 +195,9 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   EXPECT_TRUE(check.ok) << "clearance to the mapped obstacles " << check.min_clearance << " < " << kept;
 }
 
-// Issue 4's accuracy bar. Disabled until the bundled model detects poles and signs well enough:
-// with the model of 2026-12-12 (mAP@0.5 0.555 on fresh frames; poles 0.31, signs 0.17) the
-// sample gives recall 0.69 (P1, S6, S11 missed, and B4, only ever seen cut by the image border),
-// while the median position error (0.29 m) and the clearance to the true world (0.42 m) pass.
-// Run with --gtest_also_run_disabled_tests.
-TEST_F(SampleRun, DISABLED_AgainstGroundTruthRecallPositionErrorAndClearance) {
+// Issue 4's accuracy bar: recall of the true obstacles in the camera's view, the fused position
+// error, and the path against the ground-truth world with the safety radius.
+TEST_F(SampleRun, AgainstGroundTruthRecallPositionErrorAndClearance) {
   ASSERT_EQ(result_.exit_code, 0) << result_.output;
   const fs::path seq_out = out_ / "flight-01";
   const json path = readJson(seq_out / "path.json");

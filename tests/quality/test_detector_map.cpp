@@ -139,9 +139,7 @@ TEST(BundledModel, TreesAndBuildingsReachAp50Of0_6OnFreshFrames) {
   EXPECT_GE(s.ap[static_cast<size_t>(ObstacleClass::Building)], 0.6);
 }
 
-// Issue 3's bar over all four classes. Disabled until the bundled model reaches it: the model of
-// 2026-12-12 scores mAP@0.5 0.555 here (tree 0.97, pole 0.31, sign 0.17, building 0.76); poles and
-// signs need more training. Run with --gtest_also_run_disabled_tests.
-TEST(BundledModel, DISABLED_MapAtIoU50OnFreshRenderedFramesIsAtLeast0_6) {
+// Issue 3's bar over all four classes.
+TEST(BundledModel, MapAtIoU50OnFreshRenderedFramesIsAtLeast0_6) {
   EXPECT_GE(freshFrameScores().map50, 0.6);
 }
