@@ -44,13 +44,13 @@ def import_onnx(path: str, frames: torch.Tensor) -> YOLOv8:
     model = YOLOv8(len(CLASS_NAMES)).eval()
     convs = {name: m for name, m in model.named_modules() if isinstance(m, Conv)}
     with torch.no_grad():
-        # Plain convolutions (head outputs, DFL) keep their names; Conv blocks get the fused weight.
+        # Every weight the two graphs share by name: plain convolutions (head outputs, DFL) and
+        # the Conv blocks' fused conv weights.
         sd = model.state_dict()
         for k in sd:
             if k in inits and inits[k].shape == sd[k].shape:
                 sd[k].copy_(inits[k])
         for name, c in convs.items():
-            c.conv.weight.copy_(inits[f"{name}.conv.weight"])
             # Identity BN first (eval y = W_f x + b_f) so the statistics pass sees the exported net.
             c.bn.running_mean.zero_()
             c.bn.running_var.fill_(1.0 - c.bn.eps)

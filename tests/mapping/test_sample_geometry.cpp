@@ -4,6 +4,7 @@
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/mapping/telemetry.hpp"
+#include "scene_truth.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -24,40 +25,9 @@ namespace {
 
 const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
 
-struct Truth {
-  ObstacleClass cls;
-  Eigen::Vector2d foot;
-  Eigen::Vector2d half_xy;  // footprint half sizes (radius for round objects)
-  double top = 0.0;         // highest point above the ground
-};
-
-std::map<std::string, Truth> groundTruth() {
-  std::ifstream in(kSample / "obstacles.json");
-  const json gt = json::parse(in);
-  std::map<std::string, Truth> out;
-  for (const auto& j : gt.is_array() ? gt : gt.at("obstacles")) {
-    Truth t;
-    t.cls = *parseObstacleClass(j.at("cls").get<std::string>());
-    const auto p = j.at("p").get<std::vector<double>>();
-    t.foot = {p[0], p[1]};
-    if (j.contains("half_extents")) {
-      const auto h = j.at("half_extents").get<std::vector<double>>();
-      t.half_xy = {h[0], h[1]};
-    } else {
-      t.half_xy = Eigen::Vector2d::Constant(j.at("radius").get<double>());
-    }
-    t.top = j.at("shape") == "sphere" ? p[2] + j.at("radius").get<double>()
-            : j.at("shape") == "column" ? j.at("height").get<double>()
-                                        : p[2] + j.at("half_extents")[2].get<double>();
-    out[j.at("id").get<std::string>()] = t;
-  }
-  return out;
-}
-
 struct SampleMap {
   std::vector<FusedObstacle> fused;
   std::set<std::string> in_view;
-  std::map<std::string, int> rejections;
 };
 
 SampleMap mapExactBoxes() {
@@ -82,7 +52,6 @@ SampleMap mapExactBoxes() {
     mapper.addFrame(index++, cameraPoseOf(track.frame(frame.at("frame").get<std::string>())), boxes);
   }
   out.fused = mapper.obstacles();
-  out.rejections = mapper.rejections();
   return out;
 }
 
@@ -91,18 +60,19 @@ SampleMap mapExactBoxes() {
 // Every object in view is mapped, near its true place; a building seen only partly (B4, cut by
 // the image border in all its 16 frames) is mapped as the part in view, inside its footprint.
 TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
-  const auto truth = groundTruth();
+  const auto truth = gapf::testing::sceneGroundTruth(kSample);
   const SampleMap m = mapExactBoxes();
   ASSERT_FALSE(m.in_view.empty());
   std::vector<bool> used(m.fused.size(), false);
   std::vector<double> errors;
   for (const std::string& id : m.in_view) {
-    const Truth& t = truth.at(id);
+    const planning::Obstacle& t = truth.at(id);
+    const Eigen::Vector2d t_foot = t.p_W.head<2>();
     double best = 1e9;
     int best_i = -1;
     for (std::size_t i = 0; i < m.fused.size(); ++i) {
       if (used[i] || m.fused[i].obstacle.cls != t.cls) continue;
-      const double d = (m.fused[i].obstacle.p_W.head<2>() - t.foot).norm();
+      const double d = (m.fused[i].obstacle.p_W.head<2>() - t_foot).norm();
       if (d < best) {
         best = d;
         best_i = static_cast<int>(i);
@@ -114,11 +84,11 @@ TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
     const Eigen::Vector2d foot = m.fused[static_cast<std::size_t>(best_i)].obstacle.p_W.head<2>();
     const double top = m.fused[static_cast<std::size_t>(best_i)].obstacle.bounds().max.z();
     std::printf("[ figures  ] %s (%s): mapped %.2f m from the truth, top %.2f m (true %.2f m)\n", id.c_str(),
-                std::string(toString(t.cls)).c_str(), best, top, t.top);
+                std::string(toString(t.cls)).c_str(), best, top, t.bounds().max.z());
     if (t.cls == ObstacleClass::Building) {
       // Within the true footprint (a partial view cannot give the centre).
-      EXPECT_LE(std::abs(foot.x() - t.foot.x()), t.half_xy.x());
-      EXPECT_LE(std::abs(foot.y() - t.foot.y()), t.half_xy.y());
+      EXPECT_LE(std::abs(foot.x() - t_foot.x()), t.half_extents.x());
+      EXPECT_LE(std::abs(foot.y() - t_foot.y()), t.half_extents.y());
     } else {
       EXPECT_LE(best, t.cls == ObstacleClass::Tree ? 1.5 : 0.5);  // a crown's trunk is often hidden
       errors.push_back(best);

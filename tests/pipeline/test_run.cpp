@@ -3,6 +3,7 @@
 #include "gapf_cli.hpp"
 #include "independent_checker.hpp"
 #include "mini_schema.hpp"
+#include "scene_truth.hpp"
 
 #include "gapf/planning/obstacle.hpp"
 
@@ -42,29 +43,6 @@ using gapf::testing::runGapf;
 using gapf::testing::slurp;
 
 json readJson(const fs::path& p) { return json::parse(slurp(p)); }
-
-// Ground truth of a rendered sequence (tools/scene obstacles.json) as planning primitives.
-std::map<std::string, planning::Obstacle> groundTruth(const fs::path& seq) {
-  std::map<std::string, planning::Obstacle> out;
-  const json gt = readJson(seq / "obstacles.json");
-  for (const auto& j : gt.is_array() ? gt : gt.at("obstacles")) {
-    planning::Obstacle o;
-    o.id = j.at("id");
-    const std::string shape = j.at("shape");
-    o.shape = shape == "sphere" ? planning::Shape::Sphere : shape == "column" ? planning::Shape::Column : planning::Shape::Box;
-    o.cls = *parseObstacleClass(j.at("cls").get<std::string>());
-    const auto p = j.at("p").get<std::vector<double>>();
-    o.p_W = Vec3(p[0], p[1], p[2]);
-    if (j.contains("radius") && !j["radius"].is_null()) o.radius = j["radius"];
-    if (j.contains("height") && !j["height"].is_null()) o.height = j["height"];
-    if (j.contains("half_extents") && !j["half_extents"].is_null()) {
-      const auto h = j["half_extents"].get<std::vector<double>>();
-      o.half_extents = Vec3(h[0], h[1], h[2]);
-    }
-    out[o.id] = o;
-  }
-  return out;
-}
 
 // Ids of the ground-truth objects with a box in at least one frame: the ones in the camera's view.
 std::set<std::string> objectsInView(const fs::path& seq) {
@@ -202,7 +180,7 @@ TEST_F(SampleRun, AgainstGroundTruthRecallPositionErrorAndClearance) {
   const fs::path seq_out = out_ / "flight-01";
   const json path = readJson(seq_out / "path.json");
   // Recall of the true obstacles in the camera's view, and the fused position error.
-  const auto truth = groundTruth(kSample);
+  const auto truth = gapf::testing::sceneGroundTruth(kSample);
   const auto in_view = objectsInView(kSample);
   const json fused = readJson(seq_out / "obstacles.json").at("obstacles");
   std::vector<bool> used(fused.size(), false);

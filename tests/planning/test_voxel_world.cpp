@@ -593,6 +593,11 @@ TEST(VoxelWorld, LazyDistanceFieldAnswersAsTheEagerOne) {
   auto work = [&](size_t begin) {
     for (size_t i = begin; i < pts.size(); i += 2) got[i] = lazy.clearance(pts[i]) + lazy.edtDistance(pts[i]);
   };
+  std::thread t0(work, 0), t1(work, 1);
+  t0.join();
+  t1.join();
+  EXPECT_EQ(got, expected);
+
   // Saved before any query, it writes the same file.
   const fs::path dir = freshDir("gapf_voxel_lazy");
   const gp::VoxelWorld fresh = gp::VoxelWorld::fromObstacles(simpleWorld(), kSimpleBounds, lazy_cfg);
@@ -600,8 +605,4 @@ TEST(VoxelWorld, LazyDistanceFieldAnswersAsTheEagerOne) {
   eager.saveBt(dir / "eager.bt");
   EXPECT_EQ(gapf::readFile(dir / "lazy.bt"), gapf::readFile(dir / "eager.bt"));
   fs::remove_all(dir);
-  std::thread t0(work, 0), t1(work, 1);
-  t0.join();
-  t1.join();
-  EXPECT_EQ(got, expected);
 }

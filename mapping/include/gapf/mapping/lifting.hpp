@@ -41,9 +41,9 @@ struct LiftConfig {
   bool reject_truncated_foot = true;  // the foot edge cut by the image border: reject
   int min_uncut_edges = 3;  // fewer box edges inside the image leave the shape undetermined: reject
   // A building cut by the border at a side (not only at its far end) shows only part of its
-  // footprint. Rejected if set; else mapped as the part in view (direct estimate, no shape fit,
-  // which would invent the hidden part), flagged truncated. A building the UAV flies past is often
-  // never in view whole, and leaving it out of the map is the worse error.
+  // footprint. Rejected if set; else mapped as the part in view (its visible size held fixed, the
+  // fit only places it: a free fit would invent the hidden part), flagged truncated. A building the
+  // UAV flies past is often never in view whole, and leaving it out of the map is the worse error.
   bool reject_building_side_cut = false;
   // Such a partial building needs its foot edge and at least this many edges in all inside the image.
   int partial_building_min_uncut_edges = 2;
