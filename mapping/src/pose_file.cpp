@@ -137,11 +137,15 @@ FramePose toPose(const PoseRecord& r, const std::string& where, const AttitudeDe
   } else {
     fail(where, "missing position (\"enu\": [x, y, z] or \"lat\", \"lon\", \"alt\")");
   }
+  const AngleSource fallback = d.given ? AngleSource::Given : AngleSource::Default;
   p.heading_deg = r.heading.value_or(d.heading_deg);
-  p.heading_from_telemetry = r.heading.has_value();
+  p.heading_from_telemetry = r.heading.has_value() || d.given;
+  p.heading_source = r.heading ? AngleSource::File : fallback;
   p.pitch_deg = r.pitch.value_or(d.pitch_deg);
-  p.pitch_from_telemetry = r.pitch.has_value();
+  p.pitch_from_telemetry = r.pitch.has_value() || d.given;
+  p.pitch_source = r.pitch ? AngleSource::File : fallback;
   p.roll_deg = r.roll.value_or(d.roll_deg);
+  p.roll_source = r.roll ? AngleSource::File : fallback;
   if (p.pitch_deg < -90.0 || p.pitch_deg > 90.0) fail(where, "\"pitch_deg\" out of range [-90, 90]");
   return p;
 }
@@ -187,7 +191,15 @@ TelemetryTrack parsePoseFile(std::string_view text, std::string_view source_view
       fail(where, "\"t\" = " + std::to_string(p.t) + " is not after the previous line's");
     poses.push_back(std::move(p));
   }
-  return TelemetryTrack(source, std::move(poses), has_time);
+  TelemetryTrack track(source, std::move(poses), has_time);
+  track.info.format = "pose file";
+  track.info.dialect = csv ? "CSV" : "JSON lines";
+  track.info.time_source = has_time ? "t" : "none";
+  track.info.blocks_total = static_cast<int>(records.size());
+  const FramePose& first = track.poses().front();
+  track.info.altitude_field = first.p_W ? "enu" : first.geodetic->alt_ref == AltitudeRef::Absolute ? "alt" : "rel_alt";
+  track.info.altitude_ref = first.geodetic ? first.geodetic->alt_ref : AltitudeRef::RelativeToHome;
+  return track;
 }
 
 TelemetryTrack loadPoseFile(const std::filesystem::path& path, const AttitudeDefaults& defaults) {

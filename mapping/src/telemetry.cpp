@@ -29,7 +29,38 @@ double wrap360(double a) {
   return w < 0.0 ? w + 360.0 : w;
 }
 
+// Linear between a and b at s in [0, 1] (heading along the shorter arc); the other fields from
+// the nearer one.
+FramePose blend(const FramePose& a, const FramePose& b, double s) {
+  FramePose p = s < 0.5 ? a : b;
+  p.t = a.t + s * (b.t - a.t);
+  if (a.p_W && b.p_W) p.p_W = (1.0 - s) * *a.p_W + s * *b.p_W;
+  if (a.geodetic && b.geodetic && a.geodetic->alt_ref == b.geodetic->alt_ref) {
+    Geodetic g = *a.geodetic;
+    g.lat_deg += s * (b.geodetic->lat_deg - a.geodetic->lat_deg);
+    g.lon_deg += s * (b.geodetic->lon_deg - a.geodetic->lon_deg);
+    g.alt_m += s * (b.geodetic->alt_m - a.geodetic->alt_m);
+    p.geodetic = g;
+  }
+  p.heading_deg = wrap360(a.heading_deg + s * angleDiff(a.heading_deg, b.heading_deg));
+  p.pitch_deg = a.pitch_deg + s * (b.pitch_deg - a.pitch_deg);
+  p.roll_deg = a.roll_deg + s * (b.roll_deg - a.roll_deg);
+  return p;
+}
+
 }  // namespace
+
+const char* toString(AngleSource s) {
+  switch (s) {
+    case AngleSource::File: return "pose file";
+    case AngleSource::Gimbal: return "gimbal";
+    case AngleSource::Aircraft: return "aircraft yaw (F.PRY)";
+    case AngleSource::Given: return "--pose";
+    case AngleSource::Track: return "direction of flight";
+    case AngleSource::Default: return "default";
+  }
+  return "default";
+}
 
 TelemetryTrack::TelemetryTrack(std::string source, std::vector<FramePose> poses, bool has_time)
     : source_(std::move(source)), poses_(std::move(poses)), has_time_(has_time) {
@@ -57,6 +88,7 @@ TelemetryTrack TelemetryTrack::fixed(const FixedPose& f) {
   p.pitch_deg = f.pitch_deg;
   p.roll_deg = f.roll_deg;
   p.heading_from_telemetry = p.pitch_from_telemetry = true;  // given by the user
+  p.heading_source = p.pitch_source = p.roll_source = AngleSource::Given;
   TelemetryTrack t("fixed pose", {p}, false);
   t.fixed_ = true;
   return t;
@@ -82,7 +114,24 @@ std::optional<FramePose> TelemetryTrack::findIndex(int index) const {
   }
   for (const auto& p : poses_)
     if (p.index == index) return p;
-  return std::nullopt;
+  // A skipped SRT block between two good ones: interpolated (in time when it has one).
+  const auto skipped = std::find_if(info.skipped.begin(), info.skipped.end(),
+                                    [&](const SkippedBlock& b) { return b.number == index; });
+  if (skipped == info.skipped.end()) return std::nullopt;
+  const FramePose* before = nullptr;
+  const FramePose* after = nullptr;
+  for (const auto& p : poses_) {
+    if (p.index < index && (!before || p.index > before->index)) before = &p;
+    if (p.index > index && (!after || p.index < after->index)) after = &p;
+  }
+  if (!before || !after) return std::nullopt;
+  double s = static_cast<double>(index - before->index) / static_cast<double>(after->index - before->index);
+  if (has_time_ && skipped->t && after->t > before->t) s = std::clamp((*skipped->t - before->t) / (after->t - before->t), 0.0, 1.0);
+  FramePose p = blend(*before, *after, s);
+  p.index = index;
+  p.source_line = skipped->line;
+  p.interpolated = true;
+  return p;
 }
 
 std::optional<FramePose> TelemetryTrack::atTime(double t, double tolerance_s) const {
@@ -99,20 +148,12 @@ std::optional<FramePose> TelemetryTrack::atTime(double t, double tolerance_s) co
   if (it == poses_.end()) return poses_.back();
   const FramePose& a = *(it - 1);
   const FramePose& b = *it;
-  const double s = (t - a.t) / (b.t - a.t);
-  FramePose p = s < 0.5 ? a : b;
+  FramePose p = blend(a, b, (t - a.t) / (b.t - a.t));
   p.t = t;
-  if (a.p_W && b.p_W) p.p_W = (1.0 - s) * *a.p_W + s * *b.p_W;
-  if (a.geodetic && b.geodetic && a.geodetic->alt_ref == b.geodetic->alt_ref) {
-    Geodetic g = *a.geodetic;
-    g.lat_deg += s * (b.geodetic->lat_deg - a.geodetic->lat_deg);
-    g.lon_deg += s * (b.geodetic->lon_deg - a.geodetic->lon_deg);
-    g.alt_m += s * (b.geodetic->alt_m - a.geodetic->alt_m);
-    p.geodetic = g;
-  }
-  p.heading_deg = wrap360(a.heading_deg + s * angleDiff(a.heading_deg, b.heading_deg));
-  p.pitch_deg = a.pitch_deg + s * (b.pitch_deg - a.pitch_deg);
-  p.roll_deg = a.roll_deg + s * (b.roll_deg - a.roll_deg);
+  // Between two blocks with skipped ones in between: the gap is bridged.
+  p.interpolated = a.index >= 0 && b.index > a.index + 1 &&
+                   std::any_of(info.skipped.begin(), info.skipped.end(),
+                               [&](const SkippedBlock& k) { return k.number > a.index && k.number < b.index; });
   return p;
 }
 
@@ -169,6 +210,7 @@ void TelemetryTrack::resolve(const std::optional<GeoFrame>& geo, const ResolveCo
     }
     if (dir) {
       p.heading_deg = wrap360(std::atan2(dir->x(), dir->y()) * 180.0 / M_PI);  // clockwise from north
+      p.heading_source = AngleSource::Track;
       ++derived;
     } else {
       p.heading_deg = cfg.default_heading_deg;
@@ -187,15 +229,27 @@ std::optional<GeoFrame> geoFrameFor(const TelemetryTrack& track, const std::opti
     any_absolute = any_absolute || p.geodetic->alt_ref == AltitudeRef::Absolute;
   }
   std::optional<double> ground;
-  if (home) {
+  if (home && home->ground_abs_alt_m) {
     ground = home->ground_abs_alt_m;
   } else if (any_absolute && first_geo && first_geo->geodetic->alt_ref == AltitudeRef::Absolute) {
     ground = first_geo->geodetic->alt_m - first_pose_height_agl_m;
+    log::warn("{}: altitudes are above sea level and no ground altitude was given (--home LAT,LON,GROUND_ALT): "
+              "the first position is taken as {} m above the ground (ground at {:.2f} m)",
+              track.source(), first_pose_height_agl_m, *ground);
   }
   if (home) return GeoFrame(home->lat_deg, home->lon_deg, ground);
   if (track.home) return GeoFrame(track.home->lat_deg, track.home->lon_deg, ground);
   if (first_geo) return GeoFrame(first_geo->geodetic->lat_deg, first_geo->geodetic->lon_deg, ground);
   return std::nullopt;  // purely ENU telemetry: W has no geodetic anchor
+}
+
+std::string groundReference(const TelemetryTrack& track, const std::optional<HomePoint>& home) {
+  const bool any_absolute = std::any_of(track.poses().begin(), track.poses().end(), [](const FramePose& p) {
+    return p.geodetic && p.geodetic->alt_ref == AltitudeRef::Absolute;
+  });
+  if (!any_absolute) return track.isFixed() ? "--pose altitude above the ground" : "take-off (relative altitudes)";
+  if (home && home->ground_abs_alt_m) return "--home ground altitude";
+  return "first block taken as on the ground";
 }
 
 Transform cameraPoseOf(const FramePose& pose) {

@@ -34,7 +34,9 @@ TEST(Srt, EveryFixtureParsesOrFailsClearly) {
     if (!isSrt(entry.path())) continue;
     const std::string name = entry.path().filename().string();
     SCOPED_TRACE(name);
-    const bool broken = name.rfind("broken_", 0) == 0;
+    // broken_incomplete.SRT, cut off in its last block, parses since issue 10 (the cut block is
+    // skipped and counted; Srt.BrokenFixturesGiveClearErrors checks it and the strict mode).
+    const bool broken = name == "broken_empty.SRT";
     try {
       const TelemetryTrack t = loadSrt(entry.path());
       EXPECT_FALSE(broken) << "a broken fixture parsed";
@@ -63,8 +65,8 @@ TEST(Srt, EveryFixtureParsesOrFailsClearly) {
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << "message must name the file: " << e.what();
     }
   }
-  EXPECT_EQ(parsed, 4);
-  EXPECT_EQ(failed, 2);
+  EXPECT_EQ(parsed, 5);
+  EXPECT_EQ(failed, 1);
 }
 
 TEST(Srt, BracketFormatAir2s) {
@@ -119,17 +121,22 @@ TEST(Srt, BrokenFixturesGiveClearErrors) {
   EXPECT_NE(e.find("broken_empty.SRT"), std::string::npos) << e;
   EXPECT_NE(e.find("empty"), std::string::npos) << e;
 
-  e = errorOf([] { loadSrt(kDir / "broken_incomplete.SRT"); });
+  // Cut off in its last block (block 20, line 115): skipped, counted, the 19 complete blocks kept.
+  const auto t = loadSrt(kDir / "broken_incomplete.SRT");
+  EXPECT_EQ(t.poses().size(), 19u);
+  EXPECT_DOUBLE_EQ(t.poses().front().geodetic->lat_deg, -34.7383);
+  ASSERT_EQ(t.info.skipped.size(), 1u);
+  EXPECT_EQ(t.info.skipped[0].number, 20);
+  EXPECT_EQ(t.info.skipped[0].line, 115);
+  EXPECT_EQ(t.info.blocks_total, 20);
+
+  // The strict mode keeps the old failure.
+  SrtConfig strict;
+  strict.allow_truncated_last_block = false;
+  e = errorOf([&] { loadSrt(kDir / "broken_incomplete.SRT", strict); });
   EXPECT_NE(e.find("broken_incomplete.SRT:115"), std::string::npos) << e;  // the last block's line
   EXPECT_NE(e.find("block 20"), std::string::npos) << e;
   EXPECT_NE(e.find("cut off mid-block"), std::string::npos) << e;
-
-  // Opting in keeps the 19 complete blocks.
-  SrtConfig lenient;
-  lenient.allow_truncated_last_block = true;
-  const auto t = loadSrt(kDir / "broken_incomplete.SRT", lenient);
-  EXPECT_EQ(t.poses().size(), 19u);
-  EXPECT_DOUBLE_EQ(t.poses().front().geodetic->lat_deg, -34.7383);
 
   e = errorOf([] { loadSrt(kDir / "no_such_file.SRT"); });
   EXPECT_NE(e.find("no_such_file.SRT"), std::string::npos) << e;
@@ -184,9 +191,14 @@ TEST(Srt, AbsoluteAltitudeOnlyNeedsTheGround) {
 }
 
 TEST(Srt, MalformedInputNamesTheLine) {
-  auto e = errorOf([] { parseSrt("1\n00:00:00,000 --> 00:00:01,000\nhello world\n\n2\n00:00:01,000 --> 00:00:02,000\n[latitude: 1] [longitude: 2] [altitude: 3]\n", "s.srt"); });
+  // A block without a position beside good ones is skipped (issue 10); a file without any fails.
+  const auto one = parseSrt("1\n00:00:00,000 --> 00:00:01,000\nhello world\n\n2\n00:00:01,000 --> 00:00:02,000\n[latitude: 1] [longitude: 2] [altitude: 3]\n", "s.srt");
+  EXPECT_EQ(one.poses().size(), 1u);
+  ASSERT_EQ(one.info.skipped.size(), 1u);
+  EXPECT_EQ(one.info.skipped[0].reason, "no GPS position");
+  auto e = errorOf([] { parseSrt("1\n00:00:00,000 --> 00:00:01,000\nhello world\n\n", "s.srt"); });
   EXPECT_NE(e.find("s.srt:1"), std::string::npos) << e;
-  EXPECT_NE(e.find("no GPS position"), std::string::npos) << e;
+  EXPECT_NE(e.find("GPS position"), std::string::npos) << e;
 
   e = errorOf([] { parseSrt("1\n00:00:00,000 to 00:00:01,000\n[latitude: 1]\n", "s.srt"); });
   EXPECT_NE(e.find("s.srt:2"), std::string::npos) << e;

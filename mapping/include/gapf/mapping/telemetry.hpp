@@ -13,6 +13,17 @@
 
 namespace gapf::mapping {
 
+// Where a camera angle came from (path.json "telemetry.angle_sources", track.csv).
+enum class AngleSource {
+  File,      // a pose file's heading_deg / pitch_deg / roll_deg
+  Gimbal,    // SRT gb_yaw / gb_pitch / gb_roll or G.PRY
+  Aircraft,  // SRT F.PRY yaw (the aircraft's heading; the gimbal is assumed to face forward)
+  Given,     // the user's --pose
+  Track,     // the direction of flight (TelemetryTrack::resolve)
+  Default,   // AttitudeDefaults
+};
+const char* toString(AngleSource s);
+
 struct FramePose {
   std::string frame;  // image file name (pose files); empty for SRT entries
   int index = -1;     // frame / subtitle index (SRT block number, pose file "index")
@@ -25,6 +36,11 @@ struct FramePose {
   // False when the value is a configured default (or, for heading, derived from the track).
   bool heading_from_telemetry = false;
   bool pitch_from_telemetry = false;
+  AngleSource heading_source = AngleSource::Default;
+  AngleSource pitch_source = AngleSource::Default;
+  AngleSource roll_source = AngleSource::Default;
+  // True for a pose interpolated between the good neighbours of skipped SRT blocks.
+  bool interpolated = false;
   int source_line = 0;  // line of the file it came from (for messages)
 };
 
@@ -33,6 +49,9 @@ struct AttitudeDefaults {
   double heading_deg = 0.0;  // north
   double pitch_deg = -90.0;  // nadir: the usual survey/mapping gimbal setting
   double roll_deg = 0.0;
+  // True when the user gave these angles (--pose beside telemetry): their source is Given and
+  // the heading is not derived from the direction of flight.
+  bool given = false;
 };
 
 // One fixed pose for image folders without telemetry (command line: altitude, pitch, heading).
@@ -56,6 +75,25 @@ struct ResolveConfig {
 FixedPose parseFixedPose(std::string_view text, std::string_view what = "--pose");
 HomePoint parseHomePoint(std::string_view text, std::string_view what = "--home");
 
+// An SRT block the reader could not use (N/A or 0,0 position, no altitude, cut off).
+struct SkippedBlock {
+  int number = 0;               // the block's number
+  int line = 0;                 // its first line
+  std::optional<double> t;      // its time, when readable
+  std::string reason;
+};
+
+// What the reader found, for path.json and `gapf telemetry`.
+struct TelemetryInfo {
+  std::string format;          // "pose file" | "DJI SRT"
+  std::string dialect;         // SRT: the dialect of the first usable block (mapping/README.md table)
+  std::string time_source;     // "timecode" | "date line" | "DiffTime" | "t" | "none"
+  std::string altitude_field;  // "rel_alt" | "H" | "BAROMETER" | "Hb" | "altitude" | "abs_alt" | "GPS" | "--altitude" | "enu" | "alt"
+  AltitudeRef altitude_ref = AltitudeRef::RelativeToHome;
+  int blocks_total = 0;        // SRT blocks (pose file: records)
+  std::vector<SkippedBlock> skipped;
+};
+
 class TelemetryTrack {
  public:
   TelemetryTrack() = default;
@@ -71,10 +109,13 @@ class TelemetryTrack {
 
   // A home point recorded by the telemetry itself (DJI HOME(lon, lat)).
   std::optional<Geodetic> home;
+  TelemetryInfo info;
 
   // By image file name (compared by file name, without directories).
   std::optional<FramePose> findFrame(std::string_view name) const;
-  // By index (pose file "index" or SRT block number).
+  // By index (pose file "index" or SRT block number). A skipped SRT block between two good ones
+  // gets the pose interpolated between them (in time when both have times, else by number),
+  // marked `interpolated`.
   std::optional<FramePose> findIndex(int index) const;
   // Interpolated linearly between the neighbouring entries (heading along the shorter arc);
   // std::nullopt before the first entry or after the last by more than `tolerance_s`.
@@ -105,6 +146,11 @@ class TelemetryTrack {
 std::optional<GeoFrame> geoFrameFor(const TelemetryTrack& track, const std::optional<HomePoint>& home = std::nullopt,
                      double first_pose_height_agl_m = 0.0);
 
+// Which ground W's heights are measured from, for path.json ("telemetry.altitude_reference"):
+// "take-off (relative altitudes)", "--home ground altitude", or, for above-sea-level altitudes
+// without it, "first block taken as on the ground" (geoFrameFor warns then).
+std::string groundReference(const TelemetryTrack& track, const std::optional<HomePoint>& home);
+
 // T_W_C of a resolved pose (throws std::invalid_argument if p_W is missing).
 Transform cameraPoseOf(const FramePose& pose);
 
@@ -123,13 +169,20 @@ TelemetryTrack parsePoseFile(std::string_view text, std::string_view source, boo
                              const AttitudeDefaults& defaults = {});
 
 // ---- DJI SRT ----------------------------------------------------------------------------------
+// One tolerant reader for every dialect (mapping/README.md "Telemetry": the dialect table, the
+// altitude references). Blocks without a usable position (N/A, n/a, 0,0), without an altitude
+// while others have one, or cut off at the end of the file are skipped with one warning and
+// listed in TelemetryTrack::info.skipped; frames on them are interpolated (findIndex, atTime).
+// Every error is std::invalid_argument starting "file:line: ".
 struct SrtConfig {
   AttitudeDefaults defaults;
-  // A file cut off in its last block fails by default; with this set the incomplete last block is
-  // dropped with a warning instead.
-  bool allow_truncated_last_block = false;
-  // Blocks at 0.0, 0.0 (no GPS fix yet) are dropped with a warning; the file fails if none is left.
+  // An incomplete last block (file cut off) is skipped like any bad block; false: it is an error.
+  bool allow_truncated_last_block = true;
+  // Blocks at N/A or 0.0, 0.0 (no GPS fix yet) are skipped; false: they are errors.
   bool skip_no_fix = true;
+  // Height above the ground for every block (--altitude): replaces the file's altitudes and lets
+  // a file without any altitude be used.
+  std::optional<double> altitude_m;
 };
 
 TelemetryTrack loadSrt(const std::filesystem::path& path, const SrtConfig& cfg = {});
