@@ -225,8 +225,10 @@ bool startsNumberOrNa(std::string_view s) {
 void lexLine(std::string_view s, int line_no, Fields& out) {
   const std::size_t n = s.size();
   std::size_t i = 0;
+  bool open_bracket = false;  // after a '[' without its ']' (a line cut off): values are dropped
   while (i < n) {
     const char c = s[i];
+    if (c == '[') open_bracket = s.find(']', i) == std::string_view::npos;
     if (c == '<') {  // a tag: <font size="28"> ... </font>
       const auto close = s.find('>', i);
       i = close == std::string_view::npos ? n : close + 1;
@@ -243,7 +245,8 @@ void lexLine(std::string_view s, int line_no, Fields& out) {
     while (j < n && isSpace(s[j])) ++j;
     if (j < n && s[j] == '(') {
       const auto close = s.find(')', j);
-      const std::size_t end = close == std::string_view::npos ? n : close;
+      if (close == std::string_view::npos) break;  // "GPS (8.2091, 4": cut off, not a value
+      const std::size_t end = close;
       Group g{key, {}, line_no};
       std::size_t a = j + 1;
       while (true) {
@@ -254,7 +257,7 @@ void lexLine(std::string_view s, int line_no, Fields& out) {
         a = stop + 1;
       }
       out.groups.push_back(std::move(g));
-      i = close == std::string_view::npos ? n : close + 1;
+      i = close + 1;
       continue;
     }
     if (j < n && s[j] == ':') {
@@ -268,7 +271,7 @@ void lexLine(std::string_view s, int line_no, Fields& out) {
         i = j;
         continue;
       }
-      out.values.push_back({key, value, line_no});
+      if (!open_bracket) out.values.push_back({key, value, line_no});
       i = v;
       continue;
     }
