@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   addPlotCommand(app, ctx);
   addDetectCommand(app, ctx);
   addRunCommand(app, ctx);
+  addTelemetryCommand(app, ctx);
 
   try {
     app.parse(argc, argv);

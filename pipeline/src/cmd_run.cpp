@@ -91,7 +91,7 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
 struct RunOptions {
   std::string exports;
   std::string input, model, out = "out", class_map, telemetry, camera, mission, start, goal, start_geo, goal_geo, pose, home, shard;
-  std::optional<double> hfov, conf, time_limit;
+  std::optional<double> hfov, conf, time_limit, altitude;
   std::optional<std::uint64_t> seed;
   std::string planner = "gapf";
   int frame_step = 1;
@@ -133,8 +133,16 @@ int runCommand(const RunOptions& o) {
     p.altitude_m = v[0];
     if (v.size() > 1) p.pitch_deg = v[1];
     if (v.size() > 2) p.heading_deg = v[2];
-    cfg.fixed_pose = p;
-    if (!o.telemetry.empty()) throw UserError("give either --telemetry or --pose, not both");
+    if (o.telemetry.empty()) {
+      cfg.fixed_pose = p;
+    } else {  // beside telemetry, --pose gives the angles the file lacks (its ALT is unused)
+      cfg.attitude = mapping::AttitudeDefaults{p.heading_deg, p.pitch_deg, 0.0, true};
+    }
+  }
+  if (o.altitude) {
+    if (!(*o.altitude >= 0.0)) throw UserError("--altitude must be a height above the ground >= 0 m");
+    if (cfg.fixed_pose) throw UserError("--altitude applies to telemetry files; --pose already gives the altitude");
+    cfg.altitude_m = o.altitude;
   }
   if (!o.home.empty()) {
     const auto v = numbers(o.home, "--home", 2, 3);
@@ -205,7 +213,8 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--out", o->out, "Output folder: OUT/<sequence>/{path.json, obstacles.json, map.bt}")->capture_default_str();
   sub->add_option("--class-map", o->class_map, "Class map JSON (model class -> tree|pole|sign|building|discard)");
   sub->add_option("--telemetry", o->telemetry, "Pose file (.jsonl/.csv) or DJI .srt (default: found beside the frames)");
-  sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING]] (m, deg, deg)");
+  sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING]] (m, deg, deg); with --telemetry: the angles it lacks");
+  sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every frame (SRT telemetry without altitudes)");
   sub->add_option("--camera", o->camera, "Camera intrinsics JSON (default: camera.json beside the frames)");
   sub->add_option("--hfov", o->hfov, "Horizontal field of view [deg], when there is no camera file");
   sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");

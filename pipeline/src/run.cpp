@@ -8,6 +8,7 @@
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "gapf/pipeline/track.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
@@ -170,7 +171,7 @@ mapping::TelemetryTrack loadTrack(const SequenceInput& in, const RunConfig& cfg,
     throw UserError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames); "
                     "give --telemetry FILE or a fixed pose with --pose ALT,PITCH,HEADING");
   if (!fs::is_regular_file(source)) throw UserError(source.string() + ": no such telemetry file");
-  return isSrt(source) ? mapping::loadSrt(source) : mapping::loadPoseFile(source);
+  return loadTelemetryFile(source, TelemetrySettings{cfg.altitude_m, cfg.attitude});
 }
 
 CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const cv::Size& frame_size) {
@@ -292,6 +293,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   std::optional<mapping::ObstacleMapper> mapper;
   std::optional<CameraIntrinsics> camera;
   std::vector<Vec3> camera_positions;
+  std::vector<TrackRow> track_rows;  // track.csv / track.geojson
   mapping::FusionConfig fusion = cfg.fusion;
   fusion.threat = cfg.threat;
   cv::Mat bgr;
@@ -335,6 +337,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     report.detections += static_cast<int>(kept.size());
     const Transform T_W_C = mapping::cameraPoseOf(*pose);
     camera_positions.push_back(T_W_C.translation());
+    track_rows.push_back({i, name, *pose});
     mapper->addFrame(i, T_W_C, kept);
     ++report.frames_used;
     report.mapping_s += since(t0);
@@ -406,6 +409,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
               {"start", endpointJson(start, geo)},
               {"goal", endpointJson(goal, geo)},
               {"straight_line_m", (goal - start).norm()}};
+  doc["telemetry"].update(telemetryJson(track, cfg.home, track_rows));
   if (geo) {
     doc["home"] = {{"lat", geo->originLat()}, {"lon", geo->originLon()}};
     if (geo->groundAbsoluteAltitude()) doc["home"]["alt"] = *geo->groundAbsoluteAltitude();
@@ -429,6 +433,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
       exportPath(exported, *format, ExportConfig{}, out_dir / ("path" + std::string(defaultExtension(*format))));
     }
   }
+  writeTrackFiles(out_dir, track_rows, geo);
   writeFileAtomically(out_dir / "path.json", doc.dump(2) + "\n");
   if (progress) progress->done();
   return report;

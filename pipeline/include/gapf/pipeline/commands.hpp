@@ -30,5 +30,6 @@ void addExportCommand(CLI::App& app, CommandContext& ctx);
 void addPlotCommand(CLI::App& app, CommandContext& ctx);
 void addDetectCommand(CLI::App& app, CommandContext& ctx);
 void addRunCommand(CLI::App& app, CommandContext& ctx);
+void addTelemetryCommand(CLI::App& app, CommandContext& ctx);
 
 }  // namespace gapf::pipeline

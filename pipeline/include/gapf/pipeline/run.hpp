@@ -49,6 +49,8 @@ struct RunConfig {
   std::optional<mapping::FixedPose> fixed_pose;  // one pose for every frame (folders without telemetry)
   std::optional<mapping::HomePoint> home;
   double video_fps = 0.0;  // 0 = the video's own rate (maps video frames to SRT time)
+  std::optional<double> altitude_m;                   // --altitude: SRT height above ground, every frame
+  std::optional<mapping::AttitudeDefaults> attitude;  // --pose beside --telemetry: the angles it lacks
 
   Endpoint start, goal;
 

@@ -1,0 +1,92 @@
+// gapf telemetry: parse a pose file or DJI SRT alone and write its camera track (CSV, GeoJSON or
+// KML), so that users can check the telemetry before they trust a map.
+#include "gapf/common/atomic_file.hpp"
+#include "gapf/pipeline/commands.hpp"
+#include "gapf/pipeline/track.hpp"
+
+#include <cstdio>
+
+namespace gapf::pipeline {
+namespace {
+
+struct TelemetryOptions {
+  std::string input, format, out, home, pose;
+  std::optional<double> altitude;
+};
+
+std::vector<double> numberList(const std::string& text, const std::string& option, std::size_t lo, std::size_t hi) {
+  std::vector<double> v;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(part, &used));
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw UserError(option + ": '" + part + "' is not a number");
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (v.size() < lo || v.size() > hi) throw UserError(option + ": expected " + std::to_string(lo) + " to " + std::to_string(hi) + " numbers");
+  return v;
+}
+
+int telemetryCommand(const TelemetryOptions& o) {
+  std::string format = o.format;
+  if (format.empty()) {
+    const auto dot = o.out.rfind('.');
+    format = dot == std::string::npos ? "csv" : o.out.substr(dot + 1);
+    if (format != "geojson" && format != "kml" && format != "json") format = "csv";
+    if (format == "json") format = "geojson";
+  }
+  if (format != "csv" && format != "geojson" && format != "kml") throw UserError("--format must be csv, geojson or kml, got '" + format + "'");
+  TelemetrySettings settings;
+  settings.altitude_m = o.altitude;
+  if (o.altitude && !(*o.altitude >= 0.0)) throw UserError("--altitude must be a height above the ground >= 0 m");
+  if (!o.pose.empty()) {
+    const auto v = numberList(o.pose, "--pose", 2, 3);  // ALT,PITCH[,HEADING]: ALT unused here
+    mapping::AttitudeDefaults a;
+    a.pitch_deg = v[1];
+    if (v.size() > 2) a.heading_deg = v[2];
+    a.given = true;
+    settings.attitude = a;
+  }
+  std::optional<mapping::HomePoint> home;
+  if (!o.home.empty()) home = mapping::parseHomePoint(o.home, "--home");
+  mapping::TelemetryTrack track = loadTelemetryFile(o.input, settings);
+  const auto geo = mapping::geoFrameFor(track, home);
+  track.resolve(geo);
+  const std::vector<TrackRow> rows = rowsOfTrack(track);
+  if (format == "csv") writeFileAtomically(o.out, trackCsv(rows, geo));
+  else if (format == "geojson") writeFileAtomically(o.out, trackGeoJson(rows, geo).dump(1) + "\n");
+  else writeFileAtomically(o.out, trackKml(rows, geo));
+  const auto facts = telemetryJson(track, home, rows);
+  std::printf("%s: %s, %s; %zu poses", o.input.c_str(), track.info.format.c_str(), track.info.dialect.c_str(), track.poses().size());
+  if (!track.info.skipped.empty())
+    std::printf(", %zu of %d blocks skipped (first: block %d: %s), %d interpolated", track.info.skipped.size(),
+                track.info.blocks_total, track.info.skipped.front().number, track.info.skipped.front().reason.c_str(),
+                facts["frames_interpolated"].get<int>());
+  std::printf("; altitude %s (%s, ground: %s) -> %s\n", track.info.altitude_field.c_str(),
+              facts["altitude_reference"]["reference"].get<std::string>().c_str(),
+              facts["altitude_reference"]["ground"].get<std::string>().c_str(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void addTelemetryCommand(CLI::App& app, CommandContext& ctx) {
+  auto o = std::make_shared<TelemetryOptions>();
+  auto* sub = app.add_subcommand("telemetry", "Parse a pose file or DJI SRT alone and write the camera track");
+  sub->add_option("--input", o->input, "Pose file (.jsonl/.csv) or DJI .srt")->required();
+  sub->add_option("--out", o->out, "Output file")->required();
+  sub->add_option("--format", o->format, "csv|geojson|kml (default: from --out's extension, else csv)");
+  sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");
+  sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every block (SRT without altitudes)");
+  sub->add_option("--pose", o->pose, "ALT,PITCH[,HEADING]: the angles the telemetry lacks (ALT unused)");
+  sub->callback([o, &ctx] { ctx.exit_code = telemetryCommand(*o); });
+}
+
+}  // namespace gapf::pipeline
