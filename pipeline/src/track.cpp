@@ -110,10 +110,15 @@ json telemetryJson(const mapping::TelemetryTrack& track, const std::optional<map
 }
 
 std::vector<TrackRow> rowsOfTrack(const mapping::TelemetryTrack& track) {
+  std::vector<TrackRow> rows;
+  if (track.info.skipped.empty()) {  // pose files (by frame name) and complete SRT files: as read
+    for (const auto& p : track.poses())
+      rows.push_back({static_cast<int>(rows.size()), !p.frame.empty() ? p.frame : std::to_string(p.index), p});
+    return rows;
+  }
   std::set<int> numbers;
   for (const auto& p : track.poses()) numbers.insert(p.index);
   for (const auto& s : track.info.skipped) numbers.insert(s.number);
-  std::vector<TrackRow> rows;
   int i = 0;
   for (int n : numbers) {
     auto p = track.findIndex(n);
