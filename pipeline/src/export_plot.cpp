@@ -29,6 +29,7 @@ cv::Scalar classColour(ObstacleClass c) {
 }
 const cv::Scalar kPathColour{0, 0, 235};
 const cv::Scalar kGlobalColour{255, 80, 30};
+const cv::Scalar kCameraColour{0, 200, 200};  // the camera track (BGR: olive yellow)
 const cv::Scalar kRawColour{150, 150, 0};
 const cv::Scalar kTreeColour{168, 160, 154};
 const cv::Scalar kSubGoalColour{208, 0, 208};
@@ -250,6 +251,14 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     const cv::Point2d q = view.uv(p);
     world.add(q.x, q.y);
   };
+  // The camera track of a `gapf run` document (path.json telemetry.camera_track_enu), top view.
+  std::vector<Vec3> cameras;
+  if (kind == View::Top && doc.json.is_object() && doc.json.contains("telemetry") && doc.json["telemetry"].is_object() &&
+      doc.json["telemetry"].contains("camera_track_enu") && doc.json["telemetry"]["camera_track_enu"].is_array())
+    for (const auto& c : doc.json["telemetry"]["camera_track_enu"])
+      if (c.is_array() && c.size() == 3 && c[0].is_number() && c[1].is_number() && c[2].is_number())
+        cameras.emplace_back(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
+  for (const Vec3& p : cameras) addPoint(p);
   for (const PathWaypoint& w : doc.waypoints) addPoint(w.p_W);
   for (const Vec3& p : global) addPoint(p);
   for (const PathWaypoint& w : doc.raw_path) addPoint(w.p_W);
@@ -313,6 +322,11 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     for (const PathObstacle& po : doc.obstacles)
       canvas.shape(img, view.shape(po.obstacle), 0.0, classColour(po.obstacle.cls) * 0.6, 1);
   }
+
+  std::vector<cv::Point2d> cam2;
+  for (const Vec3& p : cameras) cam2.push_back(view.uv(p));
+  canvas.polyline(cam2, kCameraColour, 1);
+  for (const auto& q : cam2) cv::circle(img, canvas.pxInt(q.x, q.y), 3, kCameraColour, -1, cv::LINE_AA);
 
   std::vector<cv::Point2d> g2;
   for (const Vec3& p : global) g2.push_back(view.uv(p));
@@ -385,6 +399,11 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     cv::line(img, {p.x, p.y}, {p.x + 24, p.y}, kSubGoalColour, 2, cv::LINE_AA);
     cv::drawMarker(img, {p.x + 4, p.y}, kSubGoalColour, cv::MARKER_DIAMOND, 12, 2, cv::LINE_AA);
   });
+  if (!cam2.empty())
+    entry("camera track", [&](cv::Point p) {
+      cv::line(img, {p.x, p.y}, {p.x + 24, p.y}, kCameraColour, 1, cv::LINE_AA);
+      cv::circle(img, {p.x + 12, p.y}, 3, kCameraColour, -1, cv::LINE_AA);
+    });
   entry("start", [&](cv::Point p) { cv::circle(img, {p.x + 12, p.y}, 6, kStartColour, -1, cv::LINE_AA); });
   entry("goal", [&](cv::Point p) { cv::drawMarker(img, {p.x + 12, p.y}, kGoalColour, cv::MARKER_STAR, 16, 2, cv::LINE_AA); });
   y += 8;

@@ -4,6 +4,7 @@
 #include "gapf/common/atomic_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -105,6 +106,12 @@ json telemetryJson(const mapping::TelemetryTrack& track, const std::optional<map
     interpolated += r.pose.interpolated ? 1 : 0;
   }
   j["angle_sources"] = {{"heading", heading}, {"pitch", pitch}, {"roll", roll}};
+  json cams = json::array();  // the camera track for `gapf plot` and the viewer (mm)
+  for (const auto& r : rows)
+    if (r.pose.p_W)
+      cams.push_back({std::round(r.pose.p_W->x() * 1000.0) / 1000.0, std::round(r.pose.p_W->y() * 1000.0) / 1000.0,
+                      std::round(r.pose.p_W->z() * 1000.0) / 1000.0});
+  j["camera_track_enu"] = cams;
   j["frames_interpolated"] = interpolated;
   return j;
 }

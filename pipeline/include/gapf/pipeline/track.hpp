@@ -32,7 +32,8 @@ mapping::TelemetryTrack loadTelemetryFile(const std::filesystem::path& file, con
 
 // path.json "telemetry" fields (beside "source"): format, dialect, time_source, blocks_total,
 // blocks_skipped {count, first: [{block, line, reason}]}, altitude_reference {field, reference,
-// ground}, angle_sources {heading, pitch, roll: {source: frames}} (over `rows`).
+// ground}, angle_sources {heading, pitch, roll: {source: frames}}, frames_interpolated and
+// camera_track_enu [[e, n, u], ...] (over `rows`; drawn by `gapf plot` and the HTML viewer).
 nlohmann::json telemetryJson(const mapping::TelemetryTrack& track, const std::optional<mapping::HomePoint>& home,
                              const std::vector<TrackRow>& rows);
 
