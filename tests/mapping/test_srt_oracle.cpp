@@ -57,10 +57,10 @@ TEST(SrtOracle, EveryVendoredSampleAgreesWithThePeer) {
     const std::string name = srt.filename().string();
     SCOPED_TRACE(name);
     const std::string result = exp.at("peer_result");
-    if (result == "error") {  // empty files: the peer refuses them too
+    if (result == "error") {  // empty files (or a lone block number): the peer refuses them too
       const auto e = gapf::testing::errorOf([&] { loadSrt(srt); });
-      EXPECT_NE(e.find(name + ":"), std::string::npos) << e;
-      EXPECT_NE(e.find("empty"), std::string::npos) << e;
+      EXPECT_NE(e.find(name + ":1: "), std::string::npos) << e;
+      EXPECT_TRUE(e.find("empty SRT file") != std::string::npos || e.find("no block has a GPS position") != std::string::npos) << e;
       continue;
     }
     if (result == "no GPS") {  // the peer returns packets without any position
