@@ -287,6 +287,12 @@ void lexLine(std::string_view s, int line_no, Fields& out) {
 
 // ---- values -------------------------------------------------------------------------------------
 
+// A block whose own fields are broken (a value that is not a number, out of range, a malformed
+// time line): skipped like an N/A block (SrtConfig::skip_bad_blocks), fatal otherwise.
+struct BadBlock : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
 enum class Unit { Degree, Metre, Milliseconds };
 
 struct Num {
@@ -321,7 +327,7 @@ Num number(std::string_view raw, Unit unit, const std::string& source, int line,
     }
   }
   if (!ok)
-    throw std::invalid_argument(where(source, line) + ": " + what + " is not a finite number: \"" +
+    throw BadBlock(where(source, line) + ": " + what + " is not a finite number: \"" +
                                 std::string(s.substr(0, 40)) + "\"");
   return {false, v};
 }
@@ -375,11 +381,11 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
     bool arrow = false;
     out.timecode = timecodeLine(b.lines[0].text, arrow);
     if (arrow && !out.timecode)
-      throw std::invalid_argument(where(source, b.lines[0].number) + ": block " + std::to_string(b.number) +
+      throw BadBlock(where(source, b.lines[0].number) + ": block " + std::to_string(b.number) +
                                   ": expected 'HH:MM:SS,mmm --> HH:MM:SS,mmm', got \"" +
                                   std::string(trimAll(b.lines[0].text).substr(0, 60)) + "\"");
     if (!arrow && clockTime(b.lines[0].text) && b.lines[0].text.find(':') < 4)
-      throw std::invalid_argument(where(source, b.lines[0].number) + ": block " + std::to_string(b.number) +
+      throw BadBlock(where(source, b.lines[0].number) + ": block " + std::to_string(b.number) +
                                   ": expected 'HH:MM:SS,mmm --> HH:MM:SS,mmm', got \"" +
                                   std::string(trimAll(b.lines[0].text).substr(0, 60)) + "\"");
     if (out.timecode) first_text = 1;
@@ -427,7 +433,7 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
     return out;
   }
   if (std::abs(lat->v) > 90.0 || std::abs(lon->v) > 180.0)
-    throw std::invalid_argument(where(source, b.line) + ": block " + std::to_string(b.number) + ": latitude " +
+    throw BadBlock(where(source, b.line) + ": block " + std::to_string(b.number) + ": latitude " +
                                 std::to_string(lat->v) + " / longitude " + std::to_string(lon->v) + " out of range");
   out.lat = lat->v;
   out.lon = lon->v;
@@ -440,7 +446,8 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
       Geodetic h;
       h.lat_deg = lat_first ? a.v : c.v;
       h.lon_deg = lat_first ? c.v : a.v;
-      validateLatLon(h.lat_deg, h.lon_deg, (where(source, home->line) + ": HOME").c_str());
+      if (std::abs(h.lat_deg) > 90.0 || std::abs(h.lon_deg) > 180.0)
+        throw BadBlock(where(source, home->line) + ": block " + std::to_string(b.number) + ": HOME latitude / longitude out of range");
       out.home = h;
     }
   }
@@ -482,7 +489,7 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
   }
   if (const Group* g = f.group({"f.pry"}); g && g->args.size() >= 3) out.f_yaw = optArg(g, 2, Unit::Degree, source, "F.PRY yaw");
   if (out.g_pitch && (*out.g_pitch < -90.0 || *out.g_pitch > 90.0))
-    throw std::invalid_argument(where(source, b.line) + ": block " + std::to_string(b.number) + ": gimbal pitch " +
+    throw BadBlock(where(source, b.line) + ": block " + std::to_string(b.number) + ": gimbal pitch " +
                                 std::to_string(*out.g_pitch) + " out of range [-90, 90]");
 
   out.dialect = pos_dialect;
@@ -536,9 +543,10 @@ TelemetryTrack parseSrt(std::string_view text, std::string_view source_view, con
     BlockPose bp;
     try {
       bp = readBlock(b, source, cfg);
-    } catch (const std::invalid_argument& e) {
-      if (!(b.last && cfg.allow_truncated_last_block)) throw;
-      skip(b, std::string("cut off (the file ends mid-block): ") + e.what(), std::nullopt);
+    } catch (const BadBlock& e) {
+      if (b.last && cfg.allow_truncated_last_block) skip(b, std::string("cut off (the file ends mid-block): ") + e.what(), std::nullopt);
+      else if (cfg.skip_bad_blocks) skip(b, e.what(), std::nullopt);
+      else throw;
       continue;
     }
     if (!bp.usable) {

@@ -223,3 +223,21 @@ TEST(SrtDialects, AltitudeReferencesAndAngleSources) {
   EXPECT_DOUBLE_EQ(g.poses()[0].heading_deg, 45.0);
   EXPECT_EQ(g.poses()[2].heading_source, AngleSource::Aircraft);  // the file's yaw still wins
 }
+
+// A block with a broken field among good ones is skipped with the error as its reason (the
+// reference reader would carry on too); the strict mode keeps the error. Times going back and
+// lines where a block number should be stay fatal: the file's structure is gone.
+TEST(SrtDialects, ABrokenBlockAmongGoodOnesIsSkipped) {
+  const std::string text = block(1, 0, "GPS(8.0,47.0,12) BAROMETER:5") + block(2, 1, "GPS(8.0,47.0\xB0x1,12) BAROMETER:5") +
+                           block(3, 2, "GPS(8.0,95.0,12) BAROMETER:5") + block(4, 3, "GPS(8.0,47.0003,12) BAROMETER:5");
+  const auto t = parseSrt(text, "bad.srt");
+  ASSERT_EQ(t.poses().size(), 2u);
+  ASSERT_EQ(t.info.skipped.size(), 2u);
+  EXPECT_NE(t.info.skipped[0].reason.find("bad.srt:7: GPS latitude is not a finite number"), std::string::npos) << t.info.skipped[0].reason;
+  EXPECT_NE(t.info.skipped[1].reason.find("out of range"), std::string::npos) << t.info.skipped[1].reason;
+  SrtConfig strict;
+  strict.skip_bad_blocks = false;
+  EXPECT_NE(errorOf([&] { parseSrt(text, "bad.srt", strict); }).find("bad.srt:7:"), std::string::npos);
+  const auto back = errorOf([] { parseSrt(block(1, 5, "GPS(8.0,47.0,12) BAROMETER:5") + block(2, 1, "GPS(8.0,47.0,12) BAROMETER:5"), "back.srt"); });
+  EXPECT_NE(back.find("back.srt:5:"), std::string::npos) << back;
+}

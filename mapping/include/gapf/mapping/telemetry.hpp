@@ -180,6 +180,9 @@ struct SrtConfig {
   bool allow_truncated_last_block = true;
   // Blocks at N/A or 0.0, 0.0 (no GPS fix yet) are skipped; false: they are errors.
   bool skip_no_fix = true;
+  // A block with a broken field (not a number, out of range, a malformed time line) is skipped
+  // and listed with the error as its reason; false: the error is fatal.
+  bool skip_bad_blocks = true;
   // Height above the ground for every block (--altitude): replaces the file's altitudes and lets
   // a file without any altitude be used.
   std::optional<double> altitude_m;
