@@ -81,3 +81,24 @@ TEST_F(TelemetryCli, PoseFileAndExitCodes) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--format"), std::string::npos) << r.output;
 }
+
+// GDAL (Debian gdal-bin's ogrinfo, as tests/pipeline/test_export_gdal.cpp) opens both track
+// formats: one LineString feature plus one point per block.
+TEST_F(TelemetryCli, GdalOpensTheGeoJsonAndKmlTracks) {
+  if (std::system("command -v ogrinfo > /dev/null 2>&1") != 0) {
+    FAIL() << "ogrinfo not found on PATH: install the Debian package gdal-bin (apt-get install -y gdal-bin)";
+  }
+  for (const char* ext : {"geojson", "kml"}) {
+    SCOPED_TRACE(ext);
+    const fs::path out = dir_ / (std::string("rtk.") + ext);
+    const auto r = runGapf("telemetry --input " + (kData / "p4_rtk.SRT").string() + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    FILE* p = popen(("ogrinfo -ro -so -al " + out.string() + " 2>&1").c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string info;
+    char buf[512];
+    while (fgets(buf, sizeof buf, p)) info += buf;
+    pclose(p);
+    EXPECT_NE(info.find("Feature Count: 56"), std::string::npos) << info;  // 55 blocks + the line
+  }
+}
