@@ -407,14 +407,15 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
   if (f_lat && f_lon) {
     lat = number(f_lat->value, Unit::Degree, source, f_lat->line, "latitude");
     lon = number(f_lon->value, Unit::Degree, source, f_lon->line, "longitude");
-    pos_dialect = "bracket [latitude: ..] [longitude: ..]";
+    pos_dialect = f.value({"longtitude"}) ? "bracket, Mavic 2 ([latitude : ..] [longtitude : ..])"
+                                          : "bracket ([latitude: ..] [longitude: ..])";
   } else if (gps && gps->args.size() >= 2) {
     lat_first = gps->args.size() >= 3 && hasUnitOrPoint(gps->args[2]);
     const Num a = number(gps->args[0], Unit::Degree, source, gps->line, lat_first ? "GPS latitude" : "GPS longitude");
     const Num c = number(gps->args[1], Unit::Degree, source, gps->line, lat_first ? "GPS longitude" : "GPS latitude");
     lat = lat_first ? a : c;
     lon = lat_first ? c : a;
-    pos_dialect = lat_first ? "GPS(lat, lon, altM) (Matrice 300 / 30)" : "GPS(lon, lat, satellites)";
+    pos_dialect = lat_first ? "Matrice 300 / 30 (GPS(lat, lon, altM))" : "GPS(lon, lat, satellites)";
   }
   if (!lat || !lon) {
     out.reason = f_lat || f_lon ? "half a position (latitude or longitude missing)" : "no GPS position";
@@ -493,8 +494,12 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
                                 std::to_string(*out.g_pitch) + " out of range [-90, 90]");
 
   out.dialect = pos_dialect;
-  if (!out.timecode && out.date) out.dialect += ", no timecode (Mavic 2 style: time from the date line)";
-  if (std::string(out.alt_field) == "H") out.dialect = "Phantom 4 / Mavic Mini: GPS (lon, lat, sats), H ..m";
+  const std::string alt_field = out.alt_field;
+  if (gps && !lat_first && pos_dialect.rfind("GPS", 0) == 0) {
+    if (alt_field == "H") out.dialect = "Phantom 4 / Mavic Mini (GPS (lon, lat, sats), H ..m)";
+    else if (alt_field == "BAROMETER" || alt_field == "Hb") out.dialect = "old Phantom / Mavic Pro (GPS(lon,lat,sats), " + alt_field + ")";
+  }
+  if (!out.timecode && out.date) out.dialect += ", no timecode line (time from the date line)";
   out.usable = true;
   return out;
 }

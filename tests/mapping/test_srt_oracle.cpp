@@ -117,16 +117,17 @@ TEST(SrtOracle, DialectsAndAltitudeReferencesOfTheSamples) {
     AltitudeRef ref;
     const char* time_source;
     std::size_t skipped;
+    const char* dialect;  // the start of TelemetryInfo::dialect (mapping/README.md table)
   };
   const Case cases[] = {
-      {"mavic_pro.SRT", "BAROMETER", AltitudeRef::RelativeToHome, "timecode", 0},
-      {"old_format.SRT", "Hb", AltitudeRef::RelativeToHome, "timecode", 0},
-      {"mavic_pro_buggy.SRT", "BAROMETER", AltitudeRef::RelativeToHome, "timecode", 16},
-      {"p4_rtk.SRT", "H", AltitudeRef::RelativeToHome, "timecode", 0},
-      {"mavic_mini.SRT", "H", AltitudeRef::RelativeToHome, "timecode", 0},
-      {"m2zoom_first200.SRT", "altitude", AltitudeRef::Absolute, "timecode", 0},
-      {"broken_incomplete2.SRT", "altitude", AltitudeRef::Absolute, "timecode", 2},  // block 3 cut mid-line, block 6 at the end
-      {"broken_incomplete.SRT", "BAROMETER", AltitudeRef::RelativeToHome, "timecode", 1},
+      {"mavic_pro.SRT", "BAROMETER", AltitudeRef::RelativeToHome, "timecode", 0, "old Phantom / Mavic Pro"},
+      {"old_format.SRT", "Hb", AltitudeRef::RelativeToHome, "timecode", 0, "old Phantom / Mavic Pro"},
+      {"mavic_pro_buggy.SRT", "BAROMETER", AltitudeRef::RelativeToHome, "timecode", 16, "old Phantom / Mavic Pro"},
+      {"p4_rtk.SRT", "H", AltitudeRef::RelativeToHome, "timecode", 0, "Phantom 4 / Mavic Mini"},
+      {"mavic_mini.SRT", "H", AltitudeRef::RelativeToHome, "timecode", 0, "Phantom 4 / Mavic Mini"},
+      {"m2zoom_first200.SRT", "altitude", AltitudeRef::Absolute, "timecode", 0, "bracket, Mavic 2"},
+      {"broken_incomplete2.SRT", "altitude", AltitudeRef::Absolute, "timecode", 2, "bracket, Mavic 2"},  // block 3 cut mid-line, block 6 at the end
+      {"broken_incomplete.SRT", "BAROMETER", AltitudeRef::RelativeToHome, "timecode", 1, "old Phantom / Mavic Pro"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.file);
@@ -135,12 +136,14 @@ TEST(SrtOracle, DialectsAndAltitudeReferencesOfTheSamples) {
     EXPECT_EQ(t.info.altitude_ref, c.ref);
     EXPECT_EQ(t.info.time_source, c.time_source);
     EXPECT_EQ(t.info.skipped.size(), c.skipped);
+    EXPECT_EQ(t.info.dialect.rfind(c.dialect, 0), 0u) << t.info.dialect;
   }
   SrtConfig cfg;
   cfg.altitude_m = 30.0;
   const auto m2 = loadSrt(kDir / "mavic_2_style.SRT", cfg);
   EXPECT_EQ(m2.info.time_source, "date line");
   EXPECT_EQ(m2.info.altitude_field, "--altitude");
+  EXPECT_NE(m2.info.dialect.find("no timecode line"), std::string::npos) << m2.info.dialect;
   // P4 RTK: gimbal angles from G.PRY (pitch, roll, yaw); its first block reads G.PRY (-24.4°, 0.0°, 110.4°).
   const auto rtk = loadSrt(kDir / "p4_rtk.SRT");
   EXPECT_DOUBLE_EQ(rtk.poses()[0].pitch_deg, -24.4);
