@@ -583,8 +583,10 @@ TelemetryTrack parseSrt(std::string_view text, std::string_view source_view, con
   const BlockPose& first = good.front().second;
   info.time_source = first.timecode ? "timecode" : first.date ? "date line" : first.diff_ms ? "DiffTime" : "none";
   info.dialect = first.dialect;
-  info.altitude_field = cfg.altitude_m ? "--altitude" : first.alt ? first.alt_field : "";
-  info.altitude_ref = cfg.altitude_m || !first.alt ? AltitudeRef::RelativeToHome : first.alt_ref;
+  // The altitude field and reference: the first block's that has one.
+  const auto with_alt = std::find_if(good.begin(), good.end(), [](const auto& g) { return g.second.alt.has_value(); });
+  info.altitude_field = cfg.altitude_m ? "--altitude" : with_alt->second.alt_field;
+  info.altitude_ref = cfg.altitude_m ? AltitudeRef::RelativeToHome : with_alt->second.alt_ref;
 
   std::vector<FramePose> poses;
   std::optional<Geodetic> home;

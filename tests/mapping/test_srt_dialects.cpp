@@ -241,3 +241,13 @@ TEST(SrtDialects, ABrokenBlockAmongGoodOnesIsSkipped) {
   const auto back = errorOf([] { parseSrt(block(1, 5, "GPS(8.0,47.0,12) BAROMETER:5") + block(2, 1, "GPS(8.0,47.0,12) BAROMETER:5"), "back.srt"); });
   EXPECT_NE(back.find("back.srt:5:"), std::string::npos) << back;
 }
+
+TEST(SrtDialects, TheFirstBlockMayLackTheAltitude) {
+  const auto t = parseSrt(block(1, 0, "GPS(8.0,47.0,12)") + block(2, 1, "GPS(8.0,47.0001,12) Hb:3.5 Hs:3.4") +
+                              block(3, 2, "GPS(8.0,47.0002,12) Hb:4.5 Hs:4.4"),
+                          "first.srt");
+  ASSERT_EQ(t.poses().size(), 2u);
+  EXPECT_EQ(t.info.altitude_field, "Hb");
+  EXPECT_EQ(t.info.skipped.at(0).reason, "no altitude");
+  EXPECT_DOUBLE_EQ(t.poses()[0].geodetic->alt_m, 3.5);
+}
