@@ -1,6 +1,7 @@
 #pragma once
-// A World made of voxels: an OctoMap occupancy tree (occupied voxels only, unknown = free) with a
-// class and a confidence per occupied voxel, and DynamicEDT3D (DynamicEDTOctomap) distances.
+// A World made of voxels: sparse 8^3 bricks of occupied voxels (unknown = free, the OctoMap
+// lattice; saved and loaded as an OctoMap tree) with a class and a confidence per occupied voxel,
+// and DynamicEDT3D distances per tile, built on demand, so kilometre boxes fit in memory.
 // planning/README-voxel.md documents every choice; the short version:
 //
 //  * Voxel i covers [i, i+1) * resolution on each axis (the OctoMap lattice), centre
@@ -8,16 +9,18 @@
 //  * clearance() is the exact Euclidean distance from p_W to that union (to the cubes' surfaces,
 //    the paper's d(X, X_t) to the obstacle's extent), up to horizon(); beyond it +infinity.
 //    Inside an occupied voxel it is negative: minus the distance to the nearest free voxel
-//    (capped at -horizon()). The EDT (centre-to-centre distances) only narrows the exact search
-//    and answers "nothing within the horizon", so the discretisation error of the EDT never shows.
+//    (capped at -horizon()). The EDT (centre-to-centre distances of its cells) only narrows the
+//    exact search and answers "nothing within the horizon", so its discretisation error never shows.
 //  * nearObstacles() reports at most ONE NearObstacle: the nearest occupied voxel (its class,
 //    confidence and Eq. 7 threat distance). It is the voxel analogue of the primitive world's
 //    per-obstacle list, where each voxel is an obstacle and only the nearest one repels.
 //  * isFree() is exact; isSegmentFree() is conservative: true means every point of the segment is
 //    more than `radius` from every voxel; false means some point is within radius + resolution/8.
-//  * Thread-safety: immutable after construction; every query is const and reads only (the
-//    DynamicEDTOctomap getters used are const array reads), so many threads may query at once.
-//  * Memory: about 26 bytes per voxel of the grid that covers bounds() (24 of them DynamicEDT3D's).
+//  * Thread-safety: the voxels are immutable after construction; every query is const. A tile of
+//    the distance field is built once, under std::call_once, by the first query that needs it;
+//    DynamicEDT3D's getters are const array reads. Many threads may query at once.
+//  * Memory: 2 bytes per voxel of the bricks that hold an obstacle surface (a brick all inside one
+//    obstacle is shared), plus ~25 bytes per distance-field cell of the tiles built.
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/planning/obstacle.hpp"
 #include "gapf/planning/world.hpp"
@@ -42,11 +45,19 @@ struct VoxelWorldConfig {
   ThreatConfig threat{};      // Eq. 7
   ObstacleClass default_class = ObstacleClass::Building;  // voxels that carry none (Moving AI, plain .bt)
   double default_confidence = 1.0;
-  // ours: refuse grids with more cells than this (DynamicEDT3D keeps 24 bytes per cell).
-  std::size_t max_cells = 64'000'000;
+  // ours: refuse worlds that store more voxel cells than this (2 bytes each; only 8^3 bricks that
+  // hold both free and occupied voxels are stored cell by cell).
+  std::size_t max_cells = 512'000'000;
   // ours: build the distance field (DynamicEDT3D) with the world. Off, it is built on the first
   // query that needs it, so a world made only to be saved (gapf run's map.bt) never pays for it.
+  // Tiled worlds (grids over 64 M voxels) always build their tiles on demand.
   bool eager_distance_field = true;
+  // ours: distance-field cell edge in voxels (1, 2, 4, 8), or 0 = auto: 1 for grids up to 64 M
+  // voxels (one field over the grid), else the largest power of two with a cell <= 1.6 m.
+  int distance_cell_voxels = 0;
+  // ours: grids of up to this many voxels keep one distance field over the grid; larger grids are
+  // tiled (tests lower it to exercise the tiles on small worlds).
+  double single_field_cells = 64.0e6;
 
   // Throws std::invalid_argument naming the field.
   void validate() const;
@@ -117,11 +128,19 @@ class VoxelWorld final : public World {
   std::optional<VoxelInfo> voxelAt(const Vec3& p_W) const;             // the voxel containing p_W
   // The nearest occupied voxel whose surface is within `range` (capped at horizon()).
   std::optional<NearObstacle> nearestObstacle(const Vec3& p_W, double range) const;
-  // DynamicEDT3D's raw value at p_W's voxel: distance between its centre and the nearest occupied
-  // voxel centre [m], or +infinity beyond the EDT's own horizon or outside the grid (diagnostics).
+  // DynamicEDT3D's raw value at p_W's field cell: distance between its centre and the nearest
+  // occupied field cell's centre [m] (cells are voxels unless distanceCellSize() is larger), or
+  // +infinity beyond the EDT's own horizon or outside the grid (diagnostics).
   double edtDistance(const Vec3& p_W) const;
 
- struct Impl;  // opaque (OctoMap and DynamicEDT3D stay out of this header)
+  // Memory diagnostics (benchmarks): voxel cells stored in mixed bricks; distance-field cells and
+  // tiles built so far; the field's cell edge [m].
+  std::size_t storedBrickCells() const;
+  std::size_t distanceFieldCells() const;
+  std::size_t distanceTilesBuilt() const;
+  double distanceCellSize() const;
+
+ struct Impl;  // opaque (OctoMap and DynamicEDT3D stay out of this header; planning/src/voxel_world_impl.hpp)
 
  private:
   explicit VoxelWorld(std::unique_ptr<Impl> impl);

@@ -1,0 +1,307 @@
+// VoxelWorld's files: the OctoMap binary tree (.bt) and the class sidecar (.bt.classes). Both are
+// read and written brick by brick: a brick all inside one obstacle is one pruned OctoMap node, so
+// no dense grid is ever built (README-voxel.md, ".bt files").
+#include "voxel_world_impl.hpp"
+
+#include "gapf/common/atomic_file.hpp"
+#include "gapf/common/log.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace gapf::planning {
+namespace fs = std::filesystem;
+using namespace voxel_detail;
+
+namespace {
+
+struct Sidecar {
+  double resolution = 0.0;
+  Aabb bounds;
+  std::vector<Attr> palette;
+  int default_entry = 0;  // palette index (0-based) of voxels not listed
+  // Voxels that do not use the default: (first voxel, run length along z, palette index).
+  // Version 1 lists single voxels (length 1).
+  struct Run {
+    Eigen::Vector3i v;
+    int length = 1;
+    int p = 0;
+  };
+  std::vector<Run> runs;
+};
+
+Sidecar readSidecar(const fs::path& path) {
+  const std::string text = gapf::readFile(path);
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  const std::string src = path.string();
+  auto fail = [&](const std::string& what) -> void {
+    throw std::invalid_argument(src + ":" + std::to_string(line_no) + ": " + what);
+  };
+  auto nextLine = [&](const char* expect) -> std::istringstream {
+    if (!std::getline(in, line)) {
+      ++line_no;
+      fail(std::string("truncated, expected ") + expect);
+    }
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return std::istringstream(line);
+  };
+  auto expectEnd = [&](std::istringstream& s) {
+    std::string extra;
+    if (s >> extra) fail("unexpected '" + extra + "'");
+  };
+  Sidecar sc;
+  int version = 0;
+  {
+    auto s = nextLine("'gapf-voxel-classes 2'");
+    std::string magic;
+    if (!(s >> magic >> version) || magic != "gapf-voxel-classes") fail("expected 'gapf-voxel-classes 2'");
+    if (version != 1 && version != 2) fail("unsupported sidecar version " + std::to_string(version));
+  }
+  {
+    auto s = nextLine("'resolution R'");
+    std::string k;
+    if (!(s >> k >> sc.resolution) || k != "resolution" || !(sc.resolution > 0.0)) fail("expected 'resolution R' with R > 0");
+    expectEnd(s);
+  }
+  {
+    auto s = nextLine("'bounds minx miny minz maxx maxy maxz'");
+    std::string k;
+    if (!(s >> k >> sc.bounds.min.x() >> sc.bounds.min.y() >> sc.bounds.min.z() >> sc.bounds.max.x() >>
+          sc.bounds.max.y() >> sc.bounds.max.z()) ||
+        k != "bounds")
+      fail("expected 'bounds minx miny minz maxx maxy maxz'");
+    expectEnd(s);
+  }
+  int count = 0;
+  {
+    auto s = nextLine("'palette N'");
+    std::string k;
+    if (!(s >> k >> count) || k != "palette" || count < 1 || count > 65535) fail("expected 'palette N' with 1 <= N <= 65535");
+    expectEnd(s);
+  }
+  for (int i = 0; i < count; ++i) {
+    auto s = nextLine("'<class> <confidence>'");
+    std::string cls;
+    Attr a;
+    if (!(s >> cls >> a.confidence)) fail("expected '<class> <confidence>'");
+    const auto c = parseObstacleClass(cls);
+    if (!c) fail("unknown class '" + cls + "'");
+    if (!(a.confidence > 0.0 && a.confidence <= 1.0)) fail("confidence must be in (0, 1]");
+    a.cls = *c;
+    expectEnd(s);
+    sc.palette.push_back(a);
+  }
+  {
+    auto s = nextLine("'default K'");
+    std::string k;
+    if (!(s >> k >> sc.default_entry) || k != "default" || sc.default_entry < 0 || sc.default_entry >= count)
+      fail("expected 'default K' with K a palette index");
+    expectEnd(s);
+  }
+  const char* const what = version == 1 ? "voxels" : "runs";
+  int nvox = 0;
+  {
+    auto s = nextLine(version == 1 ? "'voxels M'" : "'runs M'");
+    std::string k;
+    if (!(s >> k >> nvox) || k != what || nvox < 0) fail(std::string("expected '") + what + " M'");
+    expectEnd(s);
+  }
+  sc.runs.reserve(static_cast<std::size_t>(nvox));
+  for (int i = 0; i < nvox; ++i) {
+    auto s = nextLine(version == 1 ? "'i j k palette_index'" : "'i j k length palette_index'");
+    Sidecar::Run r;
+    if (!(s >> r.v.x() >> r.v.y() >> r.v.z())) fail("expected 'i j k ...'");
+    if (version == 2 && !(s >> r.length && r.length >= 1 && r.length <= 65536)) fail("expected a run length in [1, 65536]");
+    if (!(s >> r.p)) fail("expected a palette index");
+    if (r.p < 0 || r.p >= count) fail("palette index " + std::to_string(r.p) + " out of range");
+    expectEnd(s);
+    sc.runs.push_back(r);
+  }
+  return sc;
+}
+octomap::OcTreeKey keyOf(const Eigen::Vector3i& global) {
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(global.x() + kKeyOffset),
+                            static_cast<octomap::key_type>(global.y() + kKeyOffset),
+                            static_cast<octomap::key_type>(global.z() + kKeyOffset));
+}
+
+// Makes the node three levels above the leaves (one brick, 8^3 voxels) at `base` an occupied
+// leaf. Called only for bricks no earlier insertion went into, once the root exists; OctoMap's
+// public child API, so the tree stays a plain OcTree (updateInnerOccupancy and prune follow).
+void fillBrickNode(octomap::OcTree& tree, const octomap::OcTreeKey& base, float log_odds) {
+  octomap::OcTreeNode* node = tree.getRoot();
+  const int depth = static_cast<int>(tree.getTreeDepth());
+  for (int d = 0; d < depth - 3; ++d) {
+    const unsigned pos = octomap::computeChildIdx(base, depth - 1 - d);
+    node = tree.nodeChildExists(node, pos) ? tree.getNodeChild(node, pos) : tree.createNodeChild(node, pos);
+  }
+  node->setLogOdds(log_odds);
+}
+
+}  // namespace
+
+VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config) {
+  config.validate();
+  std::error_code ec;
+  if (!fs::exists(bt, ec)) throw std::runtime_error("OctoMap file " + bt.string() + " does not exist");
+  octomap::OcTree tree(config.resolution);
+  if (!tree.readBinary(bt.string()))
+    throw std::runtime_error("cannot read " + bt.string() + " as an OctoMap binary tree (.bt)");
+  VoxelWorldConfig cfg = config;
+  cfg.resolution = tree.getResolution();
+
+  const fs::path side = sidecarPath(bt);
+  std::optional<Sidecar> sc;
+  if (fs::exists(side, ec)) {
+    sc = readSidecar(side);
+    if (std::abs(sc->resolution - cfg.resolution) > 1e-9 * cfg.resolution)
+      throw std::invalid_argument(side.string() + ": resolution " + fmt::format("{}", sc->resolution) +
+                                  " does not match the tree's " + fmt::format("{}", cfg.resolution));
+  }
+  Aabb bounds;
+  if (sc) {
+    bounds = sc->bounds;
+  } else {
+    if (tree.size() == 0)
+      throw std::invalid_argument(bt.string() + " holds an empty tree and has no sidecar: its bounds are unknown");
+    tree.getMetricMin(bounds.min.x(), bounds.min.y(), bounds.min.z());
+    tree.getMetricMax(bounds.max.x(), bounds.max.y(), bounds.max.z());
+  }
+  auto w = makeGrid(cfg, bounds);
+  std::map<std::pair<int, double>, std::uint16_t> lookup;
+  std::vector<std::uint16_t> entry;  // sidecar palette index -> ours
+  std::uint16_t fill = 0;
+  if (sc) {
+    for (const Attr& a : sc->palette) entry.push_back(w->paletteIndex(a, lookup));
+    fill = entry[static_cast<std::size_t>(sc->default_entry)];
+  } else {
+    fill = w->paletteIndex({cfg.default_class, cfg.default_confidence, 0.0}, lookup);
+  }
+  auto outside = [&](const Eigen::Vector3i& v) {
+    return std::invalid_argument(
+        fmt::format("{}: occupied voxel ({}, {}, {}) lies outside the bounds", bt.string(), v.x(), v.y(), v.z()));
+  };
+  const int depth = static_cast<int>(tree.getTreeDepth());
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const int size = 1 << (depth - static_cast<int>(it.getDepth()));
+    const octomap::OcTreeKey key = it.getIndexKey();
+    const Eigen::Vector3i g0(key[0] - kKeyOffset, key[1] - kKeyOffset, key[2] - kKeyOffset);
+    const Eigen::Vector3i l0 = g0 - w->lo;
+    if (size >= kBrick) {
+      // Whole bricks: one shared brick each, no voxel loop.
+      for (int dx = 0; dx < size; dx += kBrick)
+        for (int dy = 0; dy < size; dy += kBrick)
+          for (int dz = 0; dz < size; dz += kBrick) {
+            const Eigen::Vector3i q = l0 + Eigen::Vector3i(dx, dy, dz) + w->shift;
+            const int bx = q.x() / kBrick, by = q.y() / kBrick, bz = q.z() / kBrick;
+            if ((q.array() < 0).any() || !w->brickInGrid(bx, by, bz)) throw outside(g0 + Eigen::Vector3i(dx, dy, dz));
+            w->setBrickUniform(bx, by, bz, fill);
+          }
+      continue;
+    }
+    for (int dx = 0; dx < size; ++dx)
+      for (int dy = 0; dy < size; ++dy)
+        for (int dz = 0; dz < size; ++dz) {
+          const Eigen::Vector3i l = l0 + Eigen::Vector3i(dx, dy, dz);
+          if (!w->inGrid(l)) throw outside(g0 + Eigen::Vector3i(dx, dy, dz));
+          w->setCell(l, fill);
+        }
+  }
+  if (sc) {
+    for (const Sidecar::Run& r : sc->runs)
+      for (int i = 0; i < r.length; ++i) {
+        const Eigen::Vector3i v = r.v + Eigen::Vector3i(0, 0, i);
+        const Eigen::Vector3i l = v - w->lo;
+        if (w->cellAt(l) == 0)
+          throw std::invalid_argument(fmt::format("{}: voxel ({}, {}, {}) is not occupied in {} (stale sidecar?)",
+                                                  side.string(), v.x(), v.y(), v.z(), bt.string()));
+        w->setCell(l, entry[static_cast<std::size_t>(r.p)]);
+      }
+  }
+  finish(*w);
+  return VoxelWorld(std::move(w));
+}
+
+fs::path VoxelWorld::sidecarPath(const fs::path& bt) { return fs::path(bt.string() + ".classes"); }
+
+void VoxelWorld::saveBt(const fs::path& bt) const {
+  const Impl& w = *impl_;
+  const Eigen::Vector3i o = w.lo - w.shift;  // global index of storage cell 0 (a multiple of 8)
+  // The tree, brick by brick: a shared (uniform) brick is one node, a mixed one its voxels.
+  octomap::OcTree tree(w.res);
+  const float occupied = tree.getClampingThresMaxLog();
+  w.forEachBrick([&](int bx, int by, int bz, std::uint32_t e) {
+    const Eigen::Vector3i g0 = o + Eigen::Vector3i(bx, by, bz) * kBrick;
+    if (w.slot_uniform[e - 1] && tree.getRoot() != nullptr) {
+      fillBrickNode(tree, keyOf(g0), occupied);
+      return;
+    }
+    const std::uint16_t* cells = w.brickCells(e);
+    for (int x = 0; x < kBrick; ++x)
+      for (int y = 0; y < kBrick; ++y)
+        for (int z = 0; z < kBrick; ++z)
+          if (cells[cellInBrick(x, y, z)] != 0)
+            tree.setNodeValue(keyOf(g0 + Eigen::Vector3i(x, y, z)), occupied, true);  // lazy: inner nodes below
+  });
+  tree.updateInnerOccupancy();
+  tree.prune();
+  writeFileAtomicallyVia(bt, [&](const fs::path& tmp) {
+    // writeBinaryConst: the tree holds only occupied, pruned leaves, already at max likelihood.
+    if (!tree.writeBinaryConst(tmp.string())) throw std::runtime_error("OctoMap could not write " + bt.string());
+  });
+  // Sidecar: the most common palette entry is the default; other voxels are listed as runs along z.
+  std::vector<std::size_t> uses(w.palette.size() + 1, 0);
+  w.forEachBrick([&](int, int, int, std::uint32_t e) {
+    const std::uint16_t* cells = w.brickCells(e);
+    if (w.slot_uniform[e - 1]) {
+      uses[cells[0]] += kBrickCells;
+      return;
+    }
+    for (int i = 0; i < kBrickCells; ++i) ++uses[cells[i]];
+  });
+  std::size_t def = 1;
+  for (std::size_t k = 1; k < uses.size(); ++k)
+    if (uses[k] > uses[def]) def = k;
+  std::string runs;
+  std::size_t run_count = 0;
+  w.forEachBrick([&](int bx, int by, int bz, std::uint32_t e) {
+    const std::uint16_t* cells = w.brickCells(e);
+    if (cells[0] == def && w.slot_uniform[e - 1]) return;
+    const Eigen::Vector3i g0 = o + Eigen::Vector3i(bx, by, bz) * kBrick;
+    for (int x = 0; x < kBrick; ++x)
+      for (int y = 0; y < kBrick; ++y)
+        for (int z = 0; z < kBrick;) {
+          const std::uint16_t c = cells[cellInBrick(x, y, z)];
+          int len = 1;
+          while (z + len < kBrick && cells[cellInBrick(x, y, z + len)] == c) ++len;
+          if (c != 0 && c != def) {
+            runs += fmt::format("{} {} {} {} {}\n", g0.x() + x, g0.y() + y, g0.z() + z, len, c - 1);
+            ++run_count;
+          }
+          z += len;
+        }
+  });
+  writeFileAtomically(sidecarPath(bt), [&](std::ostream& out) {
+    out << "gapf-voxel-classes 2\n";
+    out << fmt::format("resolution {}\n", w.res);
+    out << fmt::format("bounds {} {} {} {} {} {}\n", w.box.min.x(), w.box.min.y(), w.box.min.z(), w.box.max.x(),
+                       w.box.max.y(), w.box.max.z());
+    out << "palette " << std::max<std::size_t>(w.palette.size(), 1) << "\n";
+    if (w.palette.empty()) out << toString(w.cfg.default_class) << " " << fmt::format("{}", w.cfg.default_confidence) << "\n";
+    for (const Attr& a : w.palette) out << toString(a.cls) << " " << fmt::format("{}", a.confidence) << "\n";
+    out << "default " << (w.palette.empty() ? 0 : def - 1) << "\n";
+    out << "runs " << run_count << "\n";
+    out << runs;
+  });
+}
+
+}  // namespace gapf::planning
