@@ -33,6 +33,8 @@ struct Sidecar {
     int p = 0;
   };
   std::vector<Run> runs;
+  // Version 2: whole bricks (8^3 voxels from a multiple of 8) that use one non-default entry.
+  std::vector<std::pair<Eigen::Vector3i, int>> bricks;
 };
 
 Sidecar readSidecar(const fs::path& path) {
@@ -105,6 +107,27 @@ Sidecar readSidecar(const fs::path& path) {
     if (!(s >> k >> sc.default_entry) || k != "default" || sc.default_entry < 0 || sc.default_entry >= count)
       fail("expected 'default K' with K a palette index");
     expectEnd(s);
+  }
+  if (version == 2) {
+    int nb = 0;
+    {
+      auto s = nextLine("'bricks B'");
+      std::string k;
+      if (!(s >> k >> nb) || k != "bricks" || nb < 0) fail("expected 'bricks B'");
+      expectEnd(s);
+    }
+    sc.bricks.reserve(static_cast<std::size_t>(nb));
+    for (int i = 0; i < nb; ++i) {
+      auto s = nextLine("'i j k palette_index'");
+      Eigen::Vector3i v;
+      int p = 0;
+      if (!(s >> v.x() >> v.y() >> v.z() >> p)) fail("expected 'i j k palette_index'");
+      if ((v.array() + kKeyOffset).unaryExpr([](int c) { return c % kBrick; }).any())
+        fail("a brick starts at a multiple of 8");
+      if (p < 0 || p >= count) fail("palette index " + std::to_string(p) + " out of range");
+      expectEnd(s);
+      sc.bricks.emplace_back(v, p);
+    }
   }
   const char* const what = version == 1 ? "voxels" : "runs";
   int nvox = 0;
@@ -217,6 +240,23 @@ VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config
         }
   }
   if (sc) {
+    for (const auto& [v, p] : sc->bricks) {
+      const Eigen::Vector3i q = v - w->lo + w->shift;
+      const int bx = q.x() / kBrick, by = q.y() / kBrick, bz = q.z() / kBrick;
+      bool full = (q.array() >= 0).all() && w->brickInGrid(bx, by, bz);
+      if (full) {
+        const std::uint32_t e = w->brickEntry(bx, by, bz);
+        full = e != 0;
+        if (full && !w->slot_uniform[e - 1]) {
+          const std::uint16_t* cells = w->brickCells(e);
+          for (int i = 0; i < kBrickCells; ++i) full = full && cells[i] != 0;
+        }
+      }
+      if (!full)
+        throw std::invalid_argument(fmt::format("{}: brick at ({}, {}, {}) is not fully occupied in {} (stale sidecar?)",
+                                                side.string(), v.x(), v.y(), v.z(), bt.string()));
+      w->setBrickUniform(bx, by, bz, entry[static_cast<std::size_t>(p)]);
+    }
     for (const Sidecar::Run& r : sc->runs)
       for (int i = 0; i < r.length; ++i) {
         const Eigen::Vector3i v = r.v + Eigen::Vector3i(0, 0, i);
@@ -271,25 +311,61 @@ void VoxelWorld::saveBt(const fs::path& bt) const {
   std::size_t def = 1;
   for (std::size_t k = 1; k < uses.size(); ++k)
     if (uses[k] > uses[def]) def = k;
-  std::string runs;
-  std::size_t run_count = 0;
-  w.forEachBrick([&](int bx, int by, int bz, std::uint32_t e) {
-    const std::uint16_t* cells = w.brickCells(e);
-    if (cells[0] == def && w.slot_uniform[e - 1]) return;
-    const Eigen::Vector3i g0 = o + Eigen::Vector3i(bx, by, bz) * kBrick;
-    for (int x = 0; x < kBrick; ++x)
-      for (int y = 0; y < kBrick; ++y)
-        for (int z = 0; z < kBrick;) {
-          const std::uint16_t c = cells[cellInBrick(x, y, z)];
-          int len = 1;
-          while (z + len < kBrick && cells[cellInBrick(x, y, z + len)] == c) ++len;
-          if (c != 0 && c != def) {
-            runs += fmt::format("{} {} {} {} {}\n", g0.x() + x, g0.y() + y, g0.z() + z, len, c - 1);
-            ++run_count;
-          }
-          z += len;
+  // Whole non-default bricks as brick lines; other non-default voxels as runs along z (across
+  // bricks), so a wall or a pole is a few lines.
+  std::string runs, bricks;
+  std::size_t run_count = 0, brick_count = 0;
+  const Eigen::Vector3i nb = (w.n + w.shift + Eigen::Vector3i::Constant(kBrick - 1)) / kBrick;
+  std::vector<std::uint32_t> column(static_cast<std::size_t>(nb.z()));
+  for (int bx = 0; bx < nb.x(); ++bx)
+    for (int by = 0; by < nb.y(); ++by) {
+      bool any = false;
+      for (int bz = 0; bz < nb.z(); ++bz) {
+        column[static_cast<std::size_t>(bz)] = w.brickEntry(bx, by, bz);
+        any = any || column[static_cast<std::size_t>(bz)] != 0;
+      }
+      if (!any) continue;
+      for (int bz = 0; bz < nb.z(); ++bz) {
+        const std::uint32_t e = column[static_cast<std::size_t>(bz)];
+        if (e != 0 && w.slot_uniform[e - 1] && w.brickCells(e)[0] != def) {
+          const Eigen::Vector3i g0 = o + Eigen::Vector3i(bx, by, bz) * kBrick;
+          bricks += fmt::format("{} {} {} {}\n", g0.x(), g0.y(), g0.z(), w.brickCells(e)[0] - 1);
+          ++brick_count;
         }
-  });
+      }
+      for (int x = 0; x < kBrick; ++x)
+        for (int y = 0; y < kBrick; ++y) {
+          std::uint16_t run_c = 0;
+          int run_start = 0, run_len = 0;
+          auto flush = [&] {
+            if (run_len > 0 && run_c != 0 && run_c != def) {
+              runs += fmt::format("{} {} {} {} {}\n", o.x() + bx * kBrick + x, o.y() + by * kBrick + y, o.z() + run_start,
+                                  run_len, run_c - 1);
+              ++run_count;
+            }
+            run_len = 0;
+          };
+          for (int bz = 0; bz < nb.z(); ++bz) {
+            const std::uint32_t e = column[static_cast<std::size_t>(bz)];
+            // Free voxels and whole bricks (listed above) break runs.
+            const bool skip = e == 0 || w.slot_uniform[e - 1];
+            const std::uint16_t* cells = skip ? nullptr : w.brickCells(e);
+            for (int z = 0; z < kBrick; ++z) {
+              const std::uint16_t c = skip ? std::uint16_t{0} : cells[cellInBrick(x, y, z)];
+              const int qz = bz * kBrick + z;
+              if (run_len > 0 && c == run_c) {
+                ++run_len;
+                continue;
+              }
+              flush();
+              run_c = c;
+              run_start = qz;
+              run_len = 1;
+            }
+          }
+          flush();
+        }
+    }
   writeFileAtomically(sidecarPath(bt), [&](std::ostream& out) {
     out << "gapf-voxel-classes 2\n";
     out << fmt::format("resolution {}\n", w.res);
@@ -299,6 +375,8 @@ void VoxelWorld::saveBt(const fs::path& bt) const {
     if (w.palette.empty()) out << toString(w.cfg.default_class) << " " << fmt::format("{}", w.cfg.default_confidence) << "\n";
     for (const Attr& a : w.palette) out << toString(a.cls) << " " << fmt::format("{}", a.confidence) << "\n";
     out << "default " << (w.palette.empty() ? 0 : def - 1) << "\n";
+    out << "bricks " << brick_count << "\n";
+    out << bricks;
     out << "runs " << run_count << "\n";
     out << runs;
   });
