@@ -156,17 +156,41 @@ octomap::OcTreeKey keyOf(const Eigen::Vector3i& global) {
                             static_cast<octomap::key_type>(global.z() + kKeyOffset));
 }
 
-// Makes the node three levels above the leaves (one brick, 8^3 voxels) at `base` an occupied
-// leaf. Called only for bricks no earlier insertion went into, once the root exists; OctoMap's
-// public child API, so the tree stays a plain OcTree (updateInnerOccupancy and prune follow).
-void fillBrickNode(octomap::OcTree& tree, const octomap::OcTreeKey& base, float log_odds) {
+// Makes the node `levels` above the leaves (a cube of 2^levels voxels per edge) at `base` an
+// occupied leaf. Called only for cubes no earlier insertion went into, once the root exists;
+// OctoMap's public child API, so the tree stays a plain OcTree (updateInnerOccupancy and prune
+// follow).
+void fillCubeNode(octomap::OcTree& tree, const octomap::OcTreeKey& base, int levels, float log_odds) {
   octomap::OcTreeNode* node = tree.getRoot();
   const int depth = static_cast<int>(tree.getTreeDepth());
-  for (int d = 0; d < depth - 3; ++d) {
+  for (int d = 0; d < depth - levels; ++d) {
     const unsigned pos = octomap::computeChildIdx(base, depth - 1 - d);
     node = tree.nodeChildExists(node, pos) ? tree.getNodeChild(node, pos) : tree.createNodeChild(node, pos);
   }
   node->setLogOdds(log_odds);
+}
+
+// Inserts the occupied voxels of a cube of a brick (edge `size`, from brick cell (x0, y0, z0)):
+// a fully occupied cube as one node, otherwise its octants.
+void insertCube(octomap::OcTree& tree, const std::uint16_t* cells, const Eigen::Vector3i& g0, int x0, int y0, int z0,
+                int size, float log_odds) {
+  bool full = true, empty = true;
+  for (int x = x0; x < x0 + size; ++x)
+    for (int y = y0; y < y0 + size; ++y)
+      for (int z = z0; z < z0 + size; ++z) {
+        const bool occ = cells[cellInBrick(x, y, z)] != 0;
+        full = full && occ;
+        empty = empty && !occ;
+      }
+  if (empty) return;
+  if (full) {
+    const int levels = size == 8 ? 3 : (size == 4 ? 2 : (size == 2 ? 1 : 0));
+    fillCubeNode(tree, keyOf(g0 + Eigen::Vector3i(x0, y0, z0)), levels, log_odds);
+    return;
+  }
+  const int h = size / 2;
+  for (int i = 0; i < 8; ++i)
+    insertCube(tree, cells, g0, x0 + (i & 1) * h, y0 + ((i >> 1) & 1) * h, z0 + ((i >> 2) & 1) * h, h, log_odds);
 }
 
 }  // namespace
@@ -281,11 +305,12 @@ void VoxelWorld::saveBt(const fs::path& bt) const {
   const float occupied = tree.getClampingThresMaxLog();
   w.forEachBrick([&](int bx, int by, int bz, std::uint32_t e) {
     const Eigen::Vector3i g0 = o + Eigen::Vector3i(bx, by, bz) * kBrick;
-    if (w.slot_uniform[e - 1] && tree.getRoot() != nullptr) {
-      fillBrickNode(tree, keyOf(g0), occupied);
+    const std::uint16_t* cells = w.brickCells(e);
+    if (tree.getRoot() != nullptr) {
+      insertCube(tree, cells, g0, 0, 0, 0, kBrick, occupied);
       return;
     }
-    const std::uint16_t* cells = w.brickCells(e);
+    // The first brick, voxel by voxel: that creates the root.
     for (int x = 0; x < kBrick; ++x)
       for (int y = 0; y < kBrick; ++y)
         for (int z = 0; z < kBrick; ++z)
@@ -348,10 +373,13 @@ void VoxelWorld::saveBt(const fs::path& bt) const {
           for (int bz = 0; bz < nb.z(); ++bz) {
             const std::uint32_t e = column[static_cast<std::size_t>(bz)];
             // Free voxels and whole bricks (listed above) break runs.
-            const bool skip = e == 0 || w.slot_uniform[e - 1];
-            const std::uint16_t* cells = skip ? nullptr : w.brickCells(e);
+            if (e == 0 || w.slot_uniform[e - 1]) {
+              flush();
+              continue;
+            }
+            const std::uint16_t* cells = w.brickCells(e);
             for (int z = 0; z < kBrick; ++z) {
-              const std::uint16_t c = skip ? std::uint16_t{0} : cells[cellInBrick(x, y, z)];
+              const std::uint16_t c = cells[cellInBrick(x, y, z)];
               const int qz = bz * kBrick + z;
               if (run_len > 0 && c == run_c) {
                 ++run_len;
