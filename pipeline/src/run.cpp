@@ -353,6 +353,9 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   const Vec3 start = resolveEndpoint(cfg.start, geo, "start");
   const Vec3 goal = resolveEndpoint(cfg.goal, geo, "goal");
   std::vector<Vec3> points = camera_positions;
+  // Planning volume (README.md): cameras widen it horizontally only. Their altitude does not raise
+  // the ceiling, max(obstacle tops, start, goal) + bounds_margin_m; the floor is the ground.
+  for (Vec3& p : points) p.z() = cfg.lift.ground_z;
   points.push_back(start);
   points.push_back(goal);
   const planning::Aabb bounds = mapping::mapBounds(obstacles, points, cfg.bounds_margin_m, cfg.lift.ground_z);

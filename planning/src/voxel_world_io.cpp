@@ -193,6 +193,15 @@ void insertCube(octomap::OcTree& tree, const std::uint16_t* cells, const Eigen::
     insertCube(tree, cells, g0, x0 + (i & 1) * h, y0 + ((i >> 1) & 1) * h, z0 + ((i >> 2) & 1) * h, h, log_odds);
 }
 
+// Post-order pruning: OcTree::prune() stops at the first level where nothing collapses, which
+// misses parents of cubes inserted already collapsed (fillCubeNode).
+void pruneAll(octomap::OcTree& tree, octomap::OcTreeNode* node) {
+  if (!tree.nodeHasChildren(node)) return;
+  for (unsigned i = 0; i < 8; ++i)
+    if (tree.nodeChildExists(node, i)) pruneAll(tree, tree.getNodeChild(node, i));
+  if (node != tree.getRoot()) tree.pruneNode(node);
+}
+
 }  // namespace
 
 VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config) {
@@ -318,7 +327,7 @@ void VoxelWorld::saveBt(const fs::path& bt) const {
             tree.setNodeValue(keyOf(g0 + Eigen::Vector3i(x, y, z)), occupied, true);  // lazy: inner nodes below
   });
   tree.updateInnerOccupancy();
-  tree.prune();
+  if (tree.getRoot() != nullptr) pruneAll(tree, tree.getRoot());
   writeFileAtomicallyVia(bt, [&](const fs::path& tmp) {
     // writeBinaryConst: the tree holds only occupied, pruned leaves, already at max likelihood.
     if (!tree.writeBinaryConst(tmp.string())) throw std::runtime_error("OctoMap could not write " + bt.string());
