@@ -56,7 +56,7 @@ void writeObstacleMap(const std::vector<planning::Obstacle>& obstacles, const pl
   planning::VoxelWorldConfig cfg;
   cfg.resolution = resolution_m;
   cfg.threat = threat;
-  cfg.eager_distance_field = false;  // only saved here: no distance queries
+  cfg.eager_distance_field = false;  // only saved here: no distance queries, no field
   cfg.validate();
   const auto world = planning::VoxelWorld::fromObstacles(obstacles, bounds, cfg);
   world.saveBt(bt);

@@ -43,7 +43,9 @@ planning::Aabb mapBounds(const std::vector<planning::Obstacle>& obstacles, const
 
 // Rasterises the obstacles into an OctoMap (planning::VoxelWorld::fromObstacles: every voxel the
 // obstacles touch is occupied, with its class and confidence) and writes `bt` atomically, plus the
-// VoxelWorld class sidecar next to it. Throws std::runtime_error naming the path on failure.
+// VoxelWorld class sidecar next to it. Sparse: only 8^3 bricks an obstacle meets are stored, a brick
+// inside one becomes a single OctoMap node, and no distance field is built, so a kilometre box
+// costs what its obstacles do. Throws std::runtime_error naming the path on failure.
 void writeObstacleMap(const std::vector<planning::Obstacle>& obstacles, const planning::Aabb& bounds,
                       const std::filesystem::path& bt, double resolution_m = 0.2,
                       const ThreatConfig& threat = {});
