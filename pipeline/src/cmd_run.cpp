@@ -95,6 +95,7 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;
   std::string planner = "gapf";
   int frame_step = 1;
+  std::string keyframes;
   double safety_radius = 0.3;
   double map_margin = RunConfig{}.map_margin_m;
   bool quiet = false, force = false, timings = true;
@@ -114,6 +115,14 @@ int runCommand(const RunOptions& o) {
   planning::makePlanner(cfg.planner, cfg.planners);  // an unknown planner fails before any work
   cfg.frame_step = o.frame_step;
   if (cfg.frame_step < 1) throw UserError("--frame-step must be >= 1");
+  if (!o.keyframes.empty()) {
+    if (o.frame_step > 1) throw UserError("give either --keyframes or --frame-step (= --keyframes step:K), not both");
+    try {
+      cfg.keyframes = parseKeyframes(o.keyframes);
+    } catch (const std::invalid_argument& e) {
+      throw UserError(e.what());
+    }
+  }
   cfg.safety_radius = o.safety_radius;
   if (!(o.safety_radius >= 0.0)) throw UserError("--safety-radius must be >= 0");
   cfg.map_margin_m = o.map_margin;
@@ -223,7 +232,10 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--map-margin", o->map_margin,
                   "Extra distance [m] the path keeps from mapped obstacles, which are estimates")->capture_default_str();
   sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)");
-  sub->add_option("--frame-step", o->frame_step, "Use every k-th frame")->capture_default_str();
+  sub->add_option("--frame-step", o->frame_step, "Use every k-th frame (the same as --keyframes step:K)")->capture_default_str();
+  sub->add_option("--keyframes", o->keyframes,
+                  "Frames to detect: auto (by motion: moved > B m, turned > T deg, footprint overlap < O; auto:B,T,O sets them), all, "
+                  "step:K (default auto)");
   sub->add_option("--shard", o->shard, "k/n: process only the sequences of shard k of n (Slurm/Kubernetes array jobs)");
   sub->add_option("--export", o->exports, "Also write OUT/<sequence>/path.<ext> in these formats: plan,wpl,geojson,kml,csv,html");
   sub->add_flag("--quiet", o->quiet, "No progress and no summary");

@@ -8,6 +8,7 @@
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "gapf/pipeline/keyframes.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
@@ -139,6 +140,13 @@ class Progress {
                  std::string(static_cast<size_t>(width - filled), '.').c_str(), done, total);
     std::fflush(stderr);
   }
+  // Frames read (decoded or grabbed past), frames detected of those planned, time left.
+  void keyframes(int read, int total, int detected, int planned, double eta_s) {
+    if (!enabled_) return;
+    std::fprintf(stderr, "\r%s frames read %d/%d, detected %d/%d, %s left   ", prefix_.c_str(), read, total, detected,
+                 std::max(planned, detected), eta_s >= 0 ? (std::to_string(static_cast<int>(eta_s + 0.5)) + " s").c_str() : "?");
+    std::fflush(stderr);
+  }
   void stage(const char* what) {
     if (!enabled_) return;
     std::fprintf(stderr, "\r%s %-50s", prefix_.c_str(), what);
@@ -234,11 +242,17 @@ class FrameSource {
     if (isVideo()) return in_.video.filename().string() + "#" + std::to_string(i);
     return files_[static_cast<size_t>(i)].filename().string();
   }
+  bool has(int i) const { return isVideo() ? total_ <= 0 || i < total_ : i < total_; }
+  // Past frame i without decoding it (a video's grab(): demuxed, not decoded). False at the end.
+  bool skip(int i) {
+    if (isVideo()) return (total_ <= 0 || i < total_) && (cap_.grab() || total_ > 0);
+    return i < total_;
+  }
   // False at the end of a video. An unreadable frame gives an empty image.
   bool read(int i, cv::Mat& bgr) {
     if (isVideo()) {
       if (total_ > 0 && i >= total_) return false;
-      if (!cap_.read(bgr)) {
+      if (!cap_.grab() || !cap_.retrieve(bgr)) {
         if (total_ <= 0) return false;  // unknown length: the stream ended
         bgr.release();
       }
@@ -294,22 +308,40 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   std::vector<Vec3> camera_positions;
   mapping::FusionConfig fusion = cfg.fusion;
   fusion.threat = cfg.threat;
+  auto poseOf = [&](int i) -> std::optional<mapping::FramePose> {
+    if (cfg.fixed_pose) return track.poses().front();
+    if (frames.isVideo()) return fps > 0 ? track.forVideoFrame(i, fps) : track.findIndex(i + 1);
+    if (by_name) return track.findFrame(frames.name(i));
+    return track.findIndex(srt ? i + 1 : i);  // SRT blocks count from 1, pose-file indices from 0
+  };
+  // Keyframes are chosen from the telemetry before decoding (keyframes.hpp); --frame-step K is step:K.
+  KeyframeConfig key_cfg = cfg.keyframes;
+  if (cfg.frame_step > 1) {
+    key_cfg.rule = KeyframeConfig::Rule::Step;
+    key_cfg.step = cfg.frame_step;
+  }
+  key_cfg.ground_z = cfg.lift.ground_z;
+  KeyframeSelector keys(key_cfg, !cfg.fixed_pose);
+  KeyframeEta eta;
   cv::Mat bgr;
   for (int i = 0;; ++i) {
     auto t0 = Clock::now();
+    const auto t_frame = t0;
+    if (!frames.has(i)) break;
+    const std::optional<mapping::FramePose> pose = poseOf(i);
+    if (!keys.candidate(i) || (pose && pose->p_W && !keys.wants(*pose))) {
+      if (!frames.skip(i)) break;
+      eta.skipped(since(t0));
+      if (progress && i % 30 == 0) progress->keyframes(i + 1, report.frames_total, report.frames_used, eta.planned, eta.left(i + 1, report.frames_total));
+      continue;
+    }
     if (!frames.read(i, bgr)) break;
-    if (i % std::max(1, cfg.frame_step) != 0) continue;
     const std::string name = frames.name(i);
     if (bgr.empty()) {
       report.detect_s += since(t0);
       skip(name, "unreadable image");
       continue;
     }
-    std::optional<mapping::FramePose> pose;
-    if (cfg.fixed_pose) pose = track.poses().front();
-    else if (frames.isVideo()) pose = fps > 0 ? track.forVideoFrame(i, fps) : track.findIndex(i + 1);
-    else if (by_name) pose = track.findFrame(name);
-    else pose = track.findIndex(srt ? i + 1 : i);  // SRT blocks count from 1, pose-file indices from 0
     if (!pose || !pose->p_W) {
       report.detect_s += since(t0);
       skip(name, "no telemetry for this frame in " + (telemetry_source.empty() ? std::string("the fixed pose") : telemetry_source.string()));
@@ -338,7 +370,12 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     mapper->addFrame(i, T_W_C, kept);
     ++report.frames_used;
     report.mapping_s += since(t0);
-    if (progress) progress->frames(i + 1, report.frames_total);
+    keys.setCamera(*camera);
+    keys.accept(i, *pose);
+    eta.detected(since(t_frame));
+    if (progress && eta.planned < 0 && report.frames_total > 0)
+      eta.planned = report.frames_used + plannedKeyframes(keys, i + 1, report.frames_total, poseOf);
+    if (progress) progress->keyframes(i + 1, report.frames_total, report.frames_used, eta.planned, eta.left(i + 1, report.frames_total));
   }
   if (report.frames_used == 0)
     throw UserError("sequence '" + in.name + "': no usable frame (" + std::to_string(report.frames_skipped) + " skipped" +
@@ -388,7 +425,8 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
                 {"frames_used", report.frames_used},
                 {"frames_skipped", report.frames_skipped},
                 {"skipped", skipped},
-                {"frame_step", cfg.frame_step}}},
+                {"frame_step", cfg.frame_step},
+                {"keyframes", keys.toJson()}}},
               {"model",
                {{"file", model.path.string()},
                 {"input_size", {model.input_size.width, model.input_size.height}},

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages gapf needs that are missing (run as root).
 #   install-deps.sh          build + run dependencies
-#   install-deps.sh --tests  also what the test suite needs (gdal-bin for ogrinfo, chromium)
+#   install-deps.sh --tests  also what the test suite needs (gdal-bin for ogrinfo, chromium; slurm-wlm,
+#                            munge and python3-yaml for the one-node Slurm test, tests/cluster/)
 set -euo pipefail
 
 packages=(
@@ -12,7 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev libompl-dev
 )
 if [[ "${1:-}" == "--tests" ]]; then
-  packages+=(gdal-bin chromium)
+  packages+=(gdal-bin chromium slurm-wlm munge python3-yaml)
 fi
 
 missing=()

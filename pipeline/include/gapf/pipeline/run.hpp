@@ -7,6 +7,7 @@
 #include "gapf/mapping/geo.hpp"
 #include "gapf/mapping/lifting.hpp"
 #include "gapf/mapping/telemetry.hpp"
+#include "gapf/pipeline/keyframes.hpp"
 #include "gapf/planning/config.hpp"
 #include "gapf/planning/scenario.hpp"
 
@@ -67,7 +68,8 @@ struct RunConfig {
   mapping::FusionConfig fusion{};
   double map_resolution_m = 0.2;
   double bounds_margin_m = 5.0;
-  int frame_step = 1;  // use every k-th frame
+  int frame_step = 1;  // use every k-th frame (> 1: overrides keyframes with step:k)
+  KeyframeConfig keyframes{};  // which frames are detected (--keyframes, default auto)
 
   bool timings = true;  // false: leave seconds out of path.json (byte-identical reruns)
   std::vector<std::string> exports;  // formats for gapf export, written beside path.json
