@@ -3,7 +3,7 @@
 // with grab(), and `gapf run --keyframes auto` against `all` on a rendered 30 fps flight.
 //
 // The flight test renders a short 30 fps flight in CI (150 frames at 10 m/s). The measurement in
-// pipeline/README.md ("Keyframes") ran the same test over a 900-frame flight:
+// pipeline/README-keyframes.md ("Keyframes") ran the same test over a 900-frame flight:
 //   bash tools/bench/keyframes-30fps.sh
 // (GAPF_KEYFRAMES_FLIGHT=DIR uses a flight rendered beforehand instead of rendering one).
 #include "gapf_cli.hpp"
@@ -357,7 +357,7 @@ void print(const char* rule, const Figures& f) {
 
 }  // namespace
 
-// The tolerances the auto defaults are held to (pipeline/README.md, "Keyframes"): against using
+// The tolerances the auto defaults are held to (pipeline/README-keyframes.md, "Keyframes"): against using
 // every frame, recall at most 0.10 lower, median position error at most 0.5 m higher, true
 // clearance at most 0.5 m lower and never below the safety radius; at most 1 frame in 5 detected.
 TEST(KeyframeFlight, AutoKeepsRecallErrorAndClearanceOfAllFramesAt30Fps) {

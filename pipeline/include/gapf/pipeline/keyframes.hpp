@@ -1,6 +1,6 @@
 #pragma once
 // Which frames of a sequence `gapf run` detects (`--keyframes auto|all|step:K`), chosen from the
-// telemetry alone, before any pixel is decoded (pipeline/README.md, "Keyframes").
+// telemetry alone, before any pixel is decoded (pipeline/README-keyframes.md, "Keyframes").
 //
 // auto: a frame is a keyframe when, since the last keyframe, the camera has moved more than
 // max_distance_m, or turned more than max_turn_deg (heading or gimbal pitch), or the overlap
@@ -23,7 +23,7 @@ struct KeyframeConfig {
   enum class Rule { Auto, All, Step };
   Rule rule = Rule::Auto;
   int step = 1;  // Step: every step-th frame (index % step == 0)
-  // Auto thresholds. Defaults measured on rendered 30 fps flights (pipeline/README.md,
+  // Auto thresholds. Defaults measured on rendered 30 fps flights (pipeline/README-keyframes.md,
   // "Keyframes"): at 10 m/s the distance rule takes 1 frame in 6.
   double max_distance_m = 1.8;
   double max_turn_deg = 10.0;

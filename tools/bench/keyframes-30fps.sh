@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# `gapf run --keyframes auto` against `all` on a rendered 900-frame, 30 fps flight (30 s at 3 m/s,
+# 90 m: a longer line makes gapf run's voxel map exceed its cell limit; 640x360; over the bundled
+# sample's world, seed 3, so its mission fits), scored against the ground truth:
+# frames detected, frames/s end to end, recall, median position error, true clearance. Both runs
+# use the 320 model (models/gapf-yolov8n-320.onnx) to keep the all-frames run affordable.
+# The flight is rendered once into DIR (default /tmp/gapf-flight-900) and not kept in the repo.
+#   usage: tools/bench/keyframes-30fps.sh [BUILD_DIR] [DIR]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+build=${1:-$root/build}
+dir=${2:-/tmp/gapf-flight-900}
+if [[ ! -s $dir/flight/gt_boxes.jsonl ]]; then
+  "$build/tools/scene/gapf-render" sequence --out "$dir/flight" --frames 900 --fps 30 --speed 3 \
+    --width 640 --height 360 --supersample 1 --seed 3
+fi
+GAPF_KEYFRAMES_FLIGHT=$dir/flight "$build/tests/pipeline/pipeline_test_keyframes" \
+  --gtest_filter='KeyframeFlight.*'
