@@ -25,6 +25,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -349,7 +350,7 @@ Figures runAndScore(const fs::path& seq, const fs::path& out, const std::string&
 }
 
 void print(const char* rule, const Figures& f) {
-  std::printf("[ figures  ] %-5s detected %4d of %4d frames in %6.1f s (%.1f frames/s end to end): recall %.2f (%d of %d), "
+  std::printf("[ figures  ] %-15s detected %4d of %4d frames in %6.1f s (%.1f frames/s end to end): recall %.2f (%d of %d), "
               "median position error %.2f m, true clearance %.3f m (%s), %s\n",
               rule, f.detected, f.frames_total, f.wall_s, f.wall_s > 0 ? f.frames_total / f.wall_s : 0.0, f.recall, f.found,
               f.in_view, f.median_error_m, f.clearance_m, f.path_clear ? "clear" : "NOT clear", f.status.c_str());
@@ -377,6 +378,12 @@ TEST(KeyframeFlight, AutoKeepsRecallErrorAndClearanceOfAllFramesAt30Fps) {
   print("all", all);
   print("auto", autok);
   if (autok.wall_s > 0) std::printf("[ figures  ] auto speed-up over all frames: %.2fx end to end\n", all.wall_s / autok.wall_s);
+  // GAPF_KEYFRAMES_SWEEP="auto:B,T,O ...": more rules, figures only (how the defaults were chosen).
+  if (const char* sweep = std::getenv("GAPF_KEYFRAMES_SWEEP")) {
+    std::stringstream ss(sweep);
+    std::string rule;
+    for (int k = 0; ss >> rule; ++k) print(rule.c_str(), runAndScore(seq, dir / ("sweep" + std::to_string(k)), rule));
+  }
   ASSERT_EQ(all.frames_total, autok.frames_total);
   ASSERT_GT(all.in_view, 0);
   EXPECT_EQ(all.detected, all.frames_total);
