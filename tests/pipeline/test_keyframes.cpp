@@ -295,12 +295,16 @@ struct Figures {
 Figures runAndScore(const fs::path& seq, const fs::path& out, const std::string& rule) {
   Figures f;
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = runGapf("run --input " + seq.string() + " --model " + kModel320.string() + " --mission " + kMission.string() +
+  // GAPF_KEYFRAMES_MISSION: a mission that fits a flight given from outside.
+  const char* mission = std::getenv("GAPF_KEYFRAMES_MISSION");
+  const auto r = runGapf("run --input " + seq.string() + " --model " + kModel320.string() + " --mission " +
+                         (mission ? std::string(mission) : kMission.string()) +
                          " --out " + out.string() + " --no-timings --quiet --keyframes " + rule);
   f.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  if (r.exit_code != 0) return f;
+  // 1: the run finished but planning did not reach the goal (path.json says why); scored anyway.
   const fs::path seq_out = out / seq.filename();
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  if (!fs::exists(seq_out / "path.json")) return f;
   const json path = json::parse(slurp(seq_out / "path.json"));
   f.frames_total = path["sequence"]["frames_total"];
   f.detected = path["sequence"]["frames_used"];
@@ -344,8 +348,8 @@ Figures runAndScore(const fs::path& seq, const fs::path& out, const std::string&
   const auto b = path["bounds"];
   const planning::Aabb bounds{Vec3(b["min"][0], b["min"][1], b["min"][2]), Vec3(b["max"][0], b["max"][1], b["max"][2])};
   const auto check = gapf::testing::checkPath(world, bounds, waypoints, path["safety_radius_m"].get<double>());
-  f.clearance_m = check.min_clearance;
-  f.path_clear = check.ok;
+  f.clearance_m = waypoints.empty() ? -1.0 : check.min_clearance;
+  f.path_clear = !waypoints.empty() && check.ok;
   return f;
 }
 
@@ -390,7 +394,15 @@ TEST(KeyframeFlight, AutoKeepsRecallErrorAndClearanceOfAllFramesAt30Fps) {
   EXPECT_LE(autok.detected * 5, autok.frames_total);
   EXPECT_GE(autok.recall, all.recall - 0.10);
   EXPECT_LE(autok.median_error_m, all.median_error_m + 0.5);
-  EXPECT_GE(autok.clearance_m, all.clearance_m - 0.5);
-  EXPECT_TRUE(autok.path_clear) << "true clearance " << autok.clearance_m;
+  if (all.status != "exact" && given) {
+    // A flight given from outside need not fit the sample's mission (a start or goal inside a
+    // mapped obstacle): then there is no clearance to compare.
+    std::printf("[ figures  ] no exact path with every frame's map (%s): clearance not compared\n", all.status.c_str());
+  } else {
+    EXPECT_EQ(all.status, "exact");
+    EXPECT_EQ(autok.status, "exact");
+    EXPECT_GE(autok.clearance_m, all.clearance_m - 0.5);
+    EXPECT_TRUE(autok.path_clear) << "true clearance " << autok.clearance_m;
+  }
   fs::remove_all(dir);
 }

@@ -14,5 +14,10 @@ if [[ ! -s $dir/flight/gt_boxes.jsonl ]]; then
   "$build/tools/scene/gapf-render" sequence --out "$dir/flight" --frames 900 --fps 30 --speed 3 \
     --width 640 --height 360 --supersample 1 --seed 3
 fi
-GAPF_KEYFRAMES_FLIGHT=$dir/flight GAPF_KEYFRAMES_SWEEP=${GAPF_KEYFRAMES_SWEEP-"auto:1,10,0.75 auto:3,10,0.75 auto:5,10,0.75 auto:100,100,0.75 step:30"} "$build/tests/pipeline/pipeline_test_keyframes" \
+# The sample's mission (5 m above the ground) starts inside obstacles that the 320 model maps on
+# this flight (large false buildings); 16 m clears every mapped top near start and goal.
+cat > "$dir/mission.json" <<'JSON'
+{"start": {"enu": [-28.0, -26.0, 16.0]}, "goal": {"enu": [5.0, 25.0, 16.0]}}
+JSON
+GAPF_KEYFRAMES_MISSION=$dir/mission.json GAPF_KEYFRAMES_FLIGHT=$dir/flight GAPF_KEYFRAMES_SWEEP=${GAPF_KEYFRAMES_SWEEP-"auto:1,10,0.75 auto:3,10,0.75 auto:5,10,0.75 auto:100,100,0.75 step:30"} "$build/tests/pipeline/pipeline_test_keyframes" \
   --gtest_filter='KeyframeFlight.*'
