@@ -331,7 +331,9 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     const std::optional<mapping::FramePose> pose = poseOf(i);
     if (!keys.candidate(i) || (pose && pose->p_W && !keys.wants(*pose))) {
       if (!frames.skip(i)) break;
-      eta.skipped(since(t0));
+      const double passed_s = since(t0);
+      report.detect_s += passed_s;  // reading is part of the detect stage, as for keyframes
+      eta.skipped(passed_s);
       if (progress && i % 30 == 0) progress->keyframes(i + 1, report.frames_total, report.frames_used, eta.planned, eta.left(i + 1, report.frames_total));
       continue;
     }
