@@ -10,6 +10,7 @@
 #include "independent_checker.hpp"
 #include "scene_truth.hpp"
 
+#include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/pipeline/keyframes.hpp"
 
@@ -405,4 +406,41 @@ TEST(KeyframeFlight, AutoKeepsRecallErrorAndClearanceOfAllFramesAt30Fps) {
     EXPECT_TRUE(autok.path_clear) << "true clearance " << autok.clearance_m;
   }
   fs::remove_all(dir);
+}
+
+TEST(KeyframeCli, FrameStepIsStepKAndBadValuesAreUsageErrors) {
+  const fs::path sample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
+  const std::string dir = tempDir("cli");
+  const std::string common = "run --input " + sample.string() + " --model " + kModel320.string() + " --mission " + kMission.string() +
+                             " --no-timings --quiet --out " + dir;
+  const auto bad = runGapf(common + " --keyframes step:0");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--keyframes"), std::string::npos) << bad.output;
+  const auto both = runGapf(common + " --keyframes all --frame-step 2");
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_NE(both.output.find("not both"), std::string::npos) << both.output;
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "flight-01"));  // nothing written on a usage error
+
+  const auto step = runGapf(common + " --frame-step 13");
+  ASSERT_EQ(step.exit_code, 0) << step.output;
+  const json path = json::parse(slurp(fs::path(dir) / "flight-01/path.json"));
+  EXPECT_EQ(path["sequence"]["frame_step"], 13);
+  EXPECT_EQ(path["sequence"]["keyframes"]["rule"], "step:13");
+  EXPECT_EQ(path["sequence"]["keyframes"]["frames"], (std::vector<int>{0, 13, 26, 39}));
+  EXPECT_EQ(path["sequence"]["frames_used"], 4);
+  fs::remove_all(dir);
+}
+
+// The bundled sample flies 2 m between frames (4 m/s at 2 fps), above B = 1.8 m: auto detects
+// every frame, so the sample's figures (README, SampleRun) are those of all frames.
+TEST(KeyframeSample, DefaultAutoKeepsEveryFrameOfTheBundledSample) {
+  const mapping::TelemetryTrack track = mapping::loadPoseFile(fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01/poses.jsonl");
+  ASSERT_EQ(track.poses().size(), 40u);
+  KeyframeSelector s(KeyframeConfig{});
+  s.setCamera(mapping::loadCameraFile(fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01/camera.json"));
+  ASSERT_TRUE(track.poses().back().p_W.has_value());
+  EXPECT_EQ(select(s, track.poses()).size(), 40u);
+  KeyframeSelector longer(parseKeyframes("auto:2.5,10,0.75"));
+  longer.setCamera(mapping::loadCameraFile(fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01/camera.json"));
+  EXPECT_EQ(select(longer, track.poses()).size(), 20u);  // every other frame
 }
