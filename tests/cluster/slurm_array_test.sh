@@ -102,7 +102,7 @@ echo "cluster up: $HOST, slurmctld port $CTLD_PORT, slurmd port $SLURMD_PORT"
 # The batch: 4 short flights over the sample's world (so its mission fits), at 4 altitudes.
 # seq-c, the second of array task 1, is the longest: the task is cancelled while on it.
 B=$T/batch
-frames=(8 8 30 8)
+frames=(8 8 60 8)
 alts=(26 30 34 38)
 for k in 0 1 2 3; do
   name=seq-$(printf "\\x$(printf %x $((97 + k)))")
