@@ -218,6 +218,22 @@ void writeSequence(const SequenceConfig& cfg) {
   // The viewed ground track is centred on the area centre.
   const Vec3 centre = world.area.centre();
   const Vec3 start = Vec3(centre.x(), centre.y(), cfg.altitude) - fwd * (0.5 * length + look_ahead);
+  // A turning flight: heading theta(t) = h + w t, position from the closed-form integral of the
+  // velocity v (sin theta, cos theta); shifted so the mean viewed ground point is the area centre.
+  const double w = cfg.turn_rate_deg_s * kDegToRad;
+  auto arc = [&](double t) {
+    const double th = h + w * t;
+    return Vec3(cfg.speed / w * (std::cos(h) - std::cos(th)), cfg.speed / w * (std::sin(th) - std::sin(h)), cfg.altitude);
+  };
+  Vec3 arc_shift = Vec3::Zero();
+  if (w != 0.0) {
+    for (int i = 0; i < cfg.frames; ++i) {
+      const double th = h + w * i / cfg.fps;
+      arc_shift += arc(i / cfg.fps) + look_ahead * Vec3(std::sin(th), std::cos(th), 0.0);
+    }
+    arc_shift = Vec3(centre.x(), centre.y(), 0.0) - arc_shift / cfg.frames;
+    arc_shift.z() = 0.0;
+  }
 
   fs::create_directories(cfg.out / "frames");
   saveWorld(cfg.out / "world.json", world);
@@ -228,8 +244,8 @@ void writeSequence(const SequenceConfig& cfg) {
   for (int i = 0; i < cfg.frames; ++i) {
     const double t = i / cfg.fps;
     PoseAngles pose;
-    pose.p_W = start + fwd * (cfg.speed * t);
-    pose.heading_deg = std::fmod(cfg.heading_deg + 360.0, 360.0);
+    pose.p_W = w != 0.0 ? Vec3(arc(t) + arc_shift) : Vec3(start + fwd * (cfg.speed * t));
+    pose.heading_deg = std::fmod(std::fmod(cfg.heading_deg + cfg.turn_rate_deg_s * (w != 0.0 ? t : 0.0), 360.0) + 360.0, 360.0);
     pose.pitch_deg = cfg.pitch_deg;
     pose.roll_deg = 0.0;
     const Transform T_W_C = cameraPose(pose.p_W, pose.heading_deg, pose.pitch_deg, pose.roll_deg);

@@ -45,6 +45,7 @@ void addSequence(CLI::App& app, SequenceConfig& c, std::string& home) {
   cmd->add_option("--heading", c.heading_deg, "flight and camera heading [deg from north]")->capture_default_str();
   cmd->add_option("--speed", c.speed, "ground speed [m/s]")->capture_default_str();
   cmd->add_option("--fps", c.fps, "frames per second")->capture_default_str();
+  cmd->add_option("--turn-rate", c.turn_rate_deg_s, "constant turn [deg/s, clockwise]: an arc instead of a line")->capture_default_str();
   cmd->add_option("--home", home, "home point lat,lon,alt (WGS84, alt ellipsoidal)")->capture_default_str();
   cmd->add_option("--supersample", c.supersample)->capture_default_str();
   cmd->add_option("--threads", c.threads, "shading threads per frame")->capture_default_str();

@@ -55,6 +55,9 @@ struct SequenceConfig {
   double pitch_deg = -70.0;
   double heading_deg = 45.0;  // flight direction (and camera heading)
   double speed = 4.0;         // m/s along the flight line
+  // Constant turn [deg/s, clockwise seen from above]: the flight is an arc, the camera heading
+  // follows the flight direction. 0 = the straight line (unchanged output).
+  double turn_rate_deg_s = 0.0;
   double fps = 2.0;           // frames per second of the sequence
   double home_lat = 47.397742, home_lon = 8.545594, home_alt = 488.0;  // home point (WGS84)
   int jpeg_quality = 92;
