@@ -132,14 +132,6 @@ class Progress {
   void sequence(int i, int n, const std::string& name) {
     prefix_ = "[" + std::to_string(i) + "/" + std::to_string(n) + "] " + name;
   }
-  void frames(int done, int total) {
-    if (!enabled_) return;
-    const int width = 30;
-    const int filled = total > 0 ? done * width / total : 0;
-    std::fprintf(stderr, "\r%s [%s%s] %d/%d frames", prefix_.c_str(), std::string(static_cast<size_t>(filled), '#').c_str(),
-                 std::string(static_cast<size_t>(width - filled), '.').c_str(), done, total);
-    std::fflush(stderr);
-  }
   // Frames read (decoded or grabbed past), frames detected of those planned, time left.
   void keyframes(int read, int total, int detected, int planned, double eta_s) {
     if (!enabled_) return;
