@@ -36,6 +36,12 @@ void validate(const MappingConfig& c) {
     throw std::invalid_argument("mapping config: lift.min_uncut_edges must be in [0, 4]");
   if (c.lift.partial_building_min_uncut_edges < 0 || c.lift.partial_building_min_uncut_edges > 4)
     throw std::invalid_argument("mapping config: lift.partial_building_min_uncut_edges must be in [0, 4]");
+  nonneg(c.fusion.uncertainty.pose.gps_sigma_m, "fusion.gps_sigma_m");
+  nonneg(c.fusion.uncertainty.pose.heading_sigma_deg, "fusion.heading_sigma_deg");
+  nonneg(c.fusion.uncertainty.pose.altitude_sigma_m, "fusion.altitude_sigma_m");
+  nonneg(c.fusion.uncertainty.lift_sigma_m, "fusion.lift_sigma_m");
+  nonneg(c.fusion.uncertainty.lift_sigma_per_m, "fusion.lift_sigma_per_m");
+  nonneg(c.fusion.uncertainty.interval_sigmas, "fusion.interval_sigmas");
   if (c.fusion.confidence_top_k < 1) throw std::invalid_argument("mapping config: fusion.confidence_top_k must be >= 1");
   positive(c.fusion.threat.rho0, "fusion.rho0");
   if (!(c.fusion.threat.tau_floor > 0.0 && c.fusion.threat.tau_floor <= 1.0))

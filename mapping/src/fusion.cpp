@@ -1,5 +1,7 @@
 #include "gapf/mapping/fusion.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +20,11 @@ ObstacleFuser::ObstacleFuser(FusionConfig cfg) : cfg_(std::move(cfg)) {
     throw std::invalid_argument("fusion: outlier_mads must be positive, outlier_floor_m >= 0");
   if (!(cfg_.truncated_weight > 0.0 && cfg_.truncated_weight <= 1.0))
     throw std::invalid_argument("fusion: truncated_weight must be in (0, 1]");
+  const UncertaintyModel& u = cfg_.uncertainty;
+  if (!(u.pose.gps_sigma_m >= 0.0) || !(u.pose.heading_sigma_deg >= 0.0) || !(u.pose.altitude_sigma_m >= 0.0))
+    throw std::invalid_argument("fusion: gps_sigma_m, heading_sigma_deg and altitude_sigma_m must be >= 0");
+  if (!(u.lift_sigma_m >= 0.0) || !(u.lift_sigma_per_m >= 0.0) || !(u.interval_sigmas >= 0.0))
+    throw std::invalid_argument("fusion: lift_sigma_m, lift_sigma_per_m and interval_sigmas must be >= 0");
 }
 
 double ObstacleFuser::Track::height() const {
@@ -83,6 +90,59 @@ void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
     tr.weights.push_back(w);
     tr.last_frame = o.frame_index;
   }
+}
+
+ObstacleUncertainty ObstacleFuser::uncertaintyOf(const Track& tr, const std::vector<bool>& keep,
+                                                 const LiftedObservation& fused, const UncertaintyModel& u) {
+  // README, "Uncertainty". Horizontal: pose noise moves all feet of a view together, and real GPS
+  // and compass errors drift slowly, so their share is NOT averaged down over the views (the
+  // weighted mean of the per-view covariances). The views' own scatter is averaged (standard
+  // error of the weighted mean), plus a per-view lifting floor that one or two views cannot show.
+  const double sg2 = u.pose.gps_sigma_m * u.pose.gps_sigma_m;
+  const double sh = u.pose.heading_sigma_deg * M_PI / 180.0;
+  Eigen::Matrix2d pose = Eigen::Matrix2d::Zero(), scatter = Eigen::Matrix2d::Zero();
+  double w_sum = 0, w2_sum = 0, lift = 0, zrel = 0, h_var = 0, w_h = 0;
+  const Eigen::Vector2d mean = fused.foot_W.head<2>();
+  for (std::size_t i = 0; i < tr.members.size(); ++i) {
+    if (!keep[i]) continue;
+    const auto& m = tr.members[i];
+    const double w = tr.weights[i];
+    const Eigen::Vector2d d = (m.foot_W - m.camera_W).head<2>();  // camera -> foot, horizontal
+    const Eigen::Vector2d d_perp(-d.y(), d.x());                  // a heading error turns d
+    const double cam_agl = std::max(1.0, m.camera_W.z() - m.foot_W.z());
+    const double s_rel = u.pose.altitude_sigma_m / cam_agl;       // a height error scales d
+    pose += w * (sg2 * Eigen::Matrix2d::Identity() + sh * sh * d_perp * d_perp.transpose() +
+                 s_rel * s_rel * d * d.transpose());
+    const Eigen::Vector2d e = m.foot_W.head<2>() - mean;
+    scatter += w * e * e.transpose();
+    const double sl = u.lift_sigma_m + u.lift_sigma_per_m * m.range_m;
+    lift += w * sl * sl;
+    zrel += w * s_rel * s_rel;
+    if (m.height_measured == fused.height_measured) {
+      h_var += w * (m.height - fused.height) * (m.height - fused.height);
+      w_h += w;
+    }
+    w_sum += w;
+    w2_sum += w * w;
+  }
+  const double n_eff = w_sum * w_sum / w2_sum;  // effective number of views
+  ObstacleUncertainty out;
+  out.foot_z_m = fused.foot_W.z();
+  out.position_cov_m2 = pose / w_sum + scatter / w_sum / n_eff + (lift / w_sum) * Eigen::Matrix2d::Identity();
+  out.sigma_h_m = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(out.position_cov_m2).eigenvalues().maxCoeff()));
+  // Vertical: the scatter of the heights (standard error), and the altitude error, which scales
+  // the whole view and hence the height.
+  const double h = fused.height;
+  out.sigma_v_m = std::sqrt((w_h > 0 ? h_var / w_h / n_eff : 0.0) + h * h * zrel / w_sum);
+  const auto c = static_cast<std::size_t>(tr.cls);
+  if (fused.height_measured) {
+    out.height_lower_m = std::max(0.1, h - u.top_below_m[c] - u.interval_sigmas * out.sigma_v_m);
+    out.height_upper_m = h + u.top_above_m[c] + u.interval_sigmas * out.sigma_v_m;
+  } else {
+    out.height_lower_m = std::min(h, u.default_height_lower_m[c]);
+    out.height_upper_m = std::max(h, u.default_height_upper_m[c]);
+  }
+  return out;
 }
 
 std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
@@ -164,6 +224,7 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
     f.last_frame = tr.last_frame;
     f.position_spread_m = std::sqrt(std::max(0.0, xx / w_sum - mean.squaredNorm()));
     f.height_measured = fused.height_measured;
+    f.uncertainty = uncertaintyOf(tr, keep, fused, cfg_.uncertainty);
     out.push_back(std::move(f));
   }
   return out;

@@ -232,7 +232,9 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
     const std::string w = where + ": fusion";
     if (!f.is_object()) fail(w, "must be an object");
     rejectUnknown(f, {"gate_base_m", "gate_size_factor", "gate_range_factor", "min_observations",
-                      "confidence_top_k", "id_prefix", "rho0", "tau_floor", "truncated_weight", "outlier_mads", "outlier_floor_m", "range_scale_m"}, w);
+                      "confidence_top_k", "id_prefix", "rho0", "tau_floor", "truncated_weight", "outlier_mads", "outlier_floor_m", "range_scale_m",
+                      "gps_sigma_m", "heading_sigma_deg", "altitude_sigma_m", "lift_sigma_m", "lift_sigma_per_m",
+                      "interval_sigmas"}, w);
     FusionConfig& F = c.fusion;
     read(f, "gate_base_m", F.gate_base_m, w);
     read(f, "gate_size_factor", F.gate_size_factor, w);
@@ -246,6 +248,12 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
     read(f, "id_prefix", F.id_prefix, w);
     read(f, "rho0", F.threat.rho0, w);
     read(f, "tau_floor", F.threat.tau_floor, w);
+    read(f, "gps_sigma_m", F.uncertainty.pose.gps_sigma_m, w);
+    read(f, "heading_sigma_deg", F.uncertainty.pose.heading_sigma_deg, w);
+    read(f, "altitude_sigma_m", F.uncertainty.pose.altitude_sigma_m, w);
+    read(f, "lift_sigma_m", F.uncertainty.lift_sigma_m, w);
+    read(f, "lift_sigma_per_m", F.uncertainty.lift_sigma_per_m, w);
+    read(f, "interval_sigmas", F.uncertainty.interval_sigmas, w);
   }
   auto readAttitude = [&](const json& a, AttitudeDefaults& A, const std::string& w) {
     if (!a.is_object()) fail(w, "must be an object");
@@ -296,7 +304,7 @@ MappingConfig loadMappingConfig(const std::filesystem::path& path) {
 
 // ---- results ----------------------------------------------------------------------------------
 
-json fusedObstacleJson(const FusedObstacle& f, const std::optional<GeoFrame>& geo) {
+json fusedObstacleJson(const FusedObstacle& f, const std::optional<GeoFrame>& geo, const Inflation* inflation) {
   json j = planning::obstacleJson(f.obstacle, f.threat_distance);
   j["observations"] = f.observations;
   j["first_frame"] = f.first_frame;
@@ -307,12 +315,28 @@ json fusedObstacleJson(const FusedObstacle& f, const std::optional<GeoFrame>& ge
     const Geodetic g = geo->toGeodetic(f.obstacle.p_W);
     j["wgs84"] = {{"lat", g.lat_deg}, {"lon", g.lon_deg}, {"rel_alt", g.alt_m}};
   }
+  const ObstacleUncertainty& u = f.uncertainty;
+  const Eigen::Matrix2d& C = u.position_cov_m2;
+  j["uncertainty"] = {{"position_cov_m2", {{C(0, 0), C(0, 1)}, {C(1, 0), C(1, 1)}}},
+                      {"sigma_h_m", u.sigma_h_m},
+                      {"sigma_v_m", u.sigma_v_m},
+                      {"height_bounds_m", {u.height_lower_m, u.height_upper_m}},
+                      {"top_bounds_z_m", {u.foot_z_m + u.height_lower_m, u.foot_z_m + u.height_upper_m}}};
+  if (inflation)
+    j["inflation"] = {{"k", inflation->k},
+                      {"horizontal_m", inflation->horizontal_m},
+                      {"top_raise_m", inflation->top_raise_m},
+                      {"reduced", inflation->reduced}};
   return j;
 }
 
-json fusedObstaclesJson(const std::vector<FusedObstacle>& fused, const std::optional<GeoFrame>& geo) {
+json fusedObstaclesJson(const std::vector<FusedObstacle>& fused, const std::optional<GeoFrame>& geo,
+                        const std::vector<Inflation>* inflation) {
+  if (inflation && inflation->size() != fused.size())
+    throw std::invalid_argument("fusedObstaclesJson: one inflation per obstacle expected");
   json a = json::array();
-  for (const auto& f : fused) a.push_back(fusedObstacleJson(f, geo));
+  for (std::size_t i = 0; i < fused.size(); ++i)
+    a.push_back(fusedObstacleJson(fused[i], geo, inflation ? &(*inflation)[i] : nullptr));
   return a;
 }
 

@@ -464,6 +464,7 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   // as tall as its class usually is (err on the safe side).
   if (top_cut) obs.height = std::max(obs.height, h_default);
   obs.range_m = (obs.foot_W - c).head<2>().norm();
+  obs.camera_W = c;
   return LiftResult{obs, {}};
 }
 

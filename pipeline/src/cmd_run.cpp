@@ -97,6 +97,8 @@ struct RunOptions {
   int frame_step = 1;
   double safety_radius = 0.3;
   double map_margin = RunConfig{}.map_margin_m;
+  double gps_sigma = mapping::PoseNoise{}.gps_sigma_m, heading_sigma = mapping::PoseNoise{}.heading_sigma_deg;
+  double k_sigma = mapping::InflationConfig{}.k_sigma;
   bool quiet = false, force = false, timings = true;
 };
 
@@ -118,6 +120,12 @@ int runCommand(const RunOptions& o) {
   if (!(o.safety_radius >= 0.0)) throw UserError("--safety-radius must be >= 0");
   cfg.map_margin_m = o.map_margin;
   if (!(o.map_margin >= 0.0)) throw UserError("--map-margin must be >= 0");
+  if (!(o.gps_sigma >= 0.0)) throw UserError("--gps-sigma must be >= 0");
+  if (!(o.heading_sigma >= 0.0)) throw UserError("--heading-sigma must be >= 0");
+  if (!(o.k_sigma >= 0.0)) throw UserError("--k-sigma must be >= 0");
+  cfg.fusion.uncertainty.pose.gps_sigma_m = o.gps_sigma;
+  cfg.fusion.uncertainty.pose.heading_sigma_deg = o.heading_sigma;
+  cfg.inflation.k_sigma = o.k_sigma;
   cfg.timings = o.timings;
   if (!o.exports.empty()) {
     std::stringstream ss(o.exports);
@@ -221,7 +229,13 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--time-limit", o->time_limit, "Planning time budget per sequence [s] (default 10)");
   sub->add_option("--safety-radius", o->safety_radius, "UAV safety radius [m]")->capture_default_str();
   sub->add_option("--map-margin", o->map_margin,
-                  "Extra distance [m] the path keeps from mapped obstacles, which are estimates")->capture_default_str();
+                  "Extra distance [m] the path keeps from mapped obstacles, on top of their uncertainty")->capture_default_str();
+  sub->add_option("--gps-sigma", o->gps_sigma, "Horizontal GPS error of the telemetry, 1 sigma per axis [m] (default: consumer DJI)")
+      ->capture_default_str();
+  sub->add_option("--heading-sigma", o->heading_sigma, "Camera heading error of the telemetry, 1 sigma [deg] (default: consumer DJI)")
+      ->capture_default_str();
+  sub->add_option("--k-sigma", o->k_sigma, "The path keeps safety radius + k sigma from each obstacle's estimate")
+      ->capture_default_str();
   sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)");
   sub->add_option("--frame-step", o->frame_step, "Use every k-th frame")->capture_default_str();
   sub->add_option("--shard", o->shard, "k/n: process only the sequences of shard k of n (Slurm/Kubernetes array jobs)");

@@ -355,16 +355,23 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   std::vector<Vec3> points = camera_positions;
   points.push_back(start);
   points.push_back(goal);
-  const planning::Aabb bounds = mapping::mapBounds(obstacles, points, cfg.bounds_margin_m, cfg.lift.ground_z);
+  // Planning keeps safety radius + k sigma from each estimate and its top's upper bound (mapping
+  // README "Uncertainty"); start and goal stay free (inflation reduced there, flagged).
+  const mapping::InflatedMap inflated = mapping::inflateForPlanning(fused, cfg.inflation, {start, goal}, cfg.safety_radius + cfg.map_margin_m);
+  for (std::size_t i = 0; i < fused.size(); ++i)
+    if (inflated.inflation[i].reduced)
+      log::warn("sequence '{}': obstacle {} is inflated by k = {:.2f} instead of {} sigma: the start or goal lies near it",
+                in.name, fused[i].obstacle.id, inflated.inflation[i].k, cfg.inflation.k_sigma);
+  const planning::Aabb bounds = mapping::mapBounds(inflated.obstacles, points, cfg.bounds_margin_m, cfg.lift.ground_z);
   mapping::writeObstacleMap(obstacles, bounds, out_dir / "map.bt", cfg.map_resolution_m, cfg.threat);
-  const json obstacle_list = mapping::fusedObstaclesJson(fused, geo);
+  const json obstacle_list = mapping::fusedObstaclesJson(fused, geo, &inflated.inflation);
   writeFileAtomically(out_dir / "obstacles.json",
                       json{{"format", "gapf.obstacles"}, {"version", 1}, {"sequence", in.name}, {"obstacles", obstacle_list}}.dump(2) + "\n");
   report.mapping_s += since(t0);
 
   t0 = Clock::now();
   if (progress) progress->stage("planning");
-  const planning::PrimitiveWorld world(bounds, obstacles, cfg.threat);
+  const planning::PrimitiveWorld world(bounds, inflated.obstacles, cfg.threat);
   auto planner = planning::makePlanner(cfg.planner, cfg.planners);
   double margin = cfg.map_margin_m;
   if (margin > 0.0 && !(world.isFree(start, cfg.safety_radius + margin) && world.isFree(goal, cfg.safety_radius + margin))) {
@@ -402,6 +409,13 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
               {"seed", cfg.seed},
               {"safety_radius_m", cfg.safety_radius},
               {"map_margin_m", margin},
+              {"uncertainty",
+               {{"gps_sigma_m", cfg.fusion.uncertainty.pose.gps_sigma_m},
+                {"heading_sigma_deg", cfg.fusion.uncertainty.pose.heading_sigma_deg},
+                {"altitude_sigma_m", cfg.fusion.uncertainty.pose.altitude_sigma_m},
+                {"k_sigma", cfg.inflation.k_sigma},
+                {"top_upper_bound", cfg.inflation.use_top_bound},
+                {"reduced", static_cast<int>(std::count_if(inflated.inflation.begin(), inflated.inflation.end(), [](const auto& f) { return f.reduced; }))}}},
               {"bounds", {{"min", planning::toJson(bounds.min)}, {"max", planning::toJson(bounds.max)}}},
               {"start", endpointJson(start, geo)},
               {"goal", endpointJson(goal, geo)},

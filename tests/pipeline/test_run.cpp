@@ -166,8 +166,15 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   for (const auto& w : path["waypoints"]) waypoints.push_back({Vec3(w["enu"][0], w["enu"][1], w["enu"][2]), planning::Stage::Iapf});
   const auto b = path["bounds"];
   const planning::Aabb bounds{Vec3(b["min"][0], b["min"][1], b["min"][2]), Vec3(b["max"][0], b["max"][1], b["max"][2])};
-  // ... plus the map margin (default 1 m), which the sample's start and goal leave in force.
-  EXPECT_EQ(path["map_margin_m"].get<double>(), 1.0);
+  // ... plus the map margin, now 0 by default: each obstacle's uncertainty replaces it (issue 11),
+  // recorded per obstacle and never negative.
+  EXPECT_EQ(path["map_margin_m"].get<double>(), 0.0);
+  EXPECT_EQ(path["uncertainty"]["k_sigma"].get<double>(), 2.0);
+  for (const auto& o : path["obstacles"]) {
+    EXPECT_GE(o["uncertainty"]["sigma_h_m"].get<double>(), 1.5) << o["id"];  // at least the default GPS sigma
+    EXPECT_LE(o["uncertainty"]["height_bounds_m"][0].get<double>(), o["uncertainty"]["height_bounds_m"][1].get<double>());
+    EXPECT_GE(o["inflation"]["horizontal_m"].get<double>(), 0.0);
+  }
   const double kept = path["safety_radius_m"].get<double>() + path["map_margin_m"].get<double>();
   const auto check = gapf::testing::checkPath(fused, bounds, waypoints, kept);
   EXPECT_TRUE(check.ok) << "clearance to the mapped obstacles " << check.min_clearance << " < " << kept;
@@ -311,7 +318,7 @@ TEST_F(RunCli, NoReadableFrameIsFatal) {
 }
 
 TEST_F(RunCli, NegativeMarginsAreUsageErrors) {
-  for (const char* opt : {"--map-margin", "--safety-radius"}) {
+  for (const char* opt : {"--map-margin", "--safety-radius", "--gps-sigma", "--heading-sigma", "--k-sigma"}) {
     const CliResult r = runGapf(runArgs(kSample, dir_ / "out") + " " + opt + " -1");
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find(std::string(opt) + " must be >= 0"), std::string::npos) << r.output;

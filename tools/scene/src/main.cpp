@@ -4,6 +4,7 @@
 #include "gapf/common/log.hpp"
 #include "gapf/scene/dataset.hpp"
 #include "gapf/scene/formats.hpp"
+#include "gapf/scene/real_scale.hpp"
 #include "gapf/scene/world_json.hpp"
 
 #include <CLI/CLI.hpp>
@@ -110,6 +111,20 @@ void addFrame(CLI::App& app, FrameArgs& a) {
 
 }  // namespace
 
+void addRealScale(CLI::App& app, RealScaleConfig& c) {
+  auto* cmd = app.add_subcommand("real-scale", "The real-scale sample: a long line as MP4 + noisy DJI SRT, truth apart (data/README-real-scale.md)");
+  cmd->add_option("--out", c.out, "output directory")->required();
+  cmd->add_option("--seed", c.seed, "seed of the world, the look and the telemetry noise")->capture_default_str();
+  cmd->add_option("--frames", c.frames, "number of frames")->capture_default_str();
+  cmd->add_option("--length", c.length_m, "flight line length [m]")->capture_default_str();
+  cmd->add_option("--altitude", c.altitude_m, "flight height above ground [m]")->capture_default_str();
+  cmd->add_option("--gps-sigma", c.gps_sigma_m, "GNSS error, 1 sigma per axis [m]")->capture_default_str();
+  cmd->add_option("--heading-sigma", c.heading_sigma_deg, "heading error, 1 sigma [deg]")->capture_default_str();
+  cmd->add_option("--threads", c.threads, "shading threads per frame (output does not depend on it)")->capture_default_str();
+  cmd->add_flag("--keep-frames", c.keep_frames, "keep truth/frames/*.jpg after encoding the MP4");
+  cmd->callback([&c] { writeRealScaleSample(c); });
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"gapf-render: synthetic aerial frames of trees, poles, signs and buildings with exact ground truth"};
   app.require_subcommand(1);
@@ -123,6 +138,8 @@ int main(int argc, char** argv) {
   addDataset(app, dataset);
   addSequence(app, sequence, home);
   addFrame(app, frame);
+  RealScaleConfig real_scale;
+  addRealScale(app, real_scale);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,10 +4,41 @@
 #include "gapf/mapping/lifting.hpp"
 #include "gapf/planning/obstacle.hpp"
 
+#include <array>
 #include <string>
 #include <vector>
 
 namespace gapf::mapping {
+
+// Telemetry errors that move every lifted foot of a view together (README, "Uncertainty").
+// Defaults for consumer DJI aircraft without RTK: DJI's specifications give a GNSS hovering
+// accuracy of +-1.5 m horizontally and +-0.5 m vertically; compass/gimbal yaw is good to a few
+// degrees (issue 11: "a compass by 2-5 deg").
+struct PoseNoise {
+  double gps_sigma_m = 1.5;        // horizontal position, 1 sigma per axis (east, north)
+  double heading_sigma_deg = 3.0;  // camera heading, 1 sigma
+  double altitude_sigma_m = 0.5;   // height above the ground, 1 sigma (scales range and height)
+};
+
+// The uncertainty each fused obstacle carries (README, "Uncertainty"): a horizontal position
+// covariance and an interval for the height of its top.
+struct UncertaintyModel {
+  PoseNoise pose;
+  // Lifting error of one view that the spread of few observations cannot show: sigma =
+  // lift_sigma_m + lift_sigma_per_m x range (horizontal, per axis).
+  double lift_sigma_m = 0.2;
+  double lift_sigma_per_m = 0.01;
+  // Height interval: [h - below - n sigma_v, h + above + n sigma_v] for measured heights, with
+  // n = interval_sigmas. `top_above_m` per class (tree, pole, sign, building) is what a view
+  // systematically misses: a crown hides its trunk, so the clear height under it is a prior and
+  // tree tops read up to 1.6 m low on the bundled sample's exact boxes (README, "Lifting").
+  double interval_sigmas = 2.0;
+  std::array<double, 4> top_above_m{1.5, 0.3, 0.3, 0.5};
+  std::array<double, 4> top_below_m{1.0, 0.3, 0.6, 0.5};
+  // Heights from class defaults (no view measured one) span what the class commonly is.
+  std::array<double, 4> default_height_lower_m{2.0, 4.0, 1.5, 3.0};
+  std::array<double, 4> default_height_upper_m{15.0, 15.0, 4.5, 20.0};
+};
 
 struct FusionConfig {
   // An observation joins a track of its class when their feet are closer (horizontally) than
@@ -30,6 +61,16 @@ struct FusionConfig {
   // now and then must not drag a well-seen object). Needs at least 4 observations.
   double outlier_mads = 3.0;
   double outlier_floor_m = 0.5;
+  UncertaintyModel uncertainty;
+};
+
+// A fused obstacle's uncertainty (README, "Uncertainty"). Heights are above the obstacle's foot.
+struct ObstacleUncertainty {
+  Eigen::Matrix2d position_cov_m2 = Eigen::Matrix2d::Zero();  // horizontal foot position, E/N
+  double sigma_h_m = 0.0;   // sqrt of the covariance's largest eigenvalue (major semi-axis)
+  double sigma_v_m = 0.0;   // of the top's height
+  double height_lower_m = 0.0, height_upper_m = 0.0;  // interval of the top's height
+  double foot_z_m = 0.0;    // the ground under the obstacle in W (heights are above it)
 };
 
 struct FusedObstacle {
@@ -39,6 +80,7 @@ struct FusedObstacle {
   int first_frame = -1, last_frame = -1;
   double position_spread_m = 0.0;  // weighted RMS horizontal distance of the feet from the mean
   bool height_measured = false;
+  ObstacleUncertainty uncertainty;
 };
 
 class ObstacleFuser {
@@ -69,6 +111,8 @@ class ObstacleFuser {
     double radius() const { return sum_r / w; }
     double height() const;
   };
+  static ObstacleUncertainty uncertaintyOf(const Track& tr, const std::vector<bool>& keep,
+                                           const LiftedObservation& fused, const UncertaintyModel& u);
   FusionConfig cfg_;
   std::vector<Track> tracks_;
 };

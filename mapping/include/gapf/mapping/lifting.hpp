@@ -74,6 +74,7 @@ struct LiftedObservation {
   bool truncated = false;        // some box edge was cut by the image border (fusion weighs it less)
   double canopy_aspect = 1.0;    // trees: crown vertical / horizontal semi-axis (LiftConfig)
   int frame_index = -1;
+  Vec3 camera_W = Vec3::Zero();  // the camera centre of the view (pose-noise model in fusion)
 
   // Tree -> Sphere (radius, centred on the crown whose top is at `height`), Pole/Sign -> Column,
   // Building -> Box.

@@ -7,6 +7,7 @@
 #include "gapf/mapping/geo.hpp"
 #include "gapf/mapping/lifting.hpp"
 #include "gapf/mapping/telemetry.hpp"
+#include "gapf/mapping/uncertainty.hpp"
 #include "gapf/planning/config.hpp"
 #include "gapf/planning/scenario.hpp"
 
@@ -60,7 +61,11 @@ struct RunConfig {
   // Mapped obstacles are estimates (on the sample's exact boxes: tree tops up to 1.6 m low, feet
   // up to 1.3 m off; README "Map margin"): the planner keeps this much more than the safety
   // radius from them. Dropped, with a warning, when the start or goal lies within it.
-  double map_margin_m = 1.0;
+  // Now 0 by default: each obstacle's own uncertainty (below) replaces it; a value is added on top.
+  double map_margin_m = 0.0;
+  // Obstacles grown by k sigma_h and raised to their top's upper bound for planning
+  // (mapping/README.md "Uncertainty"); the pose-noise model is fusion.uncertainty.pose.
+  mapping::InflationConfig inflation{};
   ThreatConfig threat{};
 
   mapping::LiftConfig lift{};
