@@ -3,6 +3,7 @@
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/scene/formats.hpp"
+#include "gapf/scene/world_json.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
@@ -156,12 +158,31 @@ void writeRealScaleSample(const RealScaleConfig& cfg) {
 
   // 4. A mission along the line, low (8 m), over the viewed ground: the path has to get past
   // whatever stands on the line.
-  // The viewed ground runs from about -length/2 to +length/2 (writeSequence centres it).
-  const double y0 = -0.5 * cfg.length_m + 10.0, y1 = 0.5 * cfg.length_m - 10.0;
+  // The viewed ground runs from about -length/2 to +length/2 (writeSequence centres it). Each
+  // end is the point nearest the nominal one (on the line, 10 m inside) that keeps
+  // kMissionClearance from every true obstacle: a mission must not start inside a building.
+  constexpr double kMissionClearance = 8.0;
+  const std::vector<planning::Obstacle> gt = toObstacles(loadWorld(truth / "world.json"));
+  auto freePoint = [&](double y_nominal) {
+    const Vec3 nominal(0.0, y_nominal, 8.0);
+    std::optional<Vec3> best;
+    for (double dy = -30.0; dy <= 30.0; dy += 1.0)
+      for (double x = -30.0; x <= 30.0; x += 1.0) {
+        const Vec3 p(x, y_nominal + dy, 8.0);
+        if (best && (p - nominal).norm() >= (*best - nominal).norm()) continue;
+        bool free = true;
+        for (const auto& o : gt) free = free && planning::surfaceDistance(o, p).distance >= kMissionClearance;
+        if (free) best = p;
+      }
+    if (!best) throw std::runtime_error("real-scale: no free start/goal point near y = " + std::to_string(y_nominal));
+    return *best;
+  };
+  const Vec3 p0 = freePoint(-0.5 * cfg.length_m + 10.0), p1 = freePoint(0.5 * cfg.length_m - 10.0);
   nlohmann::ordered_json mission = {
-      {"description", "Start and goal of the real-scale sample: 8 m above the ground along the flight line (ENU, origin = home)"},
-      {"start", {{"enu", {0.0, y0, 8.0}}}},
-      {"goal", {{"enu", {0.0, y1, 8.0}}}},
+      {"description", "Start and goal of the real-scale sample: 8 m above the ground near the ends of the flight line, 8 m from "
+                      "every true obstacle (ENU, origin = home)"},
+      {"start", {{"enu", {p0.x(), p0.y(), p0.z()}}}},
+      {"goal", {{"enu", {p1.x(), p1.y(), p1.z()}}}},
       {"home", {{"lat", seq.home_lat}, {"lon", seq.home_lon}, {"alt", seq.home_alt}}}};
   writeFileAtomically(cfg.out / "mission.json", mission.dump(2) + "\n");
   log::info("real-scale sample {}: {} frames, {} and {}", cfg.out.string(), cfg.frames, video.string(),
