@@ -1,6 +1,7 @@
 // Obstacle uncertainty (mapping/README.md, "Uncertainty"): the position covariance from the
 // pose-noise model and the spread of the views, the height interval, and the inflation the
 // planner uses.
+#include "gapf/mapping/config.hpp"
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/mapping/json_adapter.hpp"
 #include "gapf/mapping/uncertainty.hpp"
@@ -179,4 +180,22 @@ TEST(Uncertainty, InflationIsReducedOnlyWhereAStartOrGoalNeedsIt) {
   EXPECT_EQ(j[0]["inflation"]["reduced"], true);
   EXPECT_EQ(j[1]["uncertainty"]["height_bounds_m"].size(), 2u);
   EXPECT_THROW(inflateForPlanning(fused, InflationConfig{-1.0}, {}, 0.3), std::invalid_argument);
+}
+
+TEST(Uncertainty, TheMappingConfigCarriesThePoseNoiseModel) {
+  const auto c = parseMappingConfig(R"({"fusion": {"gps_sigma_m": 0.05, "heading_sigma_deg": 1.0, "altitude_sigma_m": 0.1,
+                                                   "lift_sigma_m": 0.3, "lift_sigma_per_m": 0.02, "interval_sigmas": 3}})",
+                                    "mapping.json");
+  EXPECT_EQ(c.fusion.uncertainty.pose.gps_sigma_m, 0.05);
+  EXPECT_EQ(c.fusion.uncertainty.pose.heading_sigma_deg, 1.0);
+  EXPECT_EQ(c.fusion.uncertainty.pose.altitude_sigma_m, 0.1);
+  EXPECT_EQ(c.fusion.uncertainty.lift_sigma_per_m, 0.02);
+  EXPECT_EQ(c.fusion.uncertainty.interval_sigmas, 3.0);
+  try {
+    parseMappingConfig(R"({"fusion": {"gps_sigma_m": -1}})", "mapping.json");
+    FAIL() << "a negative sigma was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fusion.gps_sigma_m"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ObstacleFuser(noiseOnly(-1.0, 0.0)), std::invalid_argument);
 }
