@@ -80,8 +80,10 @@ TEST(RealScaleSample, EndToEndAgainstItsTruth) {
                               tmp / "run.log");
   // map.bt on a dense grid of the whole flight box is what issue 11's "Scale" part replaces (a
   // sparse octree, another branch); until that is merged, this sample cannot run end to end.
-  if (run.exit_code != 0 && run.output.find("exceeds VoxelWorldConfig.max_cells") != std::string::npos)
+  if (run.exit_code != 0 && run.output.find("exceeds VoxelWorldConfig.max_cells") != std::string::npos) {
+    fs::remove_all(tmp);
     GTEST_SKIP() << "needs the sparse map.bt of issue 11 (Scale): " << run.output;
+  }
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::ifstream pj(out / "flight-02/path.json");
   const json path = json::parse(pj);
