@@ -5,7 +5,8 @@ add_library(gapf_scene
   src/world_json.cpp
   src/render.cpp
   src/formats.cpp
-  src/dataset.cpp)
+  src/dataset.cpp
+  src/real_scale.cpp)
 add_library(gapf::scene ALIAS gapf_scene)
 target_include_directories(gapf_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(gapf_scene SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
@@ -25,7 +26,7 @@ target_link_libraries(scene_bench PRIVATE gapf::scene gapf::warnings)
 if(GAPF_BUILD_TESTS)
   file(GLOB GAPF_SCENE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.cpp)
   add_executable(scene_tests ${GAPF_SCENE_TESTS})
-  target_link_libraries(scene_tests PRIVATE gapf::scene GTest::gtest GTest::gtest_main gapf::warnings)
+  target_link_libraries(scene_tests PRIVATE gapf::scene ${GeographicLib_LIBRARIES} GTest::gtest GTest::gtest_main gapf::warnings)
   target_compile_definitions(scene_tests PRIVATE GAPF_SCENE_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/test-tmp")
   gtest_discover_tests(scene_tests TEST_PREFIX "scene." DISCOVERY_TIMEOUT 60)
 endif()
