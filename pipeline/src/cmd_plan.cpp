@@ -6,6 +6,8 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -74,6 +76,32 @@ int runPlan(const PlanOptions& opt) {
   return result.status == planning::PlanStatus::Exact ? 0 : 1;
 }
 
+// --seed: decimal digits only, at most 2^64 - 1 (CLI11 alone turns "-1" and 20-digit overflows
+// into 2^64 - 1 silently, issue 13).
+const CLI::Validator kSeedValidator(
+    [](std::string& text) -> std::string {
+      std::uint64_t v = 0;
+      const char* end = text.data() + text.size();
+      const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+      const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+      if (!digits || ec != std::errc() || ptr != end)
+        return "'" + text + "' is not an integer in [0, 18446744073709551615]";
+      return "";
+    },
+    "UINT64");
+
+// --time-limit: a finite or infinite number of seconds > 0, as the scenario's stop.time_limit_s.
+const CLI::Validator kTimeLimitValidator(
+    [](std::string& text) -> std::string {
+      double v = 0.0;
+      const char* end = text.data() + text.size();
+      const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+      if (ec != std::errc() || ptr != end || !(v > 0.0))
+        return "'" + text + "' must be a number of seconds > 0 (inf for no limit)";
+      return "";
+    },
+    "SECONDS > 0");
+
 }  // namespace
 
 void addPlanCommand(CLI::App& app, CommandContext& ctx) {
@@ -84,8 +112,9 @@ void addPlanCommand(CLI::App& app, CommandContext& ctx) {
   std::string names;
   for (const auto& n : planning::plannerNames()) names += (names.empty() ? "" : "|") + n;
   sub->add_option("--planner", opt->planner, "Planner: " + names + " (default: the scenario's, else gapf)");
-  sub->add_option("--seed", opt->seed, "Random seed (default: the scenario's)");
-  sub->add_option("--time-limit", opt->time_limit, "Planning time budget in seconds (default: the scenario's)");
+  sub->add_option("--seed", opt->seed, "Random seed (default: the scenario's)")->check(kSeedValidator);
+  sub->add_option("--time-limit", opt->time_limit, "Planning time budget in seconds (default: the scenario's)")
+      ->check(kTimeLimitValidator);
   sub->add_option("--out", opt->out, "Output path JSON")->capture_default_str();
   sub->add_flag("--tree", opt->tree, "Also write the RRT tree into path.json (for plots)");
   sub->add_flag("!--no-timings", opt->timings, "Leave planning times out, so that reruns are byte-identical");

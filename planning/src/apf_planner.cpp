@@ -1,6 +1,7 @@
 #include "apf_stepper.hpp"
 #include "gapf/planning/planners.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -22,9 +23,26 @@ std::optional<PlanResult> checkProblem(const PlanningProblem& problem) {
                                             : " is outside the world bounds");
     return r;
   };
+  auto beyond = [&](PlanStatus s, const char* what) {
+    PlanResult r;
+    r.status = s;
+    r.message = std::string(what) + " is beyond +-1e150 m, where the planners' distances overflow";
+    return r;
+  };
+  if (problem.start_W.cwiseAbs().maxCoeff() > kMaxCoordinate) return beyond(PlanStatus::InvalidStart, "start");
+  if (problem.goal_W.cwiseAbs().maxCoeff() > kMaxCoordinate) return beyond(PlanStatus::InvalidGoal, "goal");
   if (!w.isFree(problem.start_W, problem.safety_radius)) return invalid(PlanStatus::InvalidStart, problem.start_W, "start");
   if (!w.isFree(problem.goal_W, problem.safety_radius)) return invalid(PlanStatus::InvalidGoal, problem.goal_W, "goal");
   return std::nullopt;
+}
+
+Aabb samplingBounds(const Aabb& bounds) {
+  Aabb b = bounds;
+  for (int i = 0; i < 3; ++i) {
+    b.min[i] = std::clamp(b.min[i], -kMaxCoordinate, kMaxCoordinate);
+    b.max[i] = std::clamp(b.max[i], -kMaxCoordinate, kMaxCoordinate);
+  }
+  return b;
 }
 
 void finishResult(const World& world, PlanResult& result) {

@@ -1,5 +1,6 @@
 #include "apf_stepper.hpp"
 #include "gapf/planning/planners.hpp"
+#include "potential_connect.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -30,6 +31,11 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 GapfPlanner::GapfPlanner(const GapfConfig& cfg) : cfg_(cfg) {
   if (!(cfg_.subgoal_spacing > 0.0)) throw std::invalid_argument("gapf: subgoal_spacing must be > 0");
   if (!(cfg_.iapf.step > 0.0)) throw std::invalid_argument("gapf: iapf step must be > 0");
+  if (cfg_.global != "connect" && cfg_.global != "irrt")
+    throw std::invalid_argument("gapf: global must be connect or irrt, not '" + cfg_.global + "'");
+  if (cfg_.connect.candidates < 1) throw std::invalid_argument("gapf: connect candidates must be >= 1");
+  if (!(cfg_.connect.range >= 0.0)) throw std::invalid_argument("gapf: connect range must be >= 0");
+  if (!(cfg_.connect.min_step > 0.0)) throw std::invalid_argument("gapf: connect min_step must be > 0");
 }
 
 PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
@@ -38,19 +44,33 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
   const World& world = *problem.world;
   const double radius = problem.safety_radius;
 
-  // Stage 1: IRRT global path (Alg. 2).
-  RrtPlanner irrt("irrt", cfg_.irrt);
-  PlanResult global = irrt.solve(problem, stop);
+  // Stage 1: the global path: potential-guided RRT-Connect (ours, the default) or IRRT (Alg. 2).
+  PlanResult global;
+  if (cfg_.global == "connect") {
+    detail::GlobalPath g = detail::potentialConnect(problem, cfg_.connect, stop);
+    global.status = g.status;
+    global.path = std::move(g.path);
+    global.tree = std::move(g.tree);
+    global.message = std::move(g.message);
+    global.stats.iterations = g.iterations;
+    global.stats.rejected_samples = g.rejected;
+    global.stats.global_candidates = g.candidates;
+  } else {
+    RrtPlanner irrt("irrt", cfg_.irrt);
+    global = irrt.solve(problem, stop);
+    global.stats.global_candidates = global.status == PlanStatus::Exact ? 1 : 0;
+  }
   const auto t1 = std::chrono::steady_clock::now();
   PlanResult result;
   result.tree = std::move(global.tree);
   result.stats.rejected_samples = global.stats.rejected_samples;
-  result.stats.stage_times.push_back({"irrt", seconds(t0, t1)});
+  result.stats.global_candidates = global.stats.global_candidates;
+  result.stats.stage_times.push_back({cfg_.global, seconds(t0, t1)});
   if (global.status != PlanStatus::Exact) {
     // Without a global path there are no sub-goals: report the global stage's failure.
     result.status = global.status;
     result.path = std::move(global.path);
-    result.message = "global stage (irrt): " + global.message;
+    result.message = "global stage (" + cfg_.global + "): " + global.message;
     result.stats.iterations = global.stats.iterations;
     result.stats.total_seconds = seconds(t0, t1);
     detail::finishResult(world, result);
@@ -165,7 +185,7 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
     subgoal = chosen;
     walker.resetStallWindow();
   }
-  if (result.status == PlanStatus::LocalMinimum) {
+  if (result.status == PlanStatus::LocalMinimum && cfg_.fallback) {
     // Ours, the guarantee of SPEC "Sub-goals": the local stage failed (step cap, or no guide
     // point in sight) although IRRT found a path. Finish along the global path: join it where
     // the walk sees it, or else fall back to the global path itself.
@@ -176,6 +196,7 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
       for (int j = 1; j <= last; ++j) walker.walkStraight(guide[static_cast<size_t>(j)], Stage::Irrt);
     }
     result.status = PlanStatus::Exact;
+    result.stats.fallback_used = true;
     result.message = "local stage: " + result.message + "; finished along the global path";
   }
   const auto t2 = std::chrono::steady_clock::now();

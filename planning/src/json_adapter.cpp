@@ -269,6 +269,23 @@ void applyPlannerJson(const json& j, const std::string& where, PlannerConfigs& c
     readPost(g, configs.post.gapf);
     configs.gapf.subgoal_spacing = g.positive("subgoal_spacing", configs.gapf.subgoal_spacing);
     configs.gapf.subgoal_lookahead = g.positive("subgoal_lookahead", configs.gapf.subgoal_lookahead);
+    configs.gapf.global = g.string("global", configs.gapf.global);
+    if (configs.gapf.global != "connect" && configs.gapf.global != "irrt")
+      g.fail("global", "'" + configs.gapf.global + "' is not one of connect, irrt");
+    configs.gapf.fallback = g.boolean("fallback", configs.gapf.fallback);
+    if (g.has("connect")) {
+      const Fields c = g.object("connect");
+      ConnectConfig& cc = configs.gapf.connect;
+      cc.range = c.number("range", cc.range);
+      if (cc.range < 0.0) c.fail("range", "must be >= 0 (0: 20% of the bounds' longest side)");
+      cc.min_step = c.positive("min_step", cc.min_step);
+      cc.max_rejections = static_cast<int>(c.count("max_rejections", static_cast<std::uint64_t>(cc.max_rejections)));
+      cc.candidates = static_cast<int>(c.count("candidates", static_cast<std::uint64_t>(cc.candidates)));
+      if (cc.candidates < 1) c.fail("candidates", "must be >= 1");
+      cc.max_nodes = c.count("max_nodes", cc.max_nodes);
+      readPotential(c, cc.potential);
+      c.rejectUnknown();
+    }
     if (g.has("irrt")) readRrt(g.object("irrt"), configs.gapf.irrt);
     if (g.has("iapf")) readApf(g.object("iapf"), configs.gapf.iapf);
     g.rejectUnknown();
@@ -282,7 +299,16 @@ json plannerConfigJson(const std::string& planner, const PlannerConfigs& c) {
   else if (planner == "rrt") j = rrtJson(c.rrt);
   else if (planner == "irrt") j = rrtJson(c.irrt);
   else if (planner == "gapf")
-    j = {{"subgoal_spacing", c.gapf.subgoal_spacing}, {"subgoal_lookahead", c.gapf.subgoal_lookahead}, {"irrt", rrtJson(c.gapf.irrt)}, {"iapf", apfJson(c.gapf.iapf)}};
+    j = {{"global", c.gapf.global},
+         {"connect", [&] {
+            const ConnectConfig& cc = c.gapf.connect;
+            json k = potentialJson(cc.potential);
+            k.update({{"range", cc.range}, {"min_step", cc.min_step}, {"max_rejections", cc.max_rejections},
+                      {"candidates", cc.candidates}, {"max_nodes", cc.max_nodes}});
+            return k;
+          }()},
+         {"fallback", c.gapf.fallback},
+         {"subgoal_spacing", c.gapf.subgoal_spacing}, {"subgoal_lookahead", c.gapf.subgoal_lookahead}, {"irrt", rrtJson(c.gapf.irrt)}, {"iapf", apfJson(c.gapf.iapf)}};
   else if (planner == "apf_pso") {
     const ApfPsoConfig& p = c.apf_pso;
     j = {{"particles", p.particles}, {"iterations", p.iterations}, {"inertia", p.inertia}, {"cognitive", p.cognitive},
@@ -395,7 +421,10 @@ json obstacleJson(const Obstacle& o, double threat_distance) {
 
 json planResultJson(const PlanResult& r, bool include_tree) {
   json waypoints = json::array();
-  for (const Waypoint& w : r.path) waypoints.push_back({{"enu", toJson(w.p_W)}, {"stage", toString(w.stage)}});
+  for (const Waypoint& w : r.path)
+    waypoints.push_back({{"enu", toJson(w.p_W)}, {"stage", toString(w.stage)}, {"shortcut", w.shortcut}});
+  json metres = json::object();
+  for (const auto& [stage, m] : metresByStage(r.path)) metres[std::string(toString(stage))] = m;
   json times = json::object();
   for (const StageTime& t : r.stats.stage_times) times[t.stage] = t.seconds;
   json j = {{"status", toString(r.status)},
@@ -409,6 +438,9 @@ json planResultJson(const PlanResult& r, bool include_tree) {
               {"local_minimum_escapes", r.stats.local_minimum_escapes},
               {"direction_corrections", r.stats.direction_corrections},
               {"rejected_samples", r.stats.rejected_samples},
+              {"fallback_used", r.stats.fallback_used},
+              {"metres_by_stage", metres},
+              {"global_candidates", r.stats.global_candidates},
               {"stage_seconds", times},
               {"total_seconds", r.stats.total_seconds},
               {"tree_nodes", r.tree.nodes_W.size()}}}};

@@ -2,7 +2,7 @@
 #include "gapf/planning/baselines.hpp"
 #include "gapf/planning/path_processing.hpp"
 #include "gapf/planning/planners.hpp"
-#include "nearest_grid.hpp"
+#include "nearest_index.hpp"
 #include "random.hpp"
 
 #include <algorithm>
@@ -36,14 +36,13 @@ PlanResult ModRrtStarPlanner::solve(const PlanningProblem& problem, const StopCo
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
   const World& world = *problem.world;
-  const Aabb box = world.bounds();
+  const Aabb box = detail::samplingBounds(world.bounds());
   const Vec3& goal = problem.goal_W;
   const double radius = problem.safety_radius;
 
   detail::Random rng(problem.seed);
-  // One grid for both queries: cells of the rewire radius serve its fixed-radius query, and the
-  // nearest-node search is exact for any cell size.
-  detail::NearestGrid grid(box.min, cfg_.rewire_radius);
+  // One k-d tree for both queries (nearest node and the fixed-radius neighbourhood).
+  detail::NearestIndex grid;
   PlanResult result;
   std::vector<Vec3>& nodes = result.tree.nodes_W;
   std::vector<int>& parent = result.tree.parent;
@@ -87,6 +86,9 @@ PlanResult ModRrtStarPlanner::solve(const PlanningProblem& problem, const StopCo
     if (!(rng.uniform() < cfg_.goal_bias))
       for (int i = 0; i < 3; ++i) x_rand[i] = rng.uniform(box.min[i], box.max[i]);
     const int n_near = grid.nearest(x_rand);
+    if (n_near < 0) {  // only if every distance overflowed; samplingBounds() prevents it
+      continue;
+    }
     const Vec3 x_near = nodes[static_cast<size_t>(n_near)];
     const Vec3 delta = x_rand - x_near;
     const double dist = delta.norm();

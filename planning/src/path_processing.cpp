@@ -27,9 +27,10 @@ double turningAngle(const Vec3& a, const Vec3& p, const Vec3& b) {
 }
 
 // Elastic relaxation (see the header); `radius` already includes the margin.
-void relax(const World& world, std::vector<Waypoint>& path, double radius, int iterations) {
+void relax(const World& world, std::vector<Waypoint>& path, double radius, int iterations, const StopCondition* stop) {
   if (path.size() < 3) return;
   for (int it = 0; it < iterations; ++it) {
+    if (stop && stop->expired()) return;
     double moved = 0.0;
     for (size_t k = 1; k + 1 < path.size(); ++k) {
       const Vec3& a = path[k - 1].p_W;
@@ -46,7 +47,7 @@ void relax(const World& world, std::vector<Waypoint>& path, double radius, int i
         if (world.isSegmentFree(a, q, radius) && world.isSegmentFree(q, b, radius)) {
           moved = std::max(moved, (q - p).norm());
           path[k].p_W = q;
-          path[k].stage = Stage::Shortcut;
+          path[k].shortcut = true;
           break;
         }
       }
@@ -63,19 +64,28 @@ std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spa
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec3& a = path[i - 1].p_W;
     const Vec3& b = path[i].p_W;
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
-    for (int k = 1; k < n; ++k) out.push_back({a + (b - a) * (double(k) / n), Stage::Shortcut});
+    // Capped: a degenerate huge segment must not overflow the int or exhaust memory.
+    const double count = std::ceil((b - a).norm() / spacing);
+    const int n = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
+    // Points on the segment into path[i] belong to the stage that produced that segment.
+    for (int k = 1; k < n; ++k) out.push_back({a + (b - a) * (double(k) / n), segmentStage(path[i - 1], path[i]), true});
     out.push_back(path[i]);
   }
   return out;
 }
 
-std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypoint>& path, double radius) {
+std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypoint>& path, double radius,
+                                     const StopCondition* stop) {
   if (path.size() < 3) return path;
   std::vector<Waypoint> out{path.front()};
   const size_t last = path.size() - 1;
   size_t i = 0;
   while (i < last) {
+    if (stop && stop->expired()) {
+      // Out of time: keep the rest of the (free) input path as it is.
+      out.insert(out.end(), path.begin() + static_cast<std::ptrdiff_t>(i) + 1, path.end());
+      return out;
+    }
     // The furthest later point seen from path[i]; the next point always qualifies (the segment to
     // it is part of the input path, which the caller guarantees free).
     size_t j = last;
@@ -87,11 +97,11 @@ std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypo
 }
 
 std::vector<Waypoint> shortcutPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
-                                   const PathProcessingConfig& cfg) {
+                                   const PathProcessingConfig& cfg, const StopCondition* stop) {
   validate(cfg);
   if (path.size() < 3) return path;
   const double radius = safety_radius + cfg.clearance_margin;
-  std::vector<Waypoint> out = shortcutGreedy(world, resamplePath(path, cfg.densify_spacing), radius);
+  std::vector<Waypoint> out = shortcutGreedy(world, resamplePath(path, cfg.densify_spacing), radius, stop);
   // Repeated rounds: the points of a round's result that lie on its new segments let the next
   // round cut the corners further (each round only shortens; stop when it no longer does).
   // Rounds alternate direction: a forward pass leaves each corner on the tangent from the point
@@ -100,20 +110,21 @@ std::vector<Waypoint> shortcutPath(const World& world, const std::vector<Waypoin
   double length = pathLength(out);
   int idle = 0;
   for (int round = 1; round < cfg.shortcut_rounds && out.size() > 2 && idle < 2; ++round) {
+    if (stop && stop->expired()) return out;
     std::vector<Waypoint> next = resamplePath(out, cfg.densify_spacing);
     if (round % 2) std::reverse(next.begin(), next.end());
-    next = shortcutGreedy(world, next, radius);
+    next = shortcutGreedy(world, next, radius, stop);
     if (round % 2) std::reverse(next.begin(), next.end());
     const double next_length = pathLength(next);
     idle = length - next_length < 1e-6 * length ? idle + 1 : 0;
     out = std::move(next);
     length = next_length;
   }
-  if (cfg.relax_iterations > 0 && out.size() > 2) {
+  if (cfg.relax_iterations > 0 && out.size() > 2 && !(stop && stop->expired())) {
     // Relaxation moves points off the input path, so every segment it creates is checked; the
     // segments of `out` it starts from are either checked shortcuts or pieces of the input path.
     out = resamplePath(out, cfg.densify_spacing);
-    relax(world, out, radius, cfg.relax_iterations);
+    relax(world, out, radius, cfg.relax_iterations, stop);
     // Drop the points the relaxation left redundant: one pass, a point goes when the last kept
     // point sees the next one (O(n) short checks, where a greedy pass would scan to the end).
     std::vector<Waypoint> kept{out.front()};
@@ -126,11 +137,12 @@ std::vector<Waypoint> shortcutPath(const World& world, const std::vector<Waypoin
 }
 
 std::vector<Waypoint> smoothPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
-                                 const PathProcessingConfig& cfg) {
+                                 const PathProcessingConfig& cfg, const StopCondition* stop) {
   validate(cfg);
   const double radius = safety_radius + cfg.clearance_margin;
   std::vector<Waypoint> cur = path;
   for (int round = 0; round < cfg.smooth_iterations && cur.size() >= 3; ++round) {
+    if (stop && stop->expired()) break;
     std::vector<Waypoint> next{cur.front()};
     bool changed = false;
     for (size_t k = 1; k + 1 < cur.size(); ++k) {
@@ -145,8 +157,8 @@ std::vector<Waypoint> smoothPath(const World& world, const std::vector<Waypoint>
         const Vec3 p1 = p + 0.25 * (a - p);
         const Vec3 p2 = p + 0.25 * (b - p);
         if (world.isSegmentFree(p1, p2, radius)) {
-          next.push_back({p1, Stage::Shortcut});
-          next.push_back({p2, Stage::Shortcut});
+          next.push_back({p1, segmentStage(cur[k - 1], cur[k]), true});
+          next.push_back({p2, segmentStage(cur[k], cur[k + 1]), true});
           changed = true;
           continue;
         }
@@ -161,10 +173,10 @@ std::vector<Waypoint> smoothPath(const World& world, const std::vector<Waypoint>
 }
 
 std::vector<Waypoint> processPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
-                                  const PathProcessingConfig& cfg) {
+                                  const PathProcessingConfig& cfg, const StopCondition* stop) {
   std::vector<Waypoint> out = path;
-  if (cfg.shortcut) out = shortcutPath(world, out, safety_radius, cfg);
-  if (cfg.smooth) out = smoothPath(world, out, safety_radius, cfg);
+  if (cfg.shortcut) out = shortcutPath(world, out, safety_radius, cfg, stop);
+  if (cfg.smooth) out = smoothPath(world, out, safety_radius, cfg, stop);
   return out;
 }
 
@@ -193,7 +205,7 @@ PlanResult ProcessedPlanner::solve(const PlanningProblem& problem, const StopCon
   PlanResult r = inner_->solve(problem, stop);
   if (r.path.size() < 3 || (!cfg_.shortcut && !cfg_.smooth)) return r;
   const auto t0 = std::chrono::steady_clock::now();
-  r.path = processPath(*problem.world, r.path, problem.safety_radius, cfg_);
+  r.path = processPath(*problem.world, r.path, problem.safety_radius, cfg_, &stop);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.stats.stage_times.push_back({"post", s});
   r.stats.total_seconds += s;

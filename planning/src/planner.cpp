@@ -8,7 +8,6 @@ namespace gapf::planning {
 std::string_view toString(PlanStatus s) {
   switch (s) {
     case PlanStatus::Exact: return "exact";
-    case PlanStatus::Approximate: return "approximate";
     case PlanStatus::Timeout: return "timeout";
     case PlanStatus::InvalidStart: return "invalid_start";
     case PlanStatus::InvalidGoal: return "invalid_goal";
@@ -34,8 +33,19 @@ std::string_view toString(Stage s) {
 
 StopCondition StopCondition::after(std::chrono::duration<double> budget, std::uint64_t max_iterations) {
   StopCondition s;
-  s.deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(budget);
   s.max_iterations_ = max_iterations;
+  const Clock::time_point now = Clock::now();
+  const double b = budget.count();
+  if (!(b > 0.0)) {
+    s.deadline_ = now;  // zero, negative, NaN: nothing left to spend
+    return s;
+  }
+  // duration_cast of a double beyond the clock's int64 nanoseconds is undefined (issue 13: inf and
+  // 1e10 s gave an instant timeout). Compare in double first; what is left until the clock's end
+  // is ~292 years from its epoch.
+  const double left = std::chrono::duration<double>(Clock::time_point::max() - now).count();
+  if (b >= left) return s;  // no deadline
+  s.deadline_ = now + std::chrono::duration_cast<Clock::duration>(budget);
   return s;
 }
 
@@ -45,10 +55,31 @@ StopCondition StopCondition::iterations(std::uint64_t max_iterations) {
   return s;
 }
 
+StopCondition StopCondition::cancelledBy(const std::atomic<bool>* flag) {
+  StopCondition s;
+  if (flag) s.cancel_flags_.push_back(flag);
+  return s;
+}
+
+StopCondition StopCondition::operator&&(const StopCondition& other) const {
+  StopCondition s;
+  s.deadline_ = std::min(deadline_, other.deadline_);
+  s.max_iterations_ = std::min(max_iterations_, other.max_iterations_);
+  s.cancel_flags_ = cancel_flags_;
+  s.cancel_flags_.insert(s.cancel_flags_.end(), other.cancel_flags_.begin(), other.cancel_flags_.end());
+  return s;
+}
+
+bool StopCondition::expired() const {
+  for (const std::atomic<bool>* f : cancel_flags_)
+    if (f->load(std::memory_order_relaxed)) return true;
+  return deadline_ != Clock::time_point::max() && Clock::now() >= deadline_;
+}
+
 bool StopCondition::shouldStop(std::uint64_t iteration) const {
   if (iteration >= max_iterations_) return true;
-  if (deadline_ == Clock::time_point::max()) return false;
-  return (iteration % 64 == 0) && Clock::now() >= deadline_;
+  if (iteration % 64 != 0) return false;
+  return expired();
 }
 
 double pathLength(const std::vector<Waypoint>& path) {
@@ -57,13 +88,34 @@ double pathLength(const std::vector<Waypoint>& path) {
   return length;
 }
 
+std::vector<std::pair<Stage, double>> metresByStage(const std::vector<Waypoint>& path) {
+  std::vector<std::pair<Stage, double>> out;  // in order of first appearance (deterministic)
+  for (size_t i = 1; i < path.size(); ++i) {
+    const Stage s = segmentStage(path[i - 1], path[i]);
+    const double m = (path[i].p_W - path[i - 1].p_W).norm();
+    auto it = std::find_if(out.begin(), out.end(), [&](const auto& e) { return e.first == s; });
+    if (it == out.end()) out.emplace_back(s, m);
+    else it->second += m;
+  }
+  return out;
+}
+
+namespace {
+// Samples on a segment of `length` at <= spacing, capped so that a degenerate (huge) segment
+// neither overflows the int nor runs for ever; beyond the cap the sampling is coarser.
+int sampleCount(double length, double spacing) {
+  const double n = std::ceil(length / spacing);
+  return n >= 1e6 ? 1000000 : std::max(1, static_cast<int>(n));
+}
+}  // namespace
+
 double pathClearance(const World& world, const std::vector<Waypoint>& path, double spacing) {
   if (path.empty()) return 0.0;
   double best = world.clearance(path.front().p_W);
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec3& a = path[i - 1].p_W;
     const Vec3& b = path[i].p_W;
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    const int n = sampleCount((b - a).norm(), spacing);
     for (int k = 1; k <= n; ++k) best = std::min(best, world.clearance(a + (b - a) * (double(k) / n)));
   }
   return best;

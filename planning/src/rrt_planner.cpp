@@ -1,6 +1,6 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/potential.hpp"
-#include "nearest_grid.hpp"
+#include "nearest_index.hpp"
 #include "random.hpp"
 
 #include <chrono>
@@ -19,13 +19,13 @@ PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
   const World& world = *problem.world;
-  const Aabb box = world.bounds();
+  const Aabb box = detail::samplingBounds(world.bounds());
   const Vec3& goal = problem.goal_W;
   const double radius = problem.safety_radius;
   const Stage stage = cfg_.potential_guided ? Stage::Irrt : Stage::Rrt;
 
   detail::Random rng(problem.seed);
-  detail::NearestGrid grid(box.min, cfg_.step);
+  detail::NearestIndex grid;
   std::vector<NearObstacle> scratch;
   PlanResult result;
   SearchTree& tree = result.tree;
@@ -69,6 +69,10 @@ PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition
     }
     // Near() and Steer().
     const int near = grid.nearest(x_rand);
+    if (near < 0) {  // only if every distance overflowed; samplingBounds() prevents it
+      ++failures;
+      continue;
+    }
     const Vec3& x_near = tree.nodes_W[static_cast<size_t>(near)];
     const Vec3 delta = x_rand - x_near;
     const double dist = delta.norm();

@@ -146,7 +146,7 @@ TEST(PathProcessing, TheFactoryWrapsOnlyPlannersWithProcessingEnabled) {
   EXPECT_LT(g.length, raw.length);
   EXPECT_EQ(g.stats.stage_times.back().stage, "post");
   EXPECT_GE(g.stats.total_seconds, g.stats.stage_times.back().seconds);
-  EXPECT_TRUE(std::any_of(g.path.begin(), g.path.end(), [](const Waypoint& w) { return w.stage == Stage::Shortcut; }));
+  EXPECT_TRUE(std::any_of(g.path.begin(), g.path.end(), [](const Waypoint& w) { return w.shortcut; }));
   EXPECT_TRUE(gapf::testing::checkPath(s.obstacles, s.bounds, g.path, s.safety_radius).ok);
   // RRT: off by default, so the factory's planner is the bare one, bit for bit.
   const PlanResult r = makePlanner("rrt", s.planners)->solve(problem, StopCondition::iterations(2'000'000));

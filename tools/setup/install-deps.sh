@@ -10,6 +10,7 @@ packages=(
   liboctomap-dev libdynamicedt3d-dev libgeographiclib-dev
   libopencv-dev libonnx-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libbenchmark-dev libompl-dev
+  libnanoflann-dev
 )
 if [[ "${1:-}" == "--tests" ]]; then
   packages+=(gdal-bin chromium)

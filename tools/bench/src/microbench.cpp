@@ -1,10 +1,10 @@
 // gapf-microbench: Google Benchmark timings of the hot kernels on the SPEC complex world and on a
 // 10,000-obstacle random world: force at a point (Eq. 5 totalForce), near-obstacle query, segment
-// collision, nearest tree node (NearestGrid, internal to planning/src). Prints figures only.
+// collision, nearest tree node (NearestIndex, a nanoflann k-d tree internal to planning/src). Prints figures only.
 #include "bench.hpp"
 
 #include "gapf/planning/potential.hpp"
-#include "nearest_grid.hpp"
+#include "nearest_index.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -79,10 +79,10 @@ void BM_SegmentFree(benchmark::State& state) {
 }
 
 void BM_NearestNode(benchmark::State& state) {
-  // A tree of range(0) nodes spread like an RRT's (uniform here), 1 m cells.
+  // A tree of range(0) nodes spread like an RRT's (uniform here) (the k-d tree of the RRT planners).
   const BenchScenario& s = scenario(0);
   const auto nodes = points(s, static_cast<std::size_t>(state.range(0)), 5);
-  planning::detail::NearestGrid grid(s.bounds.min, 1.0);
+  planning::detail::NearestIndex grid;
   for (std::size_t i = 0; i < nodes.size(); ++i) grid.insert(static_cast<int>(i), nodes[i]);
   const auto q = points(s, 4096, 6);
   std::size_t i = 0;

@@ -68,8 +68,33 @@ inline RrtConfig defaultIrrtConfig() {
   return c;
 }
 
+// G-APF's own global stage ("connect", ours, beyond Alg. 2; planning/README.md "G-APF's global
+// stage"): potential-guided bidirectional RRT-Connect. Each tree keeps Alg. 2's test, a sample
+// is kept only if its potential towards the tree's target (the goal for the start tree, the
+// start for the goal tree) is below that of the tree's last new node, evaluated lazily: the
+// attractive term alone (a lower bound, U_rep >= 0) rejects most samples without an obstacle
+// query. Extensions are up to `range` long with exact segment checks; a blocked one falls back
+// to the clearance sphere around the near node (free by construction). The other tree then
+// connects greedily. `candidates` global paths are grown (the RNG runs on, so they differ) and
+// the shortest after a greedy shortcut is kept as the guide.
+struct ConnectConfig {
+  double range = 0.0;           // [m] longest extension; 0 = 20% of the bounds' longest side (OMPL's default)
+  double min_step = 0.2;        // [m] a clearance step shorter than this is not taken
+  int max_rejections = 20;      // as RrtConfig: consecutive failures before samples skip the test
+  int candidates = 3;           // global paths compared after shortcutting
+  std::uint64_t max_nodes = 200000;  // per tree
+  PotentialConfig potential{};
+};
+
 // Alg. 3: IRRT global path, then IAPF with sub-goals from it.
 struct GapfConfig {
+  // "connect" (ours, the default: ConnectConfig above) or "irrt" (Alg. 2 as the paper has it).
+  std::string global = "connect";
+  ConnectConfig connect{};
+  // ours (SPEC "Sub-goals"): when the local stage fails although the global stage found a path,
+  // finish along the global path (reported as PlanStatistics::fallback_used). Off: the local
+  // stage's failure is the result (status local_minimum), which measures IAPF + Alg. 3 alone.
+  bool fallback = true;
   RrtConfig irrt = defaultIrrtConfig();
   ApfConfig iapf = defaultIapfConfig();
   // Global-path points are resampled at this spacing before they serve as sub-goals (ours).

@@ -4,8 +4,11 @@
 //
 // Every step keeps the path's endpoints and only ever makes it shorter. Every segment it creates
 // is checked with World::isSegmentFree at safety radius + clearance_margin; pieces of the original
-// segments are kept as they are (the planner already checked them). Waypoints it creates are
-// marked Stage::Shortcut; original waypoints that survive keep their stage.
+// segments are kept as they are (the planner already checked them). Provenance survives: a point
+// it creates on (or moves off) a segment keeps the stage of that segment's end point and gets
+// Waypoint::shortcut = true; original waypoints that survive untouched keep their stage and flag. With a StopCondition, each step
+// checks StopCondition::expired() between its rounds (and the greedy pass between its points) and
+// returns what it has, which is always a valid, collision-free path.
 //
 //  1. shortcut: resample at densify_spacing (so that shortcuts may start and end mid-segment), then
 //     greedy furthest-visible shortcutting (from each kept point, the furthest later point it
@@ -30,17 +33,19 @@
 namespace gapf::planning {
 
 // Greedy furthest-visible shortcut of the (already resampled) polyline.
-std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypoint>& path, double radius);
+std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypoint>& path, double radius,
+                                     const StopCondition* stop = nullptr);
 // Step 1 above (resample, greedy, relax, greedy).
 std::vector<Waypoint> shortcutPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
-                                   const PathProcessingConfig& cfg);
+                                   const PathProcessingConfig& cfg, const StopCondition* stop = nullptr);
 // Step 2 above.
 std::vector<Waypoint> smoothPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
-                                 const PathProcessingConfig& cfg);
+                                 const PathProcessingConfig& cfg, const StopCondition* stop = nullptr);
 // Both, as enabled in cfg.
 std::vector<Waypoint> processPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
-                                  const PathProcessingConfig& cfg);
-// The polyline resampled so that no segment is longer than `spacing` (new points: Stage::Shortcut).
+                                  const PathProcessingConfig& cfg, const StopCondition* stop = nullptr);
+// The polyline resampled so that no segment is longer than `spacing` (new points: the stage of the
+// segment's end point, shortcut = true).
 std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spacing);
 
 // The post-processing configured for a factory planner name ("gapf", "apf_pso", ...).
@@ -49,7 +54,8 @@ PathProcessingConfig& pathProcessingFor(const std::string& planner, PathProcessi
 
 // The decorator the factory wraps around a planner whose post-processing is enabled: the inner
 // planner's code is untouched; the processing time is added to the result as stage "post" and
-// to total_seconds. Results without a path (invalid start/goal) pass through unchanged.
+// to total_seconds. Results without a path (invalid start/goal) pass through unchanged. The stop
+// condition of solve() bounds the processing too: past it, the path processed so far is returned.
 class ProcessedPlanner final : public Planner {
  public:
   ProcessedPlanner(std::unique_ptr<Planner> inner, const PathProcessingConfig& cfg);

@@ -5,18 +5,19 @@
 #include "gapf/common/frames.hpp"
 #include "gapf/planning/world.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace gapf::planning {
 
 enum class PlanStatus {
   Exact,          // the path ends at the goal
-  Approximate,    // the path ends near, but not at, the goal (within the goal tolerance)
   Timeout,        // the stop condition fired first; the path is the best so far
   InvalidStart,   // start out of bounds or closer than the safety radius to an obstacle
   InvalidGoal,    // goal out of bounds or closer than the safety radius to an obstacle
@@ -26,13 +27,16 @@ enum class PlanStatus {
 std::string_view toString(PlanStatus s);
 inline bool isSuccess(PlanStatus s) { return s == PlanStatus::Exact; }
 
-// Which stage produced a waypoint (path.json names these).
+// Which stage produced a waypoint (path.json names these). `Shortcut` is kept for documents and
+// callers that name it; post-processing no longer assigns it: it keeps the stage and sets
+// Waypoint::shortcut instead.
 enum class Stage { Start, Rrt, Irrt, Apf, Iapf, SubGoal, Goal, Shortcut };
 std::string_view toString(Stage s);
 
 struct Waypoint {
   Vec3 p_W = Vec3::Zero();
-  Stage stage = Stage::Start;
+  Stage stage = Stage::Start;  // the stage whose path this point lies on (or replaces)
+  bool shortcut = false;       // created or moved by post-processing (path_processing.hpp)
 };
 
 struct PlanningProblem {
@@ -43,22 +47,39 @@ struct PlanningProblem {
   std::uint64_t seed = 1;      // every random choice of a planner derives from this
 };
 
-// Deadline and iteration cap; every planner checks it in its main loop.
+// When a planner must stop: an iteration cap, a deadline and any number of external cancel flags,
+// whichever fires first. Every planner checks it in its main loop, and post-processing between
+// its rounds. What one "iteration" is, per planner, is documented in planning/README.md.
 class StopCondition {
  public:
   using Clock = std::chrono::steady_clock;
   StopCondition() = default;
+  // A deadline `budget` from now. A budget beyond what the clock can represent (inf, 1e10 s)
+  // means no deadline; zero, negative or NaN budgets are already expired (the CLI and scenario
+  // reader reject them before this).
   static StopCondition after(std::chrono::duration<double> budget,
                              std::uint64_t max_iterations = std::numeric_limits<std::uint64_t>::max());
   static StopCondition iterations(std::uint64_t max_iterations);
+  // Stops once `*flag` is true (set from another thread or a signal handler). Not owned: the
+  // flag must outlive every solve() that uses this condition.
+  static StopCondition cancelledBy(const std::atomic<bool>* flag);
 
-  // Cheap: reads the clock only every 64 calls' worth of iterations.
+  // Both conditions: stops as soon as either would (earliest deadline, smallest cap, every flag).
+  StopCondition operator&&(const StopCondition& other) const;
+  StopCondition withCancelFlag(const std::atomic<bool>* flag) const { return *this && cancelledBy(flag); }
+
+  // Cheap: the cap on every call; the clock and the flags only when iteration % 64 == 0.
   bool shouldStop(std::uint64_t iteration) const;
+  // The deadline or a flag, now (for loops that have no iteration counter, e.g. post-processing).
+  bool expired() const;
   std::uint64_t maxIterations() const { return max_iterations_; }
+  Clock::time_point deadline() const { return deadline_; }
+  bool hasDeadline() const { return deadline_ != Clock::time_point::max(); }
 
  private:
   Clock::time_point deadline_ = Clock::time_point::max();
   std::uint64_t max_iterations_ = std::numeric_limits<std::uint64_t>::max();
+  std::vector<const std::atomic<bool>*> cancel_flags_;
 };
 
 struct StageTime {
@@ -76,6 +97,10 @@ struct PlanStatistics {
   std::uint64_t local_minimum_escapes = 0;   // sub-goal switches (G-APF)
   std::uint64_t direction_corrections = 0;   // Eq. 13 weighted steps actually taken
   std::uint64_t rejected_samples = 0;        // IRRT potential-test rejections
+  // G-APF: the local stage failed and the path was finished along the global path (SPEC
+  // "Sub-goals"); the metres that came from each stage are metresByStage(path).
+  bool fallback_used = false;
+  std::uint64_t global_candidates = 0;       // G-APF global stage: candidate global paths compared
   std::vector<StageTime> stage_times;
   double total_seconds = 0.0;
 };
@@ -101,6 +126,14 @@ class Planner {
 
 // Helpers shared by planners.
 double pathLength(const std::vector<Waypoint>& path);
+// The stage a segment from -> to belongs to: the stage of its end point, except that the segment
+// into the goal belongs to the stage of the point before it (which produced the step in).
+inline Stage segmentStage(const Waypoint& from, const Waypoint& to) {
+  return to.stage == Stage::Goal && from.stage != Stage::Start ? from.stage : to.stage;
+}
+// Metres of the path per stage: each segment counts for the stage of the waypoint it ends at (the
+// goal's segment for the stage of the waypoint before it, which produced the step in).
+std::vector<std::pair<Stage, double>> metresByStage(const std::vector<Waypoint>& path);
 // Smallest surface distance along the polyline, sampled at <= `spacing` metres.
 double pathClearance(const World& world, const std::vector<Waypoint>& path, double spacing = 0.05);
 

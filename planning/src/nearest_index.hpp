@@ -1,0 +1,82 @@
+#pragma once
+// Internal: nearest tree node for the RRT family, a k-d tree (nanoflann's dynamic index: a
+// logarithmic set of static trees, O(log^2 n) amortised inserts, O(log^2 n) queries).
+//
+// It replaces a uniform hash grid whose cost grew with the distance from a query to the tree in
+// cells (issue 13: 14 ms a query in a 1e6 m box, a hang at 1e12 m, int overflow at 1e308): a
+// k-d tree's cost depends only on the number of nodes, whatever the bounds. Squared distances
+// overflow to +inf beyond ~1e154 m; the planners keep their samples inside
+// detail::samplingBounds() so that this never happens for tree nodes, and nearest() reports
+// -1 (never an out-of-range index) if it ever did.
+#include "gapf/common/frames.hpp"
+
+// nanoflann 1.4.3 trips GCC 12's -Wmaybe-uninitialized on a member it fills before use.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <nanoflann.hpp>
+#pragma GCC diagnostic pop
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace gapf::planning::detail {
+
+class NearestIndex {
+ public:
+  NearestIndex() : index_(std::make_unique<Tree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize))) {}
+
+  // Points must be inserted with consecutive indices 0, 1, 2, ...
+  void insert(int index, const Vec3& p) {
+    if (index != static_cast<int>(cloud_.points.size())) throw std::logic_error("NearestIndex: indices must be consecutive");
+    cloud_.points.push_back(p);
+    const auto i = static_cast<std::uint32_t>(index);
+    index_->addPoints(i, i);
+  }
+
+  std::size_t size() const { return cloud_.points.size(); }
+
+  // Index of the nearest inserted point; -1 when empty (or when every distance overflows).
+  int nearest(const Vec3& q) const {
+    if (cloud_.points.empty()) return -1;
+    std::uint32_t idx = 0;
+    double d2 = 0.0;
+    nanoflann::KNNResultSet<double, std::uint32_t> result(1);
+    result.init(&idx, &d2);
+    index_->findNeighbors(result, q.data(), nanoflann::SearchParams());
+    return result.size() == 1 ? static_cast<int>(idx) : -1;
+  }
+
+  // Indices of the inserted points within `radius` of q, ascending (deterministic order).
+  void within(const Vec3& q, double radius, std::vector<int>& out) const {
+    out.clear();
+    if (cloud_.points.empty()) return;
+    matches_.clear();
+    nanoflann::RadiusResultSet<double, std::uint32_t> result(radius * radius, matches_);  // L2: squared
+    index_->findNeighbors(result, q.data(), nanoflann::SearchParams());
+    for (const auto& m : matches_) out.push_back(static_cast<int>(m.first));
+    std::sort(out.begin(), out.end());
+  }
+
+ private:
+  struct Cloud {
+    std::vector<Vec3> points;
+    std::size_t kdtree_get_point_count() const { return points.size(); }
+    double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][static_cast<Eigen::Index>(dim)]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const { return false; }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
+                                                          std::uint32_t>;
+  static constexpr std::size_t kLeafSize = 10;
+
+  Cloud cloud_;  // declared before index_: the index keeps a reference to it
+  std::unique_ptr<Tree> index_;
+  mutable std::vector<std::pair<std::uint32_t, double>> matches_;
+};
+
+}  // namespace gapf::planning::detail

@@ -1,0 +1,214 @@
+#include "potential_connect.hpp"
+
+#include "gapf/planning/path_processing.hpp"
+#include "gapf/planning/planners.hpp"
+#include "gapf/planning/potential.hpp"
+#include "nearest_index.hpp"
+#include "random.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace gapf::planning::detail {
+namespace {
+
+// Longest extension when ConnectConfig::range is 0: OMPL's default (20% of the longest side),
+// capped so that one segment check stays cheap in voxel worlds and huge boxes.
+constexpr double kMaxDefaultRange = 1000.0;
+// Points of the global path are resampled at this before the candidate's greedy shortcut.
+constexpr double kShortcutSpacing = 1.0;
+// New shortcut segments keep this much beyond the safety radius (as PathProcessingConfig).
+constexpr double kShortcutMargin = 1e-3;
+
+struct Tree {
+  std::vector<Vec3> nodes;
+  std::vector<int> parent;
+  NearestIndex index;
+  Vec3 target = Vec3::Zero();  // the other tree's root: what this tree's potential attracts to
+  double u_last = 0.0;         // U(X_new) of Alg. 2: the potential of the last grown node
+  int failures = 0;            // consecutive grow attempts that added no node
+  int add(const Vec3& p, int par) {
+    const int id = static_cast<int>(nodes.size());
+    nodes.push_back(p);
+    parent.push_back(par);
+    index.insert(id, p);
+    return id;
+  }
+};
+
+enum class Extend { Reached, Advanced, Trapped };
+
+}  // namespace
+
+GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig& cfg, const StopCondition& stop,
+                            std::uint64_t first_iteration) {
+  const World& world = *problem.world;
+  const double radius = problem.safety_radius;
+  const Aabb box = samplingBounds(world.bounds());
+  const double longest = (box.max - box.min).maxCoeff();
+  const double range = cfg.range > 0.0 ? cfg.range : std::clamp(0.2 * longest, 1e-3, kMaxDefaultRange);
+  Random rng(problem.seed);
+  std::vector<NearObstacle> scratch;
+  GlobalPath out;
+
+  auto label = [](std::vector<Waypoint>& path) {
+    for (Waypoint& w : path) w.stage = Stage::Irrt;
+    path.front().stage = Stage::Start;
+    path.back().stage = Stage::Goal;
+  };
+
+  // The straight line, when free, is the shortest path of all: nothing to search for.
+  if (world.isSegmentFree(problem.start_W, problem.goal_W, radius)) {
+    out.status = PlanStatus::Exact;
+    out.path = {{problem.start_W, Stage::Start}, {problem.goal_W, Stage::Goal}};
+    out.tree.nodes_W = {problem.start_W, problem.goal_W};
+    out.tree.parent = {-1, 0};
+    out.candidates = 1;
+    return out;
+  }
+
+  auto potential = [&](const Vec3& p, const Vec3& target) {
+    return totalPotential(world, p, target, radius, cfg.potential, scratch);
+  };
+  // One step of `tree` towards x: up to `range`, else (when `adaptive`) within the clearance
+  // sphere of the near node. Segments are always checked exactly.
+  auto extend = [&](Tree& tree, const Vec3& x, bool adaptive, int& id) {
+    const int near = tree.index.nearest(x);
+    if (near < 0) return Extend::Trapped;
+    const Vec3 x_near = tree.nodes[static_cast<size_t>(near)];
+    const Vec3 delta = x - x_near;
+    const double d = delta.norm();
+    if (d < 1e-9) {
+      id = near;
+      return Extend::Reached;
+    }
+    double step = std::min(d, range);
+    Vec3 x_new = x_near + delta * (step / d);
+    if (!world.isSegmentFree(x_near, x_new, radius)) {
+      if (!adaptive) return Extend::Trapped;
+      step = std::min(step, 0.99 * (world.clearance(x_near) - radius));
+      if (!(step >= cfg.min_step)) return Extend::Trapped;
+      x_new = x_near + delta * (step / d);
+      if (!world.isSegmentFree(x_near, x_new, radius)) return Extend::Trapped;
+    }
+    id = tree.add(x_new, near);
+    return step == d ? Extend::Reached : Extend::Advanced;
+  };
+  auto branch = [](const Tree& t, int n) {
+    std::vector<Vec3> b;
+    for (; n >= 0; n = t.parent[static_cast<size_t>(n)]) b.push_back(t.nodes[static_cast<size_t>(n)]);
+    return b;  // from n back to the root
+  };
+
+  std::uint64_t iteration = first_iteration;
+  double best_length = std::numeric_limits<double>::infinity();
+  bool stopped = false;
+  std::vector<Vec3> partial{problem.start_W};
+  for (int candidate = 0; candidate < cfg.candidates && !stopped; ++candidate) {
+    Tree from_start, from_goal;
+    from_start.target = problem.goal_W;
+    from_goal.target = problem.start_W;
+    from_start.add(problem.start_W, -1);
+    from_goal.add(problem.goal_W, -1);
+    from_start.u_last = potential(problem.start_W, problem.goal_W);
+    from_goal.u_last = potential(problem.goal_W, problem.start_W);
+    Tree* a = &from_start;
+    Tree* b = &from_goal;
+    bool connected = false;
+    for (;; ++iteration, std::swap(a, b)) {
+      if (stop.shouldStop(iteration)) {
+        stopped = true;
+        break;
+      }
+      if (a->nodes.size() >= cfg.max_nodes || b->nodes.size() >= cfg.max_nodes) {
+        out.message = "node cap reached without connecting the trees";
+        break;
+      }
+      Vec3 x;
+      for (int i = 0; i < 3; ++i) x[i] = rng.uniform(box.min[i], box.max[i]);
+      // Alg. 2's test towards this tree's target, lazily: U >= U_att, so a sample whose attractive
+      // term alone is not below U(X_new) is rejected without an obstacle query.
+      if (a->failures < cfg.max_rejections) {
+        const double u_att = attractivePotential((x - a->target).norm(), cfg.potential);
+        if (u_att >= a->u_last || potential(x, a->target) >= a->u_last) {
+          ++a->failures;
+          ++out.rejected;
+          continue;
+        }
+      }
+      int grown = -1;
+      if (extend(*a, x, true, grown) == Extend::Trapped) {
+        ++a->failures;
+        continue;
+      }
+      a->failures = 0;
+      a->u_last = potential(a->nodes[static_cast<size_t>(grown)], a->target);
+      // Connect: the other tree steps greedily towards the new node until it reaches or is blocked.
+      const Vec3 x_new = a->nodes[static_cast<size_t>(grown)];
+      int reached = -1;
+      Extend e = Extend::Advanced;
+      for (std::uint64_t k = 1; e == Extend::Advanced; ++k) {
+        e = extend(*b, x_new, false, reached);
+        if (k % 64 == 0 && stop.expired()) break;
+      }
+      if (e != Extend::Reached) continue;
+      connected = true;
+      // start .. x_new .. goal
+      std::vector<Vec3> half_a = branch(*a, grown), half_b = branch(*b, reached);
+      std::vector<Vec3> joined(half_a.rbegin(), half_a.rend());
+      joined.insert(joined.end(), half_b.begin() + 1, half_b.end());  // x_new is in both
+      if (a == &from_goal) std::reverse(joined.begin(), joined.end());
+      std::vector<Waypoint> path;
+      for (const Vec3& p : joined) path.push_back({p, Stage::Irrt});
+      label(path);
+      // Compare candidates after a greedy shortcut (the cheap part of the post-processing).
+      std::vector<Waypoint> cut = shortcutGreedy(world, resamplePath(path, kShortcutSpacing), radius + kShortcutMargin, &stop);
+      for (Waypoint& w : cut) w.shortcut = false;
+      label(cut);
+      const double length = pathLength(cut);
+      ++out.candidates;
+      if (length < best_length) {
+        best_length = length;
+        out.path = std::move(cut);
+        out.tree.nodes_W = from_start.nodes;
+        out.tree.parent = from_start.parent;
+        const int offset = static_cast<int>(from_start.nodes.size());
+        for (size_t i = 0; i < from_goal.nodes.size(); ++i) {
+          out.tree.nodes_W.push_back(from_goal.nodes[i]);
+          out.tree.parent.push_back(from_goal.parent[i] < 0 ? -1 : from_goal.parent[i] + offset);
+        }
+      }
+      break;
+    }
+    if (!connected && out.candidates == 0) {
+      // The best partial path: the start tree's node closest to the goal.
+      int closest = 0;
+      double closest_d = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < from_start.nodes.size(); ++i) {
+        const double d = (from_start.nodes[i] - problem.goal_W).norm();
+        if (d < closest_d) {
+          closest_d = d;
+          closest = static_cast<int>(i);
+        }
+      }
+      partial = branch(from_start, closest);
+      std::reverse(partial.begin(), partial.end());
+      out.tree.nodes_W = from_start.nodes;
+      out.tree.parent = from_start.parent;
+    }
+    if (!connected) break;  // a candidate that failed to connect means the budget is gone
+  }
+  out.iterations = iteration - first_iteration;
+  if (out.candidates > 0) {
+    out.status = PlanStatus::Exact;
+    out.message.clear();
+    return out;
+  }
+  out.status = stopped ? PlanStatus::Timeout : PlanStatus::Infeasible;
+  if (stopped) out.message = "stop condition reached before the trees connected";
+  for (const Vec3& p : partial) out.path.push_back({p, Stage::Irrt});
+  out.path.front().stage = Stage::Start;
+  return out;
+}
+
+}  // namespace gapf::planning::detail
