@@ -112,11 +112,23 @@ int sampleCount(double length, double spacing) {
 double pathClearance(const World& world, const std::vector<Waypoint>& path, double spacing) {
   if (path.empty()) return 0.0;
   double best = world.clearance(path.front().p_W);
+  // Samples every `spacing` metres, but skips ahead where the clearance proves that no point can
+  // be below the smallest value found so far: clearance is 1-Lipschitz, so every point within
+  // c(p) - best of p has clearance >= best (sphere tracing). Near the minimum it samples at
+  // `spacing`, as before; in the open it takes one query per clearance radius.
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec3& a = path[i - 1].p_W;
     const Vec3& b = path[i].p_W;
-    const int n = sampleCount((b - a).norm(), spacing);
-    for (int k = 1; k <= n; ++k) best = std::min(best, world.clearance(a + (b - a) * (double(k) / n)));
+    const double length = (b - a).norm();
+    if (!(length > 0.0)) continue;
+    const int n = sampleCount(length, spacing);
+    const double ds = length / n;
+    for (int k = 1; k <= n;) {
+      const double c = world.clearance(a + (b - a) * (double(k) / n));
+      best = std::min(best, c);
+      const double skip = std::isfinite(c) ? std::floor((c - best) / ds) : double(n);
+      k += 1 + static_cast<int>(std::min(skip, double(n)));
+    }
   }
   return best;
 }
