@@ -70,6 +70,7 @@ int runPlan(const PlanOptions& opt) {
   std::printf("waypoints  %zu, local-minimum escapes %llu, direction corrections %llu\n", result.path.size(),
               static_cast<unsigned long long>(result.stats.local_minimum_escapes),
               static_cast<unsigned long long>(result.stats.direction_corrections));
+  if (result.stats.fallback_used) std::printf("fallback   the local stage failed; finished along the global path\n");
   std::printf("time       %.4f s", result.stats.total_seconds);
   for (const auto& t : result.stats.stage_times) std::printf("  %s %.4f s", t.stage.c_str(), t.seconds);
   std::printf("\nwritten    %s\n", opt.out.c_str());

@@ -16,7 +16,7 @@ namespace {
 // capped so that one segment check stays cheap in voxel worlds and huge boxes.
 constexpr double kMaxDefaultRange = 1000.0;
 // Points of the global path are resampled at this before the candidate's greedy shortcut.
-constexpr double kShortcutSpacing = 1.0;
+constexpr double kShortcutSpacing = 0.0;
 // New shortcut segments keep this much beyond the safety radius (as PathProcessingConfig).
 constexpr double kShortcutMargin = 1e-3;
 
@@ -162,7 +162,7 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       for (const Vec3& p : joined) path.push_back({p, Stage::Irrt});
       label(path);
       // Compare candidates after a greedy shortcut (the cheap part of the post-processing).
-      std::vector<Waypoint> cut = shortcutGreedy(world, resamplePath(path, kShortcutSpacing), radius + kShortcutMargin, &stop);
+      std::vector<Waypoint> cut = shortcutGreedy(world, kShortcutSpacing > 0 ? resamplePath(path, kShortcutSpacing) : path, radius + kShortcutMargin, &stop);
       for (Waypoint& w : cut) w.shortcut = false;
       label(cut);
       const double length = pathLength(cut);

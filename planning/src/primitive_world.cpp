@@ -170,13 +170,42 @@ bool PrimitiveWorld::segmentHitsObstacle(const Obstacle& o, const Vec3& a, const
   }
   // Sphere tracing: the signed distance is 1-Lipschitz, so stepping by (d - radius) never jumps
   // over a point closer than `radius`.
+  auto f = [&](double t) { return surfaceDistance(o, a + t * dir).distance; };
   double t = 0.0;
-  while (true) {
-    const double d = surfaceDistance(o, a + t * dir).distance;
+  for (int step = 0; step < 12; ++step) {
+    const double d = f(t);
     if (d <= radius) return true;
     if (t >= length) return false;
     t = std::min(length, t + std::max(d - radius, kMinTraceStep));
   }
+  // Still undecided: a segment grazing the obstacle (a shortcut tangent to it), where tracing
+  // would crawl. The distance to a convex solid is convex along a line, so a golden-section search
+  // over the rest [t, length] brackets its minimum; with bracket width w around the best point,
+  // min >= f(best) - w (1-Lipschitz), which decides exactly: hit once f(best) <= radius, free once
+  // f(best) - w > radius.
+  constexpr double kInvPhi = 0.6180339887498949;
+  double lo = t, hi = length;
+  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+  double f1 = f(x1), f2 = f(x2);
+  for (int it = 0; it < 200; ++it) {
+    const double best = std::min(f1, f2);
+    if (best <= radius) return true;
+    if (best - (hi - lo) > radius) return false;
+    if (f1 <= f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - kInvPhi * (hi - lo);
+      f1 = f(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + kInvPhi * (hi - lo);
+      f2 = f(x2);
+    }
+  }
+  return std::min({f1, f2, f(lo), f(hi)}) <= radius + kMinTraceStep;  // touching within 0.1 mm
 }
 
 bool PrimitiveWorld::isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radius) const {
