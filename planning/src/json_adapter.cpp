@@ -282,6 +282,8 @@ void applyPlannerJson(const json& j, const std::string& where, PlannerConfigs& c
       cc.max_rejections = static_cast<int>(c.count("max_rejections", static_cast<std::uint64_t>(cc.max_rejections)));
       cc.candidates = static_cast<int>(c.count("candidates", static_cast<std::uint64_t>(cc.candidates)));
       if (cc.candidates < 1) c.fail("candidates", "must be >= 1");
+      cc.extra_iterations_factor = c.number("extra_iterations_factor", cc.extra_iterations_factor);
+      if (cc.extra_iterations_factor < 0.0) c.fail("extra_iterations_factor", "must be >= 0");
       cc.max_nodes = c.count("max_nodes", cc.max_nodes);
       readPotential(c, cc.potential);
       c.rejectUnknown();
@@ -304,7 +306,8 @@ json plannerConfigJson(const std::string& planner, const PlannerConfigs& c) {
             const ConnectConfig& cc = c.gapf.connect;
             json k = potentialJson(cc.potential);
             k.update({{"range", cc.range}, {"min_step", cc.min_step}, {"max_rejections", cc.max_rejections},
-                      {"candidates", cc.candidates}, {"max_nodes", cc.max_nodes}});
+                      {"candidates", cc.candidates}, {"extra_iterations_factor", cc.extra_iterations_factor},
+                      {"max_nodes", cc.max_nodes}});
             return k;
           }()},
          {"fallback", c.gapf.fallback},

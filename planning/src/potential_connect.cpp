@@ -72,8 +72,10 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
   };
   // One step of `tree` towards x: up to `range`, else (when `adaptive`) within the clearance
   // sphere of the near node. Segments are always checked exactly.
-  auto extend = [&](Tree& tree, const Vec3& x, bool adaptive, int& id) {
-    const int near = tree.index.nearest(x);
+  // `from` >= 0: step from that node (the connect loop's last one, which is the nearest to its
+  // fixed target after the first step) instead of querying the index.
+  auto extend = [&](Tree& tree, const Vec3& x, bool adaptive, int& id, int from = -1) {
+    const int near = from >= 0 ? from : tree.index.nearest(x);
     if (near < 0) return Extend::Trapped;
     const Vec3 x_near = tree.nodes[static_cast<size_t>(near)];
     const Vec3 delta = x - x_near;
@@ -86,10 +88,12 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
     Vec3 x_new = x_near + delta * (step / d);
     if (!world.isSegmentFree(x_near, x_new, radius)) {
       if (!adaptive) return Extend::Trapped;
+      // Blocked: retry within the clearance sphere of the near node (surface distance minus the
+      // safety radius), checked exactly too.
       step = std::min(step, 0.99 * (world.clearance(x_near) - radius));
-      if (!(step >= cfg.min_step)) return Extend::Trapped;
-      x_new = x_near + delta * (step / d);
-      if (!world.isSegmentFree(x_near, x_new, radius)) return Extend::Trapped;
+      const bool found = step >= cfg.min_step && world.isSegmentFree(x_near, x_near + delta * (step / d), radius);
+      if (found) x_new = x_near + delta * (step / d);
+      if (!found) return Extend::Trapped;
     }
     id = tree.add(x_new, near);
     return step == d ? Extend::Reached : Extend::Advanced;
@@ -104,7 +108,11 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
   double best_length = std::numeric_limits<double>::infinity();
   bool stopped = false;
   std::vector<Vec3> partial{problem.start_W};
-  for (int candidate = 0; candidate < cfg.candidates && !stopped; ++candidate) {
+  // Candidates after the first share a budget of extra_iterations_factor x the iterations the
+  // first took (counts, not time, so that a seed gives the same path on any machine).
+  std::uint64_t extra_end = std::numeric_limits<std::uint64_t>::max();
+  bool out_of_extra = false;
+  for (int candidate = 0; candidate < cfg.candidates && !stopped && !out_of_extra; ++candidate) {
     Tree from_start, from_goal;
     from_start.target = problem.goal_W;
     from_goal.target = problem.start_W;
@@ -118,6 +126,10 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
     for (;; ++iteration, std::swap(a, b)) {
       if (stop.shouldStop(iteration)) {
         stopped = true;
+        break;
+      }
+      if (iteration >= extra_end) {
+        out_of_extra = true;
         break;
       }
       if (a->nodes.size() >= cfg.max_nodes || b->nodes.size() >= cfg.max_nodes) {
@@ -148,7 +160,7 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       int reached = -1;
       Extend e = Extend::Advanced;
       for (std::uint64_t k = 1; e == Extend::Advanced; ++k) {
-        e = extend(*b, x_new, false, reached);
+        e = extend(*b, x_new, false, reached, k == 1 ? -1 : reached);
         if (k % 64 == 0 && stop.expired()) break;
       }
       if (e != Extend::Reached) continue;
@@ -167,6 +179,10 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       label(cut);
       const double length = pathLength(cut);
       ++out.candidates;
+      if (out.candidates == 1) {
+        const double extra = cfg.extra_iterations_factor * static_cast<double>(iteration + 1 - first_iteration);
+        extra_end = extra >= 1e18 ? extra_end : iteration + 1 + static_cast<std::uint64_t>(extra);
+      }
       if (length < best_length) {
         best_length = length;
         out.path = std::move(cut);
@@ -196,7 +212,7 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       out.tree.nodes_W = from_start.nodes;
       out.tree.parent = from_start.parent;
     }
-    if (!connected) break;  // a candidate that failed to connect means the budget is gone
+    if (!connected) break;  // the stop condition, the node cap or the extra budget ended it
   }
   out.iterations = iteration - first_iteration;
   if (out.candidates > 0) {

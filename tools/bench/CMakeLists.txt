@@ -12,6 +12,7 @@ list(FILTER OMPL_LIBRARIES EXCLUDE REGEX "boost|^ode$")
 
 add_library(gapf_bench_core STATIC
   src/random_world.cpp
+  src/voxel_maze.cpp
   src/ompl_planners.cpp
   src/trials.cpp
   src/report.cpp)
@@ -26,7 +27,7 @@ target_link_libraries(gapf-bench PRIVATE gapf_bench_core CLI11::CLI11 gapf::warn
 target_compile_definitions(gapf-bench PRIVATE GAPF_BENCH_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/data/scenarios")
 
 add_executable(gapf-microbench src/microbench.cpp)
-# nearest_grid.hpp is internal to the planning module: included from its source folder.
+# nearest_index.hpp is internal to the planning module: included from its source folder.
 target_include_directories(gapf-microbench PRIVATE ${PROJECT_SOURCE_DIR}/planning/src)
 target_link_libraries(gapf-microbench PRIVATE gapf_bench_core benchmark::benchmark gapf::warnings)
 target_compile_definitions(gapf-microbench PRIVATE GAPF_BENCH_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/data/scenarios")

@@ -63,6 +63,12 @@ BenchScenario makeRandomScenario(std::size_t obstacles, std::uint64_t seed = 1, 
 // problems are longer), on the map it names; 1 voxel = `resolution` m, safety radius 0.3 voxel.
 std::vector<BenchScenario> loadMovingAiScenarios(const std::filesystem::path& scen, std::size_t max_problems, double resolution = 1.0);
 
+// Seeded generated voxel worlds like Moving AI's (README.md "Generated voxel worlds"): "maze"
+// (rooms with doors and narrow windows on stacked floors with stairwells, 33 x 33 x 13) or
+// "forest" (dense columns with canopies, 40 x 40 x 12); `problems` start/goal voxel pairs, each
+// with its optimal 26-connected grid length from an A* (no corner cutting), 1 voxel = 1 m.
+std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::size_t problems, std::uint64_t seed = 1);
+
 struct PathCheck {
   bool ok = false;
   double min_clearance = 0.0;

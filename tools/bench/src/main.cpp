@@ -54,7 +54,8 @@ std::string cpuModel() {
 
 int main(int argc, char** argv) {
   CLI::App app{"gapf-bench: planners x scenarios x seeds; tables as CSV and Markdown, a Fig. 10/14-style PNG"};
-  std::size_t trials = 100, random_trials = 20, movingai_problems = 10;
+  std::size_t trials = 100, random_trials = 20, movingai_problems = 10, voxel_problems = 10;
+  bool no_voxel = false;
   bool quick = false, no_ompl = false, no_random = false, no_spec = false;
   int jobs = 1;
   std::string out_dir = "bench-results";
@@ -73,6 +74,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-ompl", no_ompl, "Leave the OMPL planners out");
   app.add_flag("--no-random", no_random, "Leave the random worlds out");
   app.add_flag("--no-spec", no_spec, "Leave the SPEC worlds out");
+  app.add_option("--voxel-problems", voxel_problems, "Problems per generated voxel world (maze, forest; 3 seeds each)")
+      ->capture_default_str();
+  app.add_flag("--no-voxel", no_voxel, "Leave the generated voxel mazes and forests out");
   app.add_option("--scenario-dir", scenario_dir, "Folder with paper-simple.json and paper-complex.json")->capture_default_str();
   app.add_option("--jobs", jobs, "Worker processes (trials are timed inside one process each)")->capture_default_str();
   app.add_option("--time-limit", opt.time_limit_s, "Give-up time of our planners and RRTConnect [s]")->each([&](const std::string&) { limit_set = true; });
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
     trials = std::min<std::size_t>(trials, 2);
     random_trials = 1;
     movingai_problems = std::min<std::size_t>(movingai_problems, 2);
+    voxel_problems = std::min<std::size_t>(voxel_problems, 1);
     if (!budget_set) opt.anytime_budget_s = 0.05;
     if (!limit_set) opt.time_limit_s = 5.0;
   }
@@ -122,6 +127,12 @@ int main(int argc, char** argv) {
         scenarios.push_back(std::move(s));
         add_tasks(scenarios.size() - 1, quick ? 1 : 3, true);
       }
+    if (!no_voxel && voxel_problems > 0)
+      for (const char* kind : {"maze", "forest"})
+        for (auto& s : makeVoxelMazeScenarios(kind, voxel_problems)) {
+          scenarios.push_back(std::move(s));
+          add_tasks(scenarios.size() - 1, quick ? 1 : 3, true);
+        }
     std::fprintf(stderr, "gapf-bench: %zu trials over %zu scenarios, %d job(s)\n", tasks.size(), scenarios.size(), jobs);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<TrialRecord> records = runTasks(scenarios, tasks, opt, jobs, true);
@@ -213,21 +224,24 @@ int main(int argc, char** argv) {
         const std::string map = key.substr(0, key.find('|'));
         if (map != current) {
           current = map;
-          md += "\n## Moving AI " + map + ": all problems\n\n| planner | success | median time s | max time s | mean length / optimal |\n|---|---|---|---|---|\n";
+          md += "\n## " + std::string(map.rfind("voxel-", 0) == 0 ? "Generated " : "Moving AI ") + map +
+                ": all problems\n\n| planner | success | success within 1 s | median time s | max time s | mean length / optimal |\n|---|---|---|---|---|---|\n";
         }
         const auto& g = by[key];
         std::vector<double> times;
-        std::size_t ok = 0;
+        std::size_t ok = 0, fast = 0;
         double ratio = 0.0;
         for (const TrialRecord* r : g) {
           times.push_back(r->seconds);
           if (r->success && r->optimal > 0.0) {
             ++ok;
+            fast += r->seconds <= 1.0;
             ratio += r->length / r->optimal;
           }
         }
         std::sort(times.begin(), times.end());
         md += "| " + key.substr(key.find('|') + 1) + " | " + std::to_string(ok) + "/" + std::to_string(g.size()) + " | " +
+              std::to_string(fast) + "/" + std::to_string(g.size()) + " | " +
               num("%.4f", times[times.size() / 2]) + " | " + num("%.4f", times.back()) + " | " +
               (ok ? num("%.3f", ratio / static_cast<double>(ok)) : std::string("–")) + " |\n";
       }

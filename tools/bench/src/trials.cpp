@@ -3,6 +3,7 @@
 
 #include "gapf/planning/planners.hpp"
 
+#include <cstdlib>
 #include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -32,6 +33,11 @@ TrialRecord runTrial(const BenchScenario& s, const std::string& planner, std::ui
     r = planning::PlanResult{};
     r.status = planning::PlanStatus::Infeasible;
     t.error = true;
+  }
+  if (std::getenv("GAPF_BENCH_STAGES")) {  // diagnostics: where a planner's time went
+    std::fprintf(stderr, "stages %s %s seed %llu:", s.name.c_str(), planner.c_str(), static_cast<unsigned long long>(seed));
+    for (const auto& st : r.stats.stage_times) std::fprintf(stderr, " %s %.4f s", st.stage.c_str(), st.seconds);
+    std::fprintf(stderr, "\n");
   }
   t.scenario = s.name;
   t.planner = planner;

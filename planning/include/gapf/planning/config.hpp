@@ -75,13 +75,17 @@ inline RrtConfig defaultIrrtConfig() {
 // attractive term alone (a lower bound, U_rep >= 0) rejects most samples without an obstacle
 // query. Extensions are up to `range` long with exact segment checks; a blocked one falls back
 // to the clearance sphere around the near node (free by construction). The other tree then
-// connects greedily. `candidates` global paths are grown (the RNG runs on, so they differ) and
-// the shortest after a greedy shortcut is kept as the guide.
+// connects greedily. Up to `candidates` global paths are grown (the RNG runs on, so they differ)
+// and the shortest after a greedy shortcut is kept as the guide.
 struct ConnectConfig {
   double range = 0.0;           // [m] longest extension; 0 = 20% of the bounds' longest side (OMPL's default)
   double min_step = 0.2;        // [m] a clearance step shorter than this is not taken
   int max_rejections = 20;      // as RrtConfig: consecutive failures before samples skip the test
   int candidates = 3;           // global paths compared after shortcutting
+  // The candidates after the first share a budget of this many times the iterations (samples)
+  // the first took; one that runs out ends the search with the best so far. Bounds the extra
+  // cost in worlds where connecting is hard (voxel mazes), by counts, so runs stay deterministic.
+  double extra_iterations_factor = 3.0;
   std::uint64_t max_nodes = 200000;  // per tree
   PotentialConfig potential{};
 };
