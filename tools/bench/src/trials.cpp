@@ -37,7 +37,9 @@ TrialRecord runTrial(const BenchScenario& s, const std::string& planner, std::ui
   if (std::getenv("GAPF_BENCH_STAGES")) {  // diagnostics: where a planner's time went
     std::fprintf(stderr, "stages %s %s seed %llu:", s.name.c_str(), planner.c_str(), static_cast<unsigned long long>(seed));
     for (const auto& st : r.stats.stage_times) std::fprintf(stderr, " %s %.4f s", st.stage.c_str(), st.seconds);
-    std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "; %llu iterations, %llu rejected, %zu tree nodes, %llu candidates\n",
+                 static_cast<unsigned long long>(r.stats.iterations), static_cast<unsigned long long>(r.stats.rejected_samples),
+                 r.tree.nodes_W.size(), static_cast<unsigned long long>(r.stats.global_candidates));
   }
   t.scenario = s.name;
   t.planner = planner;
