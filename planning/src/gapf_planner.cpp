@@ -36,6 +36,9 @@ GapfPlanner::GapfPlanner(const GapfConfig& cfg) : cfg_(cfg) {
   if (cfg_.connect.candidates < 1) throw std::invalid_argument("gapf: connect candidates must be >= 1");
   if (!(cfg_.connect.range >= 0.0)) throw std::invalid_argument("gapf: connect range must be >= 0");
   if (!(cfg_.connect.min_step > 0.0)) throw std::invalid_argument("gapf: connect min_step must be > 0");
+  if (!(cfg_.connect.short_step >= 0.0)) throw std::invalid_argument("gapf: connect short_step must be >= 0");
+  if (!(cfg_.connect.extra_iterations_factor >= 0.0))
+    throw std::invalid_argument("gapf: connect extra_iterations_factor must be >= 0");
 }
 
 PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {

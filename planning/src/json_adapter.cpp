@@ -279,6 +279,8 @@ void applyPlannerJson(const json& j, const std::string& where, PlannerConfigs& c
       cc.range = c.number("range", cc.range);
       if (cc.range < 0.0) c.fail("range", "must be >= 0 (0: 20% of the bounds' longest side)");
       cc.min_step = c.positive("min_step", cc.min_step);
+      cc.short_step = c.number("short_step", cc.short_step);
+      if (cc.short_step < 0.0) c.fail("short_step", "must be >= 0 (0: off)");
       cc.max_rejections = static_cast<int>(c.count("max_rejections", static_cast<std::uint64_t>(cc.max_rejections)));
       cc.candidates = static_cast<int>(c.count("candidates", static_cast<std::uint64_t>(cc.candidates)));
       if (cc.candidates < 1) c.fail("candidates", "must be >= 1");
@@ -305,7 +307,7 @@ json plannerConfigJson(const std::string& planner, const PlannerConfigs& c) {
          {"connect", [&] {
             const ConnectConfig& cc = c.gapf.connect;
             json k = potentialJson(cc.potential);
-            k.update({{"range", cc.range}, {"min_step", cc.min_step}, {"max_rejections", cc.max_rejections},
+            k.update({{"range", cc.range}, {"short_step", cc.short_step}, {"min_step", cc.min_step}, {"max_rejections", cc.max_rejections},
                       {"candidates", cc.candidates}, {"extra_iterations_factor", cc.extra_iterations_factor},
                       {"max_nodes", cc.max_nodes}});
             return k;

@@ -89,10 +89,21 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
     if (!world.isSegmentFree(x_near, x_new, radius)) {
       if (!adaptive) return Extend::Trapped;
       // Blocked: retry within the clearance sphere of the near node (surface distance minus the
-      // safety radius), checked exactly too.
-      step = std::min(step, 0.99 * (world.clearance(x_near) - radius));
-      const bool found = step >= cfg.min_step && world.isSegmentFree(x_near, x_near + delta * (step / d), radius);
-      if (found) x_new = x_near + delta * (step / d);
+      // safety radius); with short_step > 0, with the longer of the two first, then the shorter.
+      // Each retry is checked exactly.
+      const double sphere = 0.99 * (world.clearance(x_near) - radius);
+      const double first = std::min(step, std::max(sphere, cfg.short_step));
+      const double second = cfg.short_step > 0.0 ? std::min(step, std::min(sphere, cfg.short_step)) : first;
+      bool found = false;
+      for (const double len : {first, second}) {
+        if (!(len >= cfg.min_step) || len >= step) continue;
+        x_new = x_near + delta * (len / d);
+        if (world.isSegmentFree(x_near, x_new, radius)) {
+          step = len;
+          found = true;
+          break;
+        }
+      }
       if (!found) return Extend::Trapped;
     }
     id = tree.add(x_new, near);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 using namespace gapf;
 using namespace gapf::planning;
 
@@ -115,9 +117,14 @@ TEST_P(PlannerContract, SameSeedGivesTheIdenticalPath) {
 TEST_P(PlannerContract, HonoursADeadline) {
   const auto obstacles = sealedObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
+  const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r = planner()->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
                                         StopCondition::after(std::chrono::milliseconds(200)));
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NE(r.status, PlanStatus::Exact);
+  // The deadline plus a generous slack for a loaded CI machine (the clock is read every 64
+  // iterations, and post-processing finishes its current round).
+  EXPECT_LE(elapsed, 0.2 + 1.0) << GetParam();
 }
 
 TEST_P(PlannerContract, MisuseThrows) {
@@ -126,7 +133,7 @@ TEST_P(PlannerContract, MisuseThrows) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllPlanners, PlannerContract, ::testing::ValuesIn(plannerNames()),
-                         [](const auto& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 TEST(PlannerFactory, UnknownNameListsTheKnownOnes) {
   try {

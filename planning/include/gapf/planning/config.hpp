@@ -79,7 +79,12 @@ inline RrtConfig defaultIrrtConfig() {
 // and the shortest after a greedy shortcut is kept as the guide.
 struct ConnectConfig {
   double range = 0.0;           // [m] longest extension; 0 = 20% of the bounds' longest side (OMPL's default)
-  double min_step = 0.2;        // [m] a clearance step shorter than this is not taken
+  // [m] a blocked extension is retried within the near node's clearance sphere, and with
+  // short_step > 0 also this long (IRRT's 1 m is the natural choice). Off by default: measured
+  // (50 seeds) it halves the global stage's time at 10,000 obstacles but lengthens G-APF's
+  // paper-complex paths from 44.7 to 45.6 m (planning/README.md).
+  double short_step = 0.0;
+  double min_step = 0.2;        // [m] no retry is shorter than this
   int max_rejections = 20;      // as RrtConfig: consecutive failures before samples skip the test
   int candidates = 3;           // global paths compared after shortcutting
   // The candidates after the first share a budget of this many times the iterations (samples)
