@@ -87,7 +87,9 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
 void ApfStepper::walkStraight(const Vec3& target, Stage stage) {
   const Vec3 from = position();
   const double length = (target - from).norm();
-  const int n = std::max(1, static_cast<int>(std::ceil(length / cfg_.step)));
+  // Capped like the guide's resampling: a huge straight flight must not overflow the int.
+  const double count = std::ceil(length / cfg_.step);
+  const int n = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
   for (int k = 1; k <= n; ++k) path_.push_back({from + (target - from) * (double(k) / n), stage});
   target_distance_.resize(path_.size(), std::numeric_limits<double>::infinity());
   prev_dir_ = Vec3::Zero();

@@ -16,7 +16,10 @@ std::vector<Vec3> resample(const std::vector<Waypoint>& path, double spacing) {
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec3& a = path[i - 1].p_W;
     const Vec3& b = path[i].p_W;
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing)));
+    // Capped, so that a huge free segment (a straight line across a 1e12 m box) cannot overflow
+    // the int or exhaust memory; such a guide is just coarser.
+    const double count = std::ceil((b - a).norm() / spacing);
+    const int n = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
     for (int k = 1; k <= n; ++k) out.push_back(a + (b - a) * (double(k) / n));
   }
   return out;

@@ -160,6 +160,23 @@ TEST_P(StopContract, HonoursADeadlineInAHugeBox) {
   EXPECT_EQ(r.path.front().p_W, Vec3(1, 1, 1));
 }
 
+// A free straight line of 1e11 m: the guide and the straight flights are resampled with capped
+// counts (no int overflow, no 1e12 waypoints), and the walk still stops at the deadline.
+TEST_P(StopContract, AFarGoalAcrossAHugeBoxReturnsOnTime) {
+  const PrimitiveWorld world({Vec3::Zero(), Vec3(1e12, 20, 20)}, {});
+  const double deadline = 0.3;
+  const auto t0 = Clock::now();
+  const PlanResult r = makePlanner(GetParam())->solve({&world, Vec3(1, 1, 1), Vec3(1e11, 10, 10), 0.3, 5},
+                                                      StopCondition::after(std::chrono::duration<double>(deadline)));
+  EXPECT_LE(secondsSince(t0), deadline + kSlack) << GetParam();
+  ASSERT_FALSE(r.path.empty());
+  EXPECT_EQ(r.path.front().p_W, Vec3(1, 1, 1));
+  EXPECT_LE(r.path.size(), 2'000'000u) << GetParam();
+  if (r.status == PlanStatus::Exact) {
+    EXPECT_EQ(r.path.back().p_W, Vec3(1e11, 10, 10));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllPlanners, StopContract, ::testing::ValuesIn(plannerNames()),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
