@@ -11,6 +11,7 @@ packages=(
   liboctomap-dev libdynamicedt3d-dev libgeographiclib-dev
   libopencv-dev libonnx-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libbenchmark-dev libompl-dev
+  libnanoflann-dev
 )
 if [[ "${1:-}" == "--tests" ]]; then
   packages+=(gdal-bin chromium slurm-wlm munge python3-yaml)
