@@ -281,11 +281,13 @@ void applyPlannerJson(const json& j, const std::string& where, PlannerConfigs& c
       cc.min_step = c.positive("min_step", cc.min_step);
       cc.short_step = c.number("short_step", cc.short_step);
       if (cc.short_step < 0.0) c.fail("short_step", "must be >= 0 (0: off)");
+      cc.clearance_retry = c.boolean("clearance_retry", cc.clearance_retry);
       cc.max_rejections = static_cast<int>(c.count("max_rejections", static_cast<std::uint64_t>(cc.max_rejections)));
       cc.candidates = static_cast<int>(c.count("candidates", static_cast<std::uint64_t>(cc.candidates)));
       if (cc.candidates < 1) c.fail("candidates", "must be >= 1");
       cc.extra_iterations_factor = c.number("extra_iterations_factor", cc.extra_iterations_factor);
       if (cc.extra_iterations_factor < 0.0) c.fail("extra_iterations_factor", "must be >= 0");
+      cc.extra_candidates_max_iterations = c.count("extra_candidates_max_iterations", cc.extra_candidates_max_iterations);
       cc.max_nodes = c.count("max_nodes", cc.max_nodes);
       readPotential(c, cc.potential);
       c.rejectUnknown();
@@ -307,9 +309,9 @@ json plannerConfigJson(const std::string& planner, const PlannerConfigs& c) {
          {"connect", [&] {
             const ConnectConfig& cc = c.gapf.connect;
             json k = potentialJson(cc.potential);
-            k.update({{"range", cc.range}, {"short_step", cc.short_step}, {"min_step", cc.min_step}, {"max_rejections", cc.max_rejections},
+            k.update({{"range", cc.range}, {"short_step", cc.short_step}, {"clearance_retry", cc.clearance_retry}, {"min_step", cc.min_step}, {"max_rejections", cc.max_rejections},
                       {"candidates", cc.candidates}, {"extra_iterations_factor", cc.extra_iterations_factor},
-                      {"max_nodes", cc.max_nodes}});
+                      {"extra_candidates_max_iterations", cc.extra_candidates_max_iterations}, {"max_nodes", cc.max_nodes}});
             return k;
           }()},
          {"fallback", c.gapf.fallback},

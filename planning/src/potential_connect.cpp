@@ -89,9 +89,9 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
     if (!world.isSegmentFree(x_near, x_new, radius)) {
       if (!adaptive) return Extend::Trapped;
       // Blocked: retry within the clearance sphere of the near node (surface distance minus the
-      // safety radius); with short_step > 0, with the longer of the two first, then the shorter.
-      // Each retry is checked exactly.
-      const double sphere = 0.99 * (world.clearance(x_near) - radius);
+      // safety radius) when clearance_retry; with short_step > 0, with the longer of the two
+      // first, then the shorter. Each retry is checked exactly.
+      const double sphere = cfg.clearance_retry ? 0.99 * (world.clearance(x_near) - radius) : 0.0;
       const double first = std::min(step, std::max(sphere, cfg.short_step));
       const double second = cfg.short_step > 0.0 ? std::min(step, std::min(sphere, cfg.short_step)) : first;
       bool found = false;
@@ -109,6 +109,8 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
     id = tree.add(x_new, near);
     return step == d ? Extend::Reached : Extend::Advanced;
   };
+  // Without either retry a blocked extension is trapped, as in RRT-Connect.
+  const bool retry = cfg.clearance_retry || cfg.short_step > 0.0;
   auto branch = [](const Tree& t, int n) {
     std::vector<Vec3> b;
     for (; n >= 0; n = t.parent[static_cast<size_t>(n)]) b.push_back(t.nodes[static_cast<size_t>(n)]);
@@ -160,7 +162,7 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
         }
       }
       int grown = -1;
-      if (extend(*a, x, true, grown) == Extend::Trapped) {
+      if (extend(*a, x, retry, grown) == Extend::Trapped) {
         ++a->failures;
         continue;
       }
@@ -191,6 +193,9 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       const double length = pathLength(cut);
       ++out.candidates;
       if (out.candidates == 1) {
+        const std::uint64_t first = iteration + 1 - first_iteration;
+        if (cfg.extra_candidates_max_iterations > 0 && first > cfg.extra_candidates_max_iterations)
+          out_of_extra = true;  // a hard world: keep the first candidate (checked after this one is kept)
         const double extra = cfg.extra_iterations_factor * static_cast<double>(iteration + 1 - first_iteration);
         extra_end = extra >= 1e18 ? extra_end : iteration + 1 + static_cast<std::uint64_t>(extra);
       }

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 using namespace gapf;
@@ -82,7 +83,7 @@ TEST(GapfOutcome, TheFallbackIsReportedWithItsMetres) {
 
 TEST(GapfOutcome, TheConnectStageIsAtLeastAsShortAsTheLiteralIrrtOnBothSpecWorlds) {
   // Not a timing: the mean length over 20 seeds of G-APF (post-processing on) with each global
-  // stage. Measured (planning/README.md): connect 24.3 / 44.5 m, irrt 24.5 / 52.9 m.
+  // stage. Measured (planning/README.md): connect 24.5 / 45.3 m, irrt 24.5 / 53.3 m.
   for (const char* name : {"paper-simple", "paper-complex"}) {
     const Scenario s = load(name);
     const PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
@@ -103,4 +104,41 @@ TEST(GapfOutcome, TheConnectStageIsAtLeastAsShortAsTheLiteralIrrtOnBothSpecWorld
     std::printf("[ figures  ] %s: mean G-APF length over 20 seeds, connect %.3f m, irrt %.3f m\n", name, mean[0], mean[1]);
     EXPECT_LE(mean[0], mean[1] * 1.01) << name;
   }
+}
+
+TEST(GapfOutcome, ExtraCandidatesAreSearchedOnlyAfterAQuickFirstOne) {
+  // Counts, not time: with the limit at 1 iteration no first candidate qualifies, so each seed
+  // keeps exactly one; without a limit some seed of paper-complex finds more (measured: 2-3).
+  const Scenario s = load("paper-complex");
+  const PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
+  std::uint64_t most[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    PlannerConfigs configs = s.planners;
+    configs.gapf.connect.extra_candidates_max_iterations = k == 0 ? 1 : 0;
+    auto planner = makePlanner("gapf", configs);
+    for (int seed = 1; seed <= 5; ++seed) {
+      PlanningProblem problem = s.problem(world);
+      problem.seed = static_cast<std::uint64_t>(seed);
+      const PlanResult r = planner->solve(problem, StopCondition::iterations(2'000'000));
+      ASSERT_EQ(r.status, PlanStatus::Exact) << seed;
+      ASSERT_TRUE(gapf::testing::checkPath(s.obstacles, s.bounds, r.path, s.safety_radius).ok) << seed;
+      most[k] = std::max(most[k], r.stats.global_candidates);
+    }
+  }
+  EXPECT_EQ(most[0], 1u);
+  EXPECT_GT(most[1], 1u);
+}
+
+TEST(GapfOutcome, TheConnectRetryAndCandidateLimitAreReadFromJson) {
+  PlannerConfigs configs;
+  applyPlannerJson(nlohmann::json::parse(R"({"gapf": {"connect": {"clearance_retry": true, "extra_candidates_max_iterations": 7}}})"),
+                   "test.json", configs);
+  EXPECT_TRUE(configs.gapf.connect.clearance_retry);
+  EXPECT_EQ(configs.gapf.connect.extra_candidates_max_iterations, 7u);
+  const nlohmann::json back = plannerConfigJson("gapf", configs);
+  EXPECT_EQ(back["connect"]["clearance_retry"], true);
+  EXPECT_EQ(back["connect"]["extra_candidates_max_iterations"], 7);
+  PlannerConfigs bad;
+  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"gapf": {"connect": {"clearance_retry": 1}}})"), "test.json", bad),
+               std::exception);
 }

@@ -73,8 +73,8 @@ inline RrtConfig defaultIrrtConfig() {
 // is kept only if its potential towards the tree's target (the goal for the start tree, the
 // start for the goal tree) is below that of the tree's last new node, evaluated lazily: the
 // attractive term alone (a lower bound, U_rep >= 0) rejects most samples without an obstacle
-// query. Extensions are up to `range` long with exact segment checks; a blocked one falls back
-// to the clearance sphere around the near node (free by construction). The other tree then
+// query. Extensions are up to `range` long with exact segment checks; a blocked one is trapped,
+// as in RRT-Connect, unless a retry (clearance_retry, short_step) is on. The other tree then
 // connects greedily. Up to `candidates` global paths are grown (the RNG runs on, so they differ)
 // and the shortest after a greedy shortcut is kept as the guide.
 struct ConnectConfig {
@@ -84,6 +84,11 @@ struct ConnectConfig {
   // (50 seeds) it halves the global stage's time at 10,000 obstacles but lengthens G-APF's
   // paper-complex paths from 44.7 to 45.6 m (planning/README.md).
   double short_step = 0.0;
+  // Retry a blocked extension within the near node's clearance sphere (the step that adapts to
+  // the clearance). Off by default (issue 12, measured, planning/README.md): in voxel mazes the
+  // retries fill the trees with short steps along walls (global stage 4x slower on the generated
+  // maze), and on the SPEC worlds it bought 0.3-0.7 m of paper-complex length for 1.3-1.6x time.
+  bool clearance_retry = false;
   double min_step = 0.2;        // [m] no retry is shorter than this
   int max_rejections = 20;      // as RrtConfig: consecutive failures before samples skip the test
   int candidates = 3;           // global paths compared after shortcutting
@@ -91,6 +96,11 @@ struct ConnectConfig {
   // the first took; one that runs out ends the search with the best so far. Bounds the extra
   // cost in worlds where connecting is hard (voxel mazes), by counts, so runs stay deterministic.
   double extra_iterations_factor = 3.0;
+  // Extra candidates are searched only when the first took at most this many iterations: where
+  // the trees connect in a few hundred samples (open clutter, the SPEC worlds) more route classes
+  // are cheap; where the first took 10^4-10^5 (voxel mazes) the extras would triple the time for
+  // a shorter guide. 0 = no limit. Counts, so runs stay deterministic.
+  std::uint64_t extra_candidates_max_iterations = 10000;
   std::uint64_t max_nodes = 200000;  // per tree
   PotentialConfig potential{};
 };
