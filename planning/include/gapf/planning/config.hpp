@@ -177,6 +177,9 @@ inline PathProcessingConfig defaultGapfPathProcessing() {
   PathProcessingConfig c;
   c.shortcut = true;
   c.smooth = true;
+  // Issue 12 (measured, planning/README.md): 3 relaxation sweeps instead of 10 halve G-APF's
+  // post-processing time on paper-complex for +0.06 m of mean length (45.29 -> 45.35 m).
+  c.relax_iterations = 3;
   return c;
 }
 
