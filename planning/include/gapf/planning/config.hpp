@@ -87,7 +87,7 @@ struct ConnectConfig {
   // Retry a blocked extension within the near node's clearance sphere (the step that adapts to
   // the clearance). Off by default (issue 12, measured, planning/README.md): in voxel mazes the
   // retries fill the trees with short steps along walls (global stage 4x slower on the generated
-  // maze), and on the SPEC worlds it bought 0.3-0.7 m of paper-complex length for 1.3-1.6x time.
+  // maze), and on the SPEC worlds it bought 0.75 m of paper-complex mean length for 1.3-1.6x time.
   bool clearance_retry = false;
   double min_step = 0.2;        // [m] no retry is shorter than this
   int max_rejections = 20;      // as RrtConfig: consecutive failures before samples skip the test
