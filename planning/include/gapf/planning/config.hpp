@@ -98,9 +98,10 @@ struct ConnectConfig {
   double extra_iterations_factor = 3.0;
   // Extra candidates are searched only when the first took at most this many iterations: where
   // the trees connect in a few hundred samples (open clutter, the SPEC worlds) more route classes
-  // are cheap; where the first took 10^4-10^5 (voxel mazes) the extras would triple the time for
-  // a shorter guide. 0 = no limit. Counts, so runs stay deterministic.
-  std::uint64_t extra_candidates_max_iterations = 10000;
+  // are cheap; where the first took more (2,500-3,900 at 10,000 random obstacles, 10^4-10^5 in
+  // voxel mazes) the extras would triple the global stage's time for a shorter guide. 0 = no
+  // limit. Counts, so runs stay deterministic.
+  std::uint64_t extra_candidates_max_iterations = 1000;
   std::uint64_t max_nodes = 200000;  // per tree
   PotentialConfig potential{};
 };
