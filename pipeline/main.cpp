@@ -1,4 +1,5 @@
 // gapf: aerial frames -> obstacle map -> safe UAV flight path (G-APF).
+#include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/commands.hpp"
 
@@ -27,6 +28,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  } catch (const gapf::OutputError& e) {
+    std::cerr << "gapf: error: " << e.what() << "\n";
+    return e.usage() ? 2 : 4;  // README "Exit codes": 4 = an output could not be written (disk full, I/O)
   } catch (const UserError& e) {
     std::cerr << "gapf: error: " << e.what() << "\n";
     return 2;

@@ -13,6 +13,10 @@ target_compile_definitions(gapf_test_main PUBLIC
   GAPF_SHARED_DIR="${GAPF_SHARED_DIR}"
   GAPF_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# Test executables labelled "slow": the accuracy runs of the bundled model. The sanitizer stage
+# (tools/setup/sanitize.sh) leaves them out with ctest -LE slow; the normal suite runs them.
+set(GAPF_SLOW_TESTS quality_test_detector_map detect_test_bundled_model mapping_test_sample_geometry)
+
 # gapf_module_tests(<prefix> <libraries...>), called from tests/<module>/CMakeLists.txt: every
 # test_*.cpp of that folder becomes the executable <prefix>_test_<name>.
 function(gapf_module_tests folder)
@@ -22,8 +26,12 @@ function(gapf_module_tests folder)
     set(target ${folder}_${name})
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE gapf_test_main ${ARGN} gapf::warnings)
+    set(labels)
+    if(target IN_LIST GAPF_SLOW_TESTS)
+      set(labels PROPERTIES LABELS slow)
+    endif()
     gtest_discover_tests(${target} TEST_PREFIX "${folder}." DISCOVERY_TIMEOUT 60
-                         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+                         WORKING_DIRECTORY ${PROJECT_BINARY_DIR} ${labels})
   endforeach()
 endfunction()
 
@@ -32,3 +40,9 @@ add_subdirectory(detect)
 add_subdirectory(mapping)
 add_subdirectory(pipeline)
 add_subdirectory(quality)
+
+# libFuzzer targets (clang; tools/setup/sanitize.sh turns them on).
+option(GAPF_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(GAPF_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -5,6 +5,8 @@
 #include "gapf/detect/error.hpp"
 #include "gapf/detect/json_io.hpp"
 #include "gapf/pipeline/commands.hpp"
+#include "cli_checks.hpp"
+#include "image_read.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -74,14 +76,9 @@ cv::Mat annotate(const cv::Mat& bgr, const std::vector<detect::Detection>& dets)
   return img;
 }
 
-// Output that cannot be written (read-only folder, disk full) is the user's to fix: exit 2.
-void writeOut(const fs::path& path, std::string_view contents) {
-  try {
-    writeFileAtomically(path, contents);
-  } catch (const std::runtime_error& e) {
-    throw UserError(e.what());
-  }
-}
+// Output that cannot be written throws OutputError: main() exits 2 for a path the user can fix,
+// 4 for a full disk or an I/O error (README "Exit codes").
+void writeOut(const fs::path& path, std::string_view contents) { writeFileAtomically(path, contents); }
 
 struct Frame {
   cv::Mat bgr;
@@ -130,6 +127,8 @@ class Runner {
   }
 
   int finish() {
+    // A fatal outcome leaves no summary.json: its presence means the run finished.
+    if (frames_.empty()) throw UserError("no frame of " + opt_.input + " could be read (" + std::to_string(skipped_.size()) + " skipped)");
     if (!opt_.out.empty()) {
       writeOut(fs::path(opt_.out) / "summary.json",
                detect::summaryToJson(frames_, skipped_, det_.info(), det_.config(), opt_.class_map));
@@ -155,9 +154,10 @@ void runImages(const std::vector<fs::path>& files, Runner& run) {
   for (const auto& f : files) stem_count[f.stem().string()]++;
   int index = 0;
   for (const auto& f : files) {
-    cv::Mat img = cv::imread(f.string(), cv::IMREAD_COLOR);
+    std::string why;
+    cv::Mat img = readFrameImage(f, why);
     if (img.empty()) {
-      run.skip(f.string(), -1, "not a readable image");
+      run.skip(f.string(), -1, why);
       continue;
     }
     Frame fr;
@@ -260,8 +260,8 @@ void addDetectCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_flag("--annotate", opt->annotate, "Also write annotated images to <out>/annotated/");
   sub->add_flag("--keep-discarded", opt->keep_discarded,
                 "Also report classes the class map discards (obstacle_class null)");
-  sub->add_option("--conf", opt->conf, "Score threshold")->capture_default_str()->check(CLI::Range(0.0, 0.999));
-  sub->add_option("--iou", opt->iou, "NMS IoU threshold")->capture_default_str()->check(CLI::Range(0.01, 1.0));
+  sub->add_option("--conf", opt->conf, "Score threshold")->capture_default_str()->check(finiteIn(0.0, 0.999));
+  sub->add_option("--iou", opt->iou, "NMS IoU threshold")->capture_default_str()->check(finiteIn(0.01, 1.0));
   sub->add_option("--imgsz", opt->imgsz,
                   "Run the network at this square input size (multiple of 32) instead of the exported one")
       ->check(CLI::Range(32, 4096));

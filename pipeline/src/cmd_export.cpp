@@ -1,6 +1,7 @@
 // gapf export: path.json -> a mission-tool, GIS or viewer file (pipeline/README-export.md).
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "cli_checks.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -67,11 +68,11 @@ void addExportCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--home", opt->home,
                   "Home point lat,lon,alt (degrees, degrees, metres): the ENU origin; default: the document's \"home\"");
   sub->add_option("--tolerance", opt->tolerance, "Thinning tolerance [m] (Ramer-Douglas-Peucker, obstacle-checked)")
-      ->capture_default_str();
+      ->capture_default_str()->check(finiteIn(0.0, 1000.0));
   sub->add_flag("!--no-thin", opt->thin, "Keep every waypoint");
   sub->add_option("--firmware", opt->firmware, "px4 (firmwareType 12) | ardupilot (3), for .plan")->capture_default_str();
-  sub->add_option("--cruise-speed", opt->cruise_speed, ".plan cruiseSpeed [m/s]")->capture_default_str();
-  sub->add_option("--hover-speed", opt->hover_speed, ".plan hoverSpeed [m/s]")->capture_default_str();
+  sub->add_option("--cruise-speed", opt->cruise_speed, ".plan cruiseSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
+  sub->add_option("--hover-speed", opt->hover_speed, ".plan hoverSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
   sub->callback([opt, &ctx] { ctx.exit_code = runExport(*opt); });
 }
 

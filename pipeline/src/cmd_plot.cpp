@@ -2,6 +2,7 @@
 // `gapf detect --annotate` run (pipeline/README-export.md).
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "cli_checks.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -59,7 +60,7 @@ void addPlotCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_flag("!--no-threat", opt->threat, "Leave the threat zones out");
   sub->add_option("--detect-summary", opt->detect_summary, "summary.json of a `gapf detect --annotate` run");
   sub->add_option("--video", opt->video, "Overlay video to write (MJPG .avi)");
-  sub->add_option("--fps", opt->fps, "Overlay video frame rate")->capture_default_str();
+  sub->add_option("--fps", opt->fps, "Overlay video frame rate")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
   sub->callback([opt, &ctx] { ctx.exit_code = runPlot(*opt); });
 }
 

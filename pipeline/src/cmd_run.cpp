@@ -1,9 +1,12 @@
 // gapf run: frames + telemetry -> obstacle map -> G-APF path, per sequence, batch-ready.
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
+#include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "gapf/pipeline/mission.hpp"
 #include "gapf/pipeline/run.hpp"
+#include "cli_checks.hpp"
 #include "gapf/planning/planners.hpp"
 
 #include <nlohmann/json.hpp>
@@ -28,6 +31,8 @@ std::vector<double> numbers(const std::string& text, const std::string& option, 
     } catch (const std::exception&) {
       throw UserError(option + ": '" + item + "' is not a number (expected " + std::to_string(min_count) + " comma-separated numbers)");
     }
+    if (std::abs(out.back()) > kMaxMetres)
+      throw UserError(option + ": '" + item + "' is out of range (|value| <= " + std::to_string(static_cast<long>(kMaxMetres)) + ")");
   }
   if (out.size() < min_count || out.size() > max_count)
     throw UserError(option + ": expected " + (min_count == max_count ? std::to_string(min_count) : std::to_string(min_count) + " to " + std::to_string(max_count)) +
@@ -44,6 +49,20 @@ Endpoint parseGeo(const std::string& text, const std::string& option) {
   const auto v = numbers(text, option, 3, 3);
   if (std::abs(v[0]) > 90 || std::abs(v[1]) > 180) throw UserError(option + ": latitude must be in [-90, 90] and longitude in [-180, 180]");
   return {std::nullopt, mapping::Geodetic{v[0], v[1], v[2], mapping::AltitudeRef::RelativeToHome}};
+}
+
+// Range checks shared by the options and the mission file (`what` names the option or field).
+void checkLatLon(double lat, double lon, const std::string& what) {
+  if (!(std::abs(lat) <= 90.0)) throw UserError(what + ": latitude " + std::to_string(lat) + " is outside [-90, 90]");
+  if (!(std::abs(lon) <= 180.0)) throw UserError(what + ": longitude " + std::to_string(lon) + " is outside [-180, 180]");
+}
+void checkMetres(double v, const std::string& what) {
+  if (!(std::abs(v) <= kMaxMetres)) throw UserError(what + ": " + std::to_string(v) + " m is out of range (|value| <= 1e6)");
+}
+// A file option must name a file: a folder gets a message that says so.
+void checkFileOption(const std::string& path, const std::string& option) {
+  if (!path.empty() && std::filesystem::is_directory(path))
+    throw UserError(option + ": " + path + " is a directory, expected a file");
 }
 
 // Mission file: {"start": {"enu": [e, n, u]} | {"wgs84": {"lat", "lon", "alt"}}, "goal": ...,
@@ -64,13 +83,18 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
       if (e.contains("enu")) {
         const auto v = e["enu"].get<std::vector<double>>();
         if (v.size() != 3) throw std::invalid_argument("");
+        for (double c : v) checkMetres(c, file + ": " + key + ".enu");
         return Endpoint{Vec3(v[0], v[1], v[2]), std::nullopt};
       }
       if (e.contains("wgs84")) {
         const auto& g = e["wgs84"];
+        checkLatLon(g.at("lat").get<double>(), g.at("lon").get<double>(), file + ": " + key + ".wgs84");
+        checkMetres(g.at("alt").get<double>(), file + ": " + key + ".wgs84.alt");
         return Endpoint{std::nullopt, mapping::Geodetic{g.at("lat").get<double>(), g.at("lon").get<double>(), g.at("alt").get<double>(),
                                                         mapping::AltitudeRef::RelativeToHome}};
       }
+    } catch (const UserError&) {
+      throw;
     } catch (const std::exception&) {
     }
     throw UserError(file + ": " + key + " must be {\"enu\": [e, n, u]} or {\"wgs84\": {\"lat\": .., \"lon\": .., \"alt\": ..}}");
@@ -83,8 +107,12 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
       home = mapping::HomePoint{h.at("lat").get<double>(), h.at("lon").get<double>(),
                                 h.contains("alt") ? std::optional<double>(h["alt"].get<double>()) : std::nullopt};
     } catch (const std::exception&) {
-      throw UserError(file + ": home must be {\"lat\": .., \"lon\": .., \"alt\": ..} (alt optional: the ground's absolute altitude)");
+      home.reset();
     }
+    if (!home)
+      throw UserError(file + ": home must be {\"lat\": .., \"lon\": .., \"alt\": ..} (alt optional: the ground's absolute altitude)");
+    checkLatLon(home->lat_deg, home->lon_deg, file + ": home");
+    if (home->ground_abs_alt_m) checkMetres(*home->ground_abs_alt_m, file + ": home.alt");
   }
 }
 
@@ -98,6 +126,7 @@ struct RunOptions {
   double safety_radius = 0.3;
   double map_margin = RunConfig{}.map_margin_m;
   bool quiet = false, force = false, timings = true;
+  bool allow_unobserved = false;
 };
 
 int runCommand(const RunOptions& o) {
@@ -107,6 +136,9 @@ int runCommand(const RunOptions& o) {
   cfg.telemetry = o.telemetry;
   cfg.camera = o.camera;
   cfg.hfov_deg = o.hfov;
+  for (const auto& [path, option] : {std::pair{o.telemetry, "--telemetry"}, {o.camera, "--camera"}, {o.mission, "--mission"},
+                                     {o.class_map, "--class-map"}, {o.model, "--model"}})
+    checkFileOption(path, option);
   if (o.conf) cfg.detector.conf_threshold = static_cast<float>(*o.conf);
   if (o.time_limit) cfg.stop.time_limit_s = *o.time_limit;
   if (o.seed) cfg.seed = *o.seed;
@@ -119,6 +151,7 @@ int runCommand(const RunOptions& o) {
   cfg.map_margin_m = o.map_margin;
   if (!(o.map_margin >= 0.0)) throw UserError("--map-margin must be >= 0");
   cfg.timings = o.timings;
+  cfg.allow_unobserved = o.allow_unobserved;
   if (!o.exports.empty()) {
     std::stringstream ss(o.exports);
     std::string name;
@@ -130,6 +163,8 @@ int runCommand(const RunOptions& o) {
   if (!o.pose.empty()) {
     const auto v = numbers(o.pose, "--pose", 1, 3);
     mapping::FixedPose p;
+    if (v.size() > 1 && std::abs(v[1]) > 90.0) throw UserError("--pose: pitch must be in [-90, 90] degrees");
+    if (v.size() > 2 && std::abs(v[2]) > 360.0) throw UserError("--pose: heading must be in [-360, 360] degrees");
     p.altitude_m = v[0];
     if (v.size() > 1) p.pitch_deg = v[1];
     if (v.size() > 2) p.heading_deg = v[2];
@@ -138,6 +173,7 @@ int runCommand(const RunOptions& o) {
   }
   if (!o.home.empty()) {
     const auto v = numbers(o.home, "--home", 2, 3);
+    checkLatLon(v[0], v[1], "--home");
     cfg.home = mapping::HomePoint{v[0], v[1], v.size() > 2 ? std::optional<double>(v[2]) : std::nullopt};
   }
   if (!o.mission.empty()) {
@@ -169,7 +205,11 @@ int runCommand(const RunOptions& o) {
   std::vector<SequenceReport> reports;
   try {
     reports = runBatch(o.input, o.out, cfg, batch, failures);
+  } catch (const Interrupted& e) {
+    return 128 + e.signal();  // runBatch logged where it stopped
   } catch (const UserError&) {
+    throw;
+  } catch (const OutputError&) {
     throw;
   } catch (const std::exception& e) {
     throw UserError(e.what());  // model, telemetry and camera files: the user's to fix
@@ -197,6 +237,12 @@ int runCommand(const RunOptions& o) {
 
 }  // namespace
 
+MissionFile loadMissionFile(const std::string& file) {
+  MissionFile m;
+  loadMission(file, m.start, m.goal, m.home);
+  return m;
+}
+
 void addRunCommand(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<RunOptions>();
   auto* sub = app.add_subcommand("run", "Frames + telemetry -> 3D obstacle map -> G-APF path, per sequence");
@@ -207,7 +253,8 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--telemetry", o->telemetry, "Pose file (.jsonl/.csv) or DJI .srt (default: found beside the frames)");
   sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING]] (m, deg, deg)");
   sub->add_option("--camera", o->camera, "Camera intrinsics JSON (default: camera.json beside the frames)");
-  sub->add_option("--hfov", o->hfov, "Horizontal field of view [deg], when there is no camera file");
+  sub->add_option("--hfov", o->hfov, "Horizontal field of view [deg], when there is no camera file")
+      ->check(finiteIn(0.0, 179.0, true));
   sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");
   sub->add_option("--start", o->start, "Start E,N,U [m] in the local frame");
   sub->add_option("--goal", o->goal, "Goal E,N,U [m] in the local frame");
@@ -218,15 +265,19 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   for (const auto& n : planning::plannerNames()) names += (names.empty() ? "" : "|") + n;
   sub->add_option("--planner", o->planner, names)->capture_default_str();
   sub->add_option("--seed", o->seed, "Random seed (default 1)");
-  sub->add_option("--time-limit", o->time_limit, "Planning time budget per sequence [s] (default 10)");
-  sub->add_option("--safety-radius", o->safety_radius, "UAV safety radius [m]")->capture_default_str();
+  sub->add_option("--time-limit", o->time_limit, "Planning time budget per sequence [s] (default 10)")
+      ->check(finiteIn(0.0, 86400.0, true));
+  sub->add_option("--safety-radius", o->safety_radius, "UAV safety radius [m]")->capture_default_str()->check(finiteIn(0.0, 1000.0));
   sub->add_option("--map-margin", o->map_margin,
-                  "Extra distance [m] the path keeps from mapped obstacles, which are estimates")->capture_default_str();
-  sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)");
-  sub->add_option("--frame-step", o->frame_step, "Use every k-th frame")->capture_default_str();
+                  "Extra distance [m] the path keeps from mapped obstacles, which are estimates")
+      ->capture_default_str()->check(finiteIn(0.0, 1000.0));
+  sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)")->check(finiteIn(0.0, 0.999));
+  sub->add_option("--frame-step", o->frame_step, "Use every k-th frame")->capture_default_str()->check(CLI::Range(1, 1000000));
   sub->add_option("--shard", o->shard, "k/n: process only the sequences of shard k of n (Slurm/Kubernetes array jobs)");
   sub->add_option("--export", o->exports, "Also write OUT/<sequence>/path.<ext> in these formats: plan,wpl,geojson,kml,csv,html");
   sub->add_flag("--quiet", o->quiet, "No progress and no summary");
+  sub->add_flag("--allow-unobserved", o->allow_unobserved,
+                "Accept a path over ground no frame observed, or a sequence with most frames skipped (README \"Coverage\")");
   sub->add_flag("--force", o->force, "Rerun sequences whose outputs are complete");
   sub->add_flag("!--no-timings", o->timings, "Leave seconds out of path.json, so that reruns are byte-identical");
   sub->callback([o, &ctx] { ctx.exit_code = runCommand(*o); });

@@ -48,6 +48,9 @@ Vec3 vec3(const json& j, const std::string& key, const std::string& where, const
     p[i] = v[static_cast<size_t>(i)].get<double>();
   }
   if (!p.allFinite()) fail(source, where + key, "must be finite");
+  // Beyond 10,000 km from the home point a coordinate is corrupt, and its WGS84 conversion would
+  // overflow to a non-number ("Altitude": null in a .plan).
+  if (p.cwiseAbs().maxCoeff() > 1e7) fail(source, where + key, "is out of range (a coordinate beyond 1e7 m)");
   return p;
 }
 
@@ -57,6 +60,7 @@ GeoPoint geoPoint(const json& j, const std::string& where, const std::string& so
              numberOr(j, "alt", 0.0, where + ".", source)};
   if (std::abs(g.lat) > 90.0) fail(source, where + ".lat", "must be in [-90, 90]");
   if (std::abs(g.lon) > 180.0) fail(source, where + ".lon", "must be in [-180, 180]");
+  if (std::abs(g.alt) > 1e6) fail(source, where + ".alt", "must be in [-1e6, 1e6] m");
   return g;
 }
 
@@ -212,6 +216,7 @@ GeoPoint parseGeoPoint(std::string_view text, std::string_view what) {
   }
   if (std::abs(v[0]) > 90.0) throw std::invalid_argument(std::string(what) + ": latitude must be in [-90, 90]");
   if (std::abs(v[1]) > 180.0) throw std::invalid_argument(std::string(what) + ": longitude must be in [-180, 180]");
+  if (std::abs(v[2]) > 1e6) throw std::invalid_argument(std::string(what) + ": altitude must be in [-1e6, 1e6] m");
   return {v[0], v[1], v[2]};
 }
 

@@ -3,6 +3,7 @@
 // zones (the obstacle grown by rho_i, Eq. 7), the RRT tree, the global (IRRT) path, the final
 // path and the sub-goal escapes of G-APF.
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/export.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -37,6 +38,7 @@ const cv::Scalar kGoalColour{0, 0, 0};
 const cv::Scalar kGridColour{228, 224, 220};
 const cv::Scalar kTextColour{40, 30, 30};
 const cv::Scalar kBackground{255, 255, 255};
+const cv::Scalar kObservedColour{200, 236, 204};  // ground the frames observed (gapf run coverage)
 
 constexpr int kShift = 4;  // sub-pixel bits for OpenCV drawing
 constexpr double kSub = 1 << kShift;
@@ -274,6 +276,24 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
   Canvas canvas(world, cfg.size_px, kLegendW);
   cv::Mat& img = canvas.img;
 
+  // Ground the used frames observed (a gapf run document's "coverage"), under everything else;
+  // the plot area outside it stays white. Footprints are cut at the plot's border.
+  const auto footprints = kind == View::Top ? footprintsFromJson(doc.json) : std::vector<std::vector<Eigen::Vector2d>>{};
+  if (!footprints.empty()) {
+    cv::Mat layer = cv::Mat::zeros(img.size(), CV_8U);
+    const double lim = 4.0 * std::max(world.u1 - world.u0, world.v1 - world.v0);
+    for (const auto& poly : footprints) {
+      std::vector<cv::Point> q;
+      for (const auto& p : poly)
+        q.push_back(canvas.px(std::clamp(p.x(), world.u0 - lim, world.u1 + lim), std::clamp(p.y(), world.v0 - lim, world.v1 + lim)));
+      cv::fillPoly(layer, std::vector<std::vector<cv::Point>>{q}, cv::Scalar(255), cv::LINE_8, kShift);
+    }
+    cv::Mat plot_area = cv::Mat::zeros(img.size(), CV_8U);
+    cv::rectangle(plot_area, canvas.pxInt(world.u0, world.v1), canvas.pxInt(world.u1, world.v0), cv::Scalar(255), -1);
+    cv::bitwise_and(layer, plot_area, layer);
+    img.setTo(kObservedColour, layer);
+  }
+
   // Grid and axes.
   const double step = niceStep(std::max(world.u1 - world.u0, world.v1 - world.v0), 8);
   for (double u = std::ceil(world.u0 / step) * step; u <= world.u1; u += step) {
@@ -364,6 +384,10 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     text(img, label, {x + 34, y + 5}, 0.45);
     y += 24;
   };
+  if (!footprints.empty())
+    entry("observed ground", [&](cv::Point p) {
+      cv::rectangle(img, {p.x, p.y - 7}, {p.x + 24, p.y + 7}, kObservedColour, -1);
+    });
   for (ObstacleClass c : kAllObstacleClasses)
     entry(std::string(toString(c)), [&](cv::Point p) {
       cv::rectangle(img, {p.x, p.y - 7}, {p.x + 24, p.y + 7}, classColour(c), -1);

@@ -6,8 +6,11 @@
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/json_adapter.hpp"
 #include "gapf/mapping/obstacle_map.hpp"
+#include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
+#include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "image_read.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
@@ -117,7 +120,9 @@ bool sequenceComplete(const fs::path& out_dir) {
     return false;
   try {
     const json doc = json::parse(readFile(path_json));
-    return doc.value("format", "") == planning::kPathFormat;
+    // Only a fully successful sequence is complete: a partial path, a timeout or a coverage
+    // failure is redone on the next run (README "Resume").
+    return doc.value("format", "") == planning::kPathFormat && doc.value("status", "") == "exact";
   } catch (const std::exception&) {
     return false;
   }
@@ -234,8 +239,10 @@ class FrameSource {
     if (isVideo()) return in_.video.filename().string() + "#" + std::to_string(i);
     return files_[static_cast<size_t>(i)].filename().string();
   }
-  // False at the end of a video. An unreadable frame gives an empty image.
+  // False at the end of a video. An unreadable frame gives an empty image (why() says why).
+  const std::string& why() const { return why_; }
   bool read(int i, cv::Mat& bgr) {
+    why_ = "unreadable image";
     if (isVideo()) {
       if (total_ > 0 && i >= total_) return false;
       if (!cap_.read(bgr)) {
@@ -245,7 +252,7 @@ class FrameSource {
       return true;
     }
     if (i >= total_) return false;
-    bgr = cv::imread(files_[static_cast<size_t>(i)].string(), cv::IMREAD_COLOR);
+    bgr = readFrameImage(files_[static_cast<size_t>(i)], why_);
     return true;
   }
 
@@ -255,6 +262,7 @@ class FrameSource {
   std::vector<fs::path> files_;
   int total_ = 0;
   double fps_ = 0.0;
+  std::string why_;
 };
 
 }  // namespace
@@ -292,17 +300,19 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   std::optional<mapping::ObstacleMapper> mapper;
   std::optional<CameraIntrinsics> camera;
   std::vector<Vec3> camera_positions;
+  GroundCoverage coverage(cfg.lift.ground_z, cfg.lift.max_range_m, cfg.coverage);
   mapping::FusionConfig fusion = cfg.fusion;
   fusion.threat = cfg.threat;
   cv::Mat bgr;
   for (int i = 0;; ++i) {
+    throwIfInterrupted();
     auto t0 = Clock::now();
     if (!frames.read(i, bgr)) break;
     if (i % std::max(1, cfg.frame_step) != 0) continue;
     const std::string name = frames.name(i);
     if (bgr.empty()) {
       report.detect_s += since(t0);
-      skip(name, "unreadable image");
+      skip(name, frames.why());
       continue;
     }
     std::optional<mapping::FramePose> pose;
@@ -335,6 +345,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     report.detections += static_cast<int>(kept.size());
     const Transform T_W_C = mapping::cameraPoseOf(*pose);
     camera_positions.push_back(T_W_C.translation());
+    coverage.addFrame(*camera, T_W_C);
     mapper->addFrame(i, T_W_C, kept);
     ++report.frames_used;
     report.mapping_s += since(t0);
@@ -411,6 +422,13 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     if (geo->groundAbsoluteAltitude()) doc["home"]["alt"] = *geo->groundAbsoluteAltitude();
   }
   doc.update(planning::planResultJson(result));
+  {  // README "Coverage": a path over ground no used frame observed is not a success.
+    std::vector<Vec3> path_W;
+    for (const auto& w : result.path) path_W.push_back(w.p_W);
+    report.status = applyCoverage(doc, coverage, path_W, start, goal, report.frames_used, report.frames_skipped, cfg.coverage,
+                                  cfg.allow_unobserved);
+    if (report.status != planning::toString(result.status)) log::warn("sequence '{}': {}", in.name, doc["message"].get<std::string>());
+  }
   doc["obstacles"] = obstacle_list;
   if (cfg.timings) {
     const double total = report.detect_s + report.mapping_s + report.planning_s;
@@ -453,6 +471,7 @@ std::vector<SequenceReport> runBatch(const fs::path& input, const fs::path& out,
   Progress progress(!batch.quiet);
   std::vector<SequenceReport> reports;
   failures = 0;
+  const InterruptGuard interrupt_guard;  // SIGINT/SIGTERM: abandon the current sequence, stop
   for (size_t i = 0; i < mine.size(); ++i) {
     const SequenceInput& s = mine[i];
     const fs::path dir = out / s.name;
@@ -466,12 +485,22 @@ std::vector<SequenceReport> runBatch(const fs::path& input, const fs::path& out,
       continue;
     }
     try {
-      SequenceReport r = processSequence(s, detector, cfg, dir, &progress);
+      throwIfInterrupted();
+      SequenceReport r = processSequenceAtomically(s, detector, cfg, dir, &progress);
       if (!r.success()) ++failures;
       if (!batch.quiet)
         log::info("[{}/{}] {}: {} — {} frames used, {} skipped, {} obstacles -> {}", i + 1, mine.size(), s.name, r.status,
                   r.frames_used, r.frames_skipped, r.obstacles, (dir / "path.json").string());
       reports.push_back(r);
+    } catch (const Interrupted& e) {
+      progress.done();
+      log::error("[{}/{}] {}: {}: stopped here, this sequence abandoned (no output of it written); {} of {} sequences "
+                 "before it done; rerun the same command to resume", i + 1, mine.size(), s.name, e.what(), i, mine.size());
+      throw;
+    } catch (const OutputError& e) {  // a full disk fails every sequence after it too
+      progress.done();
+      log::error("[{}/{}] {}: {}", i + 1, mine.size(), s.name, e.what());
+      throw;
     } catch (const std::exception& e) {
       progress.done();
       ++failures;

@@ -23,6 +23,8 @@
 #include <sstream>
 #include <sys/wait.h>
 #include <thread>
+#include <vector>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -97,9 +99,11 @@ class RunCli : public ::testing::Test {
     cutSequence(batch, "seq-c", 24, 4);
     return batch;
   }
+  // --allow-unobserved: a few frames cut from the sample do not observe the mission's whole path
+  // (README "Coverage"; test_run_hardening.cpp tests the verdict).
   static std::string runArgs(const fs::path& input, const fs::path& out) {
     return "run --input " + input.string() + " --model " + kModel.string() + " --mission " + kMission.string() +
-           " --out " + out.string() + " --no-timings --quiet";
+           " --out " + out.string() + " --no-timings --quiet --allow-unobserved";
   }
   // Every file below `dir` with its bytes, by relative path.
   static std::map<std::string, std::string> snapshot(const fs::path& dir) {
@@ -277,13 +281,59 @@ TEST_F(RunCli, KillDashNineThenRerunEqualsAnUninterruptedRun) {
   EXPECT_EQ(rerun, reference);
 }
 
+// Issue 13: SIGTERM mid-batch abandons the current sequence whole, says where it stopped, exits
+// 143 (128 + 15); the rerun resumes and ends equal to an uninterrupted run.
+TEST_F(RunCli, SigtermThenRerunEqualsAnUninterruptedRun) {
+  const fs::path batch = makeBatch("batch");
+  ASSERT_EQ(runGapf(runArgs(batch, dir_ / "reference")).exit_code, 0);
+  const auto reference = snapshot(dir_ / "reference");
+
+  const fs::path out = dir_ / "stopped";
+  const fs::path log = dir_ / "stopped.log";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // gapf itself (no shell between): the signal goes to it.
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    const std::string args = runArgs(batch, out);
+    std::vector<std::string> words;
+    std::istringstream ss(args);
+    for (std::string w; ss >> w;) words.push_back(w);
+    std::vector<char*> argv{const_cast<char*>(kGapf.c_str())};
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    execv(kGapf.c_str(), argv.data());
+    _exit(127);
+  }
+  for (int i = 0; i < 6000 && !fs::exists(out / "seq-a/path.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "gapf did not exit by itself after SIGTERM";
+  const std::string said = slurp(log);
+  EXPECT_EQ(WEXITSTATUS(status), 143) << said;
+  EXPECT_NE(said.find("SIGTERM"), std::string::npos) << said;
+  EXPECT_NE(said.find("stopped here"), std::string::npos) << said;
+  EXPECT_NE(said.find("resume"), std::string::npos) << said;
+  // Complete sequences or none: no staging folder, no temporary, no sequence without path.json.
+  for (const auto& e : fs::recursive_directory_iterator(out)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_TRUE(fs::exists(e.path() / "path.json")) << e.path();
+  EXPECT_LT(snapshot(out).size(), reference.size());  // it did stop mid-batch
+
+  const CliResult rerun = runGapf(runArgs(batch, out));
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.output;
+  EXPECT_EQ(snapshot(out), reference);
+}
+
 TEST_F(RunCli, ACompleteSequenceIsSkippedOnRerun) {
   const fs::path batch = dir_ / "batch";
   cutSequence(batch, "only", 0, 3);
   ASSERT_EQ(runGapf(runArgs(batch, dir_ / "out")).exit_code, 0);
   const auto before = fs::last_write_time(dir_ / "out/only/path.json");
   const CliResult again = runGapf("run --input " + batch.string() + " --model " + kModel.string() + " --mission " + kMission.string() +
-                               " --out " + (dir_ / "out").string() + " --no-timings");
+                               " --out " + (dir_ / "out").string() + " --no-timings --allow-unobserved");
   EXPECT_EQ(again.exit_code, 0);
   EXPECT_NE(again.output.find("complete (skipped)"), std::string::npos) << again.output;
   EXPECT_EQ(fs::last_write_time(dir_ / "out/only/path.json"), before);
@@ -314,7 +364,7 @@ TEST_F(RunCli, NegativeMarginsAreUsageErrors) {
   for (const char* opt : {"--map-margin", "--safety-radius"}) {
     const CliResult r = runGapf(runArgs(kSample, dir_ / "out") + " " + opt + " -1");
     EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_NE(r.output.find(std::string(opt) + " must be >= 0"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(std::string(opt) + ": must be a finite number in [0, 1000]"), std::string::npos) << r.output;
   }
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }

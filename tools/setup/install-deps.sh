@@ -14,6 +14,9 @@ packages=(
 if [[ "${1:-}" == "--tests" ]]; then
   packages+=(gdal-bin chromium)
 fi
+if [[ "${1:-}" == "--sanitize" ]]; then  # tools/setup/sanitize.sh: clang 14, its sanitizer and libFuzzer runtimes
+  packages+=(clang-14 libclang-rt-14-dev gdal-bin chromium)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -4,6 +4,7 @@
 // sequence whose path.json exists is complete: the resume rule).
 #include "gapf/detect/detector.hpp"
 #include "gapf/mapping/fusion.hpp"
+#include "gapf/pipeline/coverage.hpp"
 #include "gapf/mapping/geo.hpp"
 #include "gapf/mapping/lifting.hpp"
 #include "gapf/mapping/telemetry.hpp"
@@ -71,6 +72,9 @@ struct RunConfig {
 
   bool timings = true;  // false: leave seconds out of path.json (byte-identical reruns)
   std::vector<std::string> exports;  // formats for gapf export, written beside path.json
+
+  CoverageConfig coverage{};      // README "Coverage"
+  bool allow_unobserved = false;  // --allow-unobserved: a coverage failure only warns
 };
 
 struct SequenceReport {
@@ -83,7 +87,8 @@ struct SequenceReport {
   bool success() const { return resumed || status == "exact"; }
 };
 
-// True when OUT/<sequence> holds a complete result (path.json parses as a gapf.path document).
+// True when OUT/<sequence> holds a complete result: map.bt, obstacles.json and a path.json that
+// parses as a gapf.path document with status "exact" (a partial or failed sequence is redone).
 bool sequenceComplete(const std::filesystem::path& out_dir);
 
 class Progress;  // run.cpp

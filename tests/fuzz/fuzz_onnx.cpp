@@ -1,0 +1,13 @@
+// The ONNX inspector (detect::prepareOnnxModel): protobuf parse, checks and the head cut, up to
+// the bytes handed to OpenCV (which the Detector, not this, calls).
+#include "fuzz_util.hpp"
+#include "gapf/detect/onnx_model.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const auto file = gapf::fuzz::inputFile(data, size, ".onnx");
+  try {
+    (void)gapf::detect::prepareOnnxModel(file);
+  } catch (const std::exception&) {
+  }
+  return 0;
+}

@@ -1,0 +1,25 @@
+#pragma once
+// Shared by the libFuzzer targets: the readers under test take file paths (as gapf does), so each
+// input goes to a per-process temporary file first (in /dev/shm when there is one: no disk I/O).
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+
+namespace gapf::fuzz {
+
+inline std::filesystem::path inputFile(const uint8_t* data, size_t size, const std::string& ext) {
+  static const std::filesystem::path dir = std::filesystem::is_directory("/dev/shm") ? std::filesystem::path("/dev/shm")
+                                                                                     : std::filesystem::temp_directory_path();
+  const std::filesystem::path p = dir / ("gapf-fuzz-" + std::to_string(::getpid()) + ext);
+  std::ofstream(p, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  return p;
+}
+
+inline std::string_view text(const uint8_t* data, size_t size) { return {reinterpret_cast<const char*>(data), size}; }
+
+}  // namespace gapf::fuzz
