@@ -5,11 +5,15 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <sys/mount.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -94,6 +98,16 @@ TEST_F(Hardening, ThreePosesOfFortyFramesExitsOneWithACoverageStatus) {
   std::printf("[ figures  ] 3 of 40 poses: %.1f of %.1f m (%.0f%%) of the path over unobserved ground\n",
               c["path_unobserved_m"].get<double>(), c["path_length_m"].get<double>(),
               100 * c["path_unobserved_fraction"].get<double>());
+  // The top view shades the observed ground: some of the plot, not all of it.
+  const CliResult plot = runGapf("plot --path " + (dir_ / "out/thin/path.json").string() + " --out " + (dir_ / "plot").string());
+  ASSERT_EQ(plot.exit_code, 0) << plot.output;
+  const cv::Mat top = cv::imread((dir_ / "plot/thin-top.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(top.empty());
+  cv::Mat shaded;
+  cv::inRange(top, cv::Scalar(200, 236, 204), cv::Scalar(200, 236, 204), shaded);
+  const double share = static_cast<double>(cv::countNonZero(shaded)) / static_cast<double>(top.total());
+  EXPECT_GT(share, 0.02);
+  EXPECT_LT(share, 0.6);
 }
 
 // Issue 13 defect 2: a sequence that did not fully succeed is redone, not "complete (skipped)".
