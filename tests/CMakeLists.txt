@@ -13,9 +13,11 @@ target_compile_definitions(gapf_test_main PUBLIC
   GAPF_SHARED_DIR="${GAPF_SHARED_DIR}"
   GAPF_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-# Test executables labelled "slow": the accuracy runs of the bundled model. The sanitizer stage
+# Test executables labelled "slow": the accuracy runs of the bundled model and the paper worlds'
+# 100-seed statistics. The sanitizer stage
 # (tools/setup/sanitize.sh) leaves them out with ctest -LE slow; the normal suite runs them.
-set(GAPF_SLOW_TESTS quality_test_detector_map detect_test_bundled_model mapping_test_sample_geometry)
+set(GAPF_SLOW_TESTS quality_test_detector_map detect_test_bundled_model mapping_test_sample_geometry
+                    planning_test_paper_worlds)
 
 # gapf_module_tests(<prefix> <libraries...>), called from tests/<module>/CMakeLists.txt: every
 # test_*.cpp of that folder becomes the executable <prefix>_test_<name>.

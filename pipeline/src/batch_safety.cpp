@@ -71,10 +71,12 @@ SequenceReport processSequenceAtomically(const SequenceInput& input, const detec
   const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
   const std::string name = out_dir.filename().string();
   createDirectories(parent);
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))  // never swapped away and deleted
+    throw OutputError("cannot write the sequence folder " + out_dir.string() + ": " + std::strerror(EEXIST) + " (not a folder)", EEXIST);
   removeStaleStaging(parent, name);
   const std::string tag = "." + name + ".tmp." + std::to_string(::getpid());
   const fs::path staging = parent / (tag + ".dir");
-  std::error_code ec;
   fs::remove_all(staging, ec);
   createDirectories(staging);
   SequenceReport report;

@@ -1,6 +1,8 @@
 #pragma once
 // Shared by the libFuzzer targets: the readers under test take file paths (as gapf does), so each
 // input goes to a per-process temporary file first (in /dev/shm when there is one: no disk I/O).
+#include "gapf/common/log.hpp"
+
 #include <unistd.h>
 
 #include <cstddef>
@@ -23,3 +25,9 @@ inline std::filesystem::path inputFile(const uint8_t* data, size_t size, const s
 inline std::string_view text(const uint8_t* data, size_t size) { return {reinterpret_cast<const char*>(data), size}; }
 
 }  // namespace gapf::fuzz
+
+// Readers warn about what they skip; at millions of inputs the log would be the run.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  gapf::log::setLevel(gapf::log::Level::Off);
+  return 0;
+}
