@@ -1,7 +1,8 @@
 #pragma once
 // `gapf run`: frame sequences with telemetry -> detections -> fused 3D obstacles -> G-APF path.
-// Per sequence it writes OUT/<sequence>/map.bt, obstacles.json and, last, path.json (so a
-// sequence whose path.json exists is complete: the resume rule).
+// Per sequence it writes OUT/<sequence>/map.bt, obstacles.json and, last, path.json, all into a
+// staging folder renamed into place at the end (batch_safety.hpp); a sequence whose path.json
+// has status "exact" is complete (the resume rule, sequenceComplete).
 #include "gapf/detect/detector.hpp"
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/pipeline/coverage.hpp"
