@@ -8,6 +8,8 @@
 //      written and marked partial)
 //   2  bad input or usage (missing/invalid file, bad field, start inside an obstacle, ...)
 //   3  unexpected internal error
+//   4  an output could not be written because of the device (disk full, quota, I/O error)
+//   130 / 143  gapf run stopped by SIGINT / SIGTERM (the current sequence abandoned; rerun resumes)
 #include <CLI/CLI.hpp>
 
 #include <stdexcept>
