@@ -16,8 +16,12 @@ target_compile_definitions(gapf_test_main PUBLIC
 # Test executables labelled "slow": the accuracy runs of the bundled model and the paper worlds'
 # 100-seed statistics. The sanitizer stage
 # (tools/setup/sanitize.sh) leaves them out with ctest -LE slow; the normal suite runs them.
+# Also the end-to-end runs that render or detect dozens of frames (real-scale sample, noisy
+# sample, SRT dialects, 30 fps keyframe flight): under ASan each takes minutes, and the normal
+# suite covers them; the sanitizer stage runs every unit test of the code they call.
 set(GAPF_SLOW_TESTS quality_test_detector_map detect_test_bundled_model mapping_test_sample_geometry
-                    planning_test_paper_worlds)
+                    planning_test_paper_worlds pipeline_test_real_scale_sample pipeline_test_uncertainty_sample
+                    pipeline_test_run_srt_dialects pipeline_test_keyframes)
 
 # gapf_module_tests(<prefix> <libraries...>), called from tests/<module>/CMakeLists.txt: every
 # test_*.cpp of that folder becomes the executable <prefix>_test_<name>.

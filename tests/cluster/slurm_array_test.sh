@@ -109,7 +109,7 @@ for k in 0 1 2 3; do
   "$RENDER" --log-level error sequence --out "$B/$name" --frames "${frames[$k]}" --altitude "${alts[$k]}" --width 320 --height 180 \
     --supersample 1 --seed 3 || fail "gapf-render $name"
 done
-ARGS=(--input "$B" --model "$MODEL" --mission "$MISSION" --no-timings)
+ARGS=(--input "$B" --model "$MODEL" --mission "$MISSION" --no-timings --allow-unobserved)  # the sample mission is not under these rendered flights
 
 t0=$EPOCHREALTIME
 "$GAPF" run "${ARGS[@]}" --out "$T/single" --quiet >"$T/jobs/single.log" 2>&1 || fail "single-process run"

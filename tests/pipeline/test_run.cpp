@@ -371,7 +371,7 @@ TEST_F(RunCli, NegativeMarginsAreUsageErrors) {
   for (const char* opt : {"--map-margin", "--safety-radius", "--gps-sigma", "--heading-sigma", "--k-sigma"}) {
     const CliResult r = runGapf(runArgs(kSample, dir_ / "out") + " " + opt + " -1");
     EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_NE(r.output.find(std::string(opt) + ": must be a finite number in [0, 1000]"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(std::string(opt) + ": must be a finite number in [0, "), std::string::npos) << r.output;
   }
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }

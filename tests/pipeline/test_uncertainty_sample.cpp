@@ -196,7 +196,7 @@ TEST(NoisySampleVideo, Mp4AndNoisySrtKeepTheSafetyRadiusFromTheTrueWorld) {
   srt.close();
   const auto r = gapf::testing::runGapf("run --input " + (dir / "in/DJI_0001.mp4").string() + " --model " + kModel.string() +
                                   " --mission " + kMission.string() + " --out " + (dir / "out").string() +
-                                  " --gps-sigma 2 --heading-sigma 3 --quiet");
+                                  " --gps-sigma 2 --heading-sigma 3 --keyframes all --quiet");  // every frame: this test is about the noise
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream pj(dir / "out/DJI_0001/path.json");
   const json path = json::parse(pj);
