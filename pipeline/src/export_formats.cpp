@@ -3,6 +3,7 @@
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "text_format.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,8 @@ namespace gapf::pipeline {
 namespace {
 
 using nlohmann::json;
+using text::csvField;
+using text::xmlEscape;
 
 constexpr int kMavCmdNavWaypoint = 16;      // MAV_CMD_NAV_WAYPOINT
 constexpr int kMavFrameGlobal = 0;          // MAV_FRAME_GLOBAL (absolute altitude): WPL home item
@@ -40,30 +43,6 @@ double jm(double v) { return roundTo(v, 6); }
 // Text formats: 1e-9 degree is about 0.1 mm; altitudes to 0.1 mm.
 std::string deg(double v) { return num(v, 9); }
 std::string metres(double v) { return num(v, 4); }
-
-std::string xmlEscape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-// A CSV field: quoted when it contains a separator, a quote or a line break (RFC 4180).
-std::string csvField(std::string_view s) {
-  if (s.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(s);
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 
 // Where an obstacle is put on a map: its centre (sphere, box) or the centre of its base (column).
 Vec3 obstacleAnchor(const planning::Obstacle& o) { return o.p_W; }

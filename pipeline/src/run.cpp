@@ -12,6 +12,7 @@
 #include "gapf/pipeline/export.hpp"
 #include "gapf/pipeline/keyframes.hpp"
 #include "gapf/pipeline/track.hpp"
+#include "text_format.hpp"
 #include "image_read.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
@@ -32,22 +33,18 @@ using nlohmann::json;
 
 namespace {
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 bool isImage(const fs::path& p) {
   static const std::set<std::string> ext{".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
-  return ext.count(lower(p.extension().string())) > 0;
+  return ext.count(text::lower(p.extension().string())) > 0;
 }
 
 bool isVideo(const fs::path& p) {
   static const std::set<std::string> ext{".mp4", ".mov", ".avi", ".mkv", ".m4v", ".mpg", ".mpeg"};
-  return ext.count(lower(p.extension().string())) > 0;
+  return ext.count(text::lower(p.extension().string())) > 0;
 }
 
-bool isSrt(const fs::path& p) { return lower(p.extension().string()) == ".srt"; }
+bool isSrt(const fs::path& p) { return text::lower(p.extension().string()) == ".srt"; }
 
 std::vector<fs::path> sortedEntries(const fs::path& dir) {
   std::vector<fs::path> out;

@@ -1,5 +1,6 @@
 // The camera track outputs and the telemetry facts of path.json (see track.hpp).
 #include "gapf/pipeline/track.hpp"
+#include "text_format.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 
@@ -15,36 +16,10 @@ using nlohmann::json;
 
 namespace {
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
 std::string num(double v, int precision) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", precision, v);
   return buf;
-}
-
-std::string csvCell(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-std::string xmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out.push_back(c);
-    }
-  }
-  return out;
 }
 
 // lat, lon of a row: the telemetry's own, else from W.
@@ -66,7 +41,7 @@ const Vec3& enu(const TrackRow& r) {
 
 mapping::TelemetryTrack loadTelemetryFile(const fs::path& file, const TelemetrySettings& s) {
   if (!fs::is_regular_file(file)) throw std::invalid_argument(file.string() + ": no such telemetry file");
-  if (lower(file.extension().string()) == ".srt") {
+  if (text::lower(file.extension().string()) == ".srt") {
     mapping::SrtConfig cfg;
     cfg.altitude_m = s.altitude_m;
     if (s.attitude) cfg.defaults = *s.attitude;
@@ -140,7 +115,7 @@ std::string trackCsv(const std::vector<TrackRow>& rows, const std::optional<mapp
   for (const auto& r : rows) {
     const Vec3& p = enu(r);
     const auto ll = latLon(r, geo);
-    out += csvCell(r.frame) + "," + num(r.pose.t, 3) + "," + (ll ? num(ll->first, 8) : "") + "," + (ll ? num(ll->second, 8) : "") +
+    out += text::csvField(r.frame) + "," + num(r.pose.t, 3) + "," + (ll ? num(ll->first, 8) : "") + "," + (ll ? num(ll->second, 8) : "") +
            "," + (r.pose.geodetic ? num(r.pose.geodetic->alt_m, 3) : "") + "," + num(p.x(), 3) + "," + num(p.y(), 3) + "," +
            num(p.z(), 3) + "," + num(r.pose.heading_deg, 2) + "," + num(r.pose.pitch_deg, 2) + "," + num(r.pose.roll_deg, 2) + "," +
            (r.pose.index >= 0 ? std::to_string(r.pose.index) : "") + "," + (r.pose.interpolated ? "yes" : "no") + "\n";
@@ -182,7 +157,7 @@ std::string trackKml(const std::vector<TrackRow>& rows, const std::optional<mapp
     if (!ll) throw std::invalid_argument("the track has no geodetic positions (ENU telemetry and no --home): no KML");
     const std::string c = num(ll->second, 8) + "," + num(ll->first, 8) + "," + num(enu(r).z(), 3);
     coords += c + " ";
-    points += "    <Placemark><name>" + xmlEscape(r.frame) + "</name><description>t " + num(r.pose.t, 3) + " s, yaw " +
+    points += "    <Placemark><name>" + text::xmlEscape(r.frame) + "</name><description>t " + num(r.pose.t, 3) + " s, yaw " +
               num(r.pose.heading_deg, 1) + ", pitch " + num(r.pose.pitch_deg, 1) + (r.pose.interpolated ? ", interpolated" : "") +
               "</description><Point><altitudeMode>relativeToGround</altitudeMode><coordinates>" + c +
               "</coordinates></Point></Placemark>\n";

@@ -56,8 +56,8 @@ struct PathDocument {
   std::optional<GeoPoint> home;  // ENU origin, when the document carries one
   std::vector<PathWaypoint> waypoints;
   std::vector<PathWaypoint> global_path;  // optional "global_path" (the IRRT path before IAPF)
-  // Optional "raw_path": the planner's waypoints before post-processing (shortcutting renames
-  // every stage "shortcut", so the sub-goal escapes are only visible here).
+  // Optional "raw_path": the planner's waypoints before post-processing (shortcutting keeps each
+  // waypoint's stage but drops the sub-goal escapes' points, which only this path still shows).
   std::vector<PathWaypoint> raw_path;
   std::vector<PathObstacle> obstacles;
   bool has_obstacles = false;  // the document had an "obstacles" array (maybe empty)
