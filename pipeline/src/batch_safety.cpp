@@ -1,6 +1,8 @@
 #include "gapf/pipeline/batch_safety.hpp"
 
 #include "gapf/common/atomic_file.hpp"
+
+#include <atomic>
 #include "gapf/common/log.hpp"
 
 #include <fcntl.h>
@@ -17,10 +19,14 @@ namespace fs = std::filesystem;
 namespace {
 
 volatile sig_atomic_t g_signal = 0;
+// The same event for the planners' StopCondition (a lock-free atomic is safe in a handler).
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
 struct sigaction g_old_int, g_old_term;
 
 extern "C" void onSignal(int sig) {
   if (g_signal == 0) g_signal = sig;
+  g_interrupted.store(true, std::memory_order_relaxed);
 }
 
 // Staging folders of this sequence left by runs that are gone: ".<name>.tmp.<pid>.<what>".
@@ -47,6 +53,7 @@ Interrupted::Interrupted(int sig)
 
 InterruptGuard::InterruptGuard() {
   g_signal = 0;
+  g_interrupted.store(false);
   struct sigaction sa {};
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
@@ -61,6 +68,7 @@ InterruptGuard::~InterruptGuard() {
 }
 
 int pendingSignal() { return g_signal; }
+const std::atomic<bool>* interruptFlag() { return &g_interrupted; }
 
 void throwIfInterrupted() {
   if (g_signal != 0) throw Interrupted(g_signal);

@@ -425,8 +425,9 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     margin = 0.0;
   }
   const planning::PlanningProblem problem{&world, start, goal, cfg.safety_radius + margin, cfg.seed};
-  const planning::PlanResult result = planner->solve(problem, cfg.stop.make());
+  const planning::PlanResult result = planner->solve(problem, cfg.stop.make().withCancelFlag(interruptFlag()));
   report.planning_s = since(t0);
+  throwIfInterrupted();  // a plan cut short by a signal is not a result
   report.status = std::string(planning::toString(result.status));
 
   const detect::ModelInfo& model = detector.info();

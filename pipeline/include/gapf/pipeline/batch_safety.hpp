@@ -7,9 +7,11 @@
 //   by a killed run (its pid gone) is removed by the next run;
 // - SIGINT/SIGTERM set a flag (the first one only: a second one kills as usual) that the batch
 //   reads between frames, before the outputs and between sequences: the current sequence is
-//   abandoned (its staging folder removed) and the run exits 128 + the signal's number.
+//   abandoned (its staging folder removed) and the run exits 128 + the signal's number; the
+//   planners read it too, through their StopCondition.
 #include "gapf/pipeline/run.hpp"
 
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
@@ -36,6 +38,9 @@ class InterruptGuard {
 
 // 0, or the first signal that arrived while an InterruptGuard was installed.
 int pendingSignal();
+// True once a signal arrived: planning stops on it (StopCondition::withCancelFlag), so a signal
+// during a long plan abandons the sequence at once instead of after the time limit.
+const std::atomic<bool>* interruptFlag();
 // Throws Interrupted when a signal is pending.
 void throwIfInterrupted();
 
