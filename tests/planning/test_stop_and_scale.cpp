@@ -217,8 +217,9 @@ TEST(Provenance, PostProcessingKeepsTheStagesAndFlagsShortcutPoints) {
   EXPECT_FALSE(g.path.back().shortcut);
   // Every stage in the processed path was a stage of the raw one, and the metres add up.
   double sum = 0.0;
-  for (const auto& [stage, m] : metresByStage(g.path)) {
+  for (const auto& [stage_key, m] : metresByStage(g.path)) {
     sum += m;
+    const auto stage = stage_key;  // a structured binding cannot be captured before C++20 (clang)
     EXPECT_TRUE(std::any_of(raw.path.begin(), raw.path.end(), [&](const Waypoint& w) { return w.stage == stage; }))
         << toString(stage);
   }
