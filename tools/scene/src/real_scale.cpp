@@ -1,4 +1,5 @@
 #include "gapf/scene/real_scale.hpp"
+#include "gapf/scene/gauss_markov.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
@@ -23,25 +24,7 @@ using nlohmann::json;
 
 namespace {
 
-// x_{k+1} = a x_k + sqrt(1 - a^2) sigma n_k, a = exp(-dt / tau), x_0 ~ N(0, sigma^2): stationary
-// with standard deviation sigma and correlation time tau.
-class GaussMarkov {
- public:
-  GaussMarkov(double sigma, double tau_s, double dt_s, std::mt19937_64& rng)
-      : sigma_(sigma), a_(tau_s > 0 ? std::exp(-dt_s / tau_s) : 0.0), rng_(rng) {
-    x_ = sigma_ * n_(rng_);
-  }
-  double next() {
-    const double v = x_;
-    x_ = a_ * x_ + std::sqrt(1.0 - a_ * a_) * sigma_ * n_(rng_);
-    return v;
-  }
-
- private:
-  double sigma_, a_, x_ = 0.0;
-  std::mt19937_64& rng_;
-  std::normal_distribution<double> n_{0.0, 1.0};
-};
+using gapf::scene::GaussMarkov;
 
 std::string datetimeAt(double t) {
   // 2024-06-01 10:00:00 plus t seconds, DJI's "YYYY-MM-DD HH:MM:SS,mmm,uuu".
