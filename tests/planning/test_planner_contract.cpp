@@ -2,6 +2,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "independent_checker.hpp"
+#include "sealed_box.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,22 +22,6 @@ std::vector<Obstacle> openWorldObstacles() {
       {.id = "p1", .shape = Shape::Column, .cls = ObstacleClass::Pole, .confidence = 0.8, .p_W = Vec3(12, 7, 0), .radius = 0.4, .height = 15},
       {.id = "b1", .shape = Shape::Box, .cls = ObstacleClass::Building, .confidence = 0.95, .p_W = Vec3(15, 16, 3), .half_extents = Vec3(1.5, 1.5, 3)},
   };
-}
-
-// A hollow cube of six boxes around (10, 10, 10): no way in.
-std::vector<Obstacle> sealedObstacles() {
-  std::vector<Obstacle> walls;
-  const double inner = 1.5, t = 0.4, outer = inner + t;
-  for (int axis = 0; axis < 3; ++axis)
-    for (double side : {-1.0, 1.0}) {
-      Obstacle o{.id = "w", .shape = Shape::Box, .cls = ObstacleClass::Building, .confidence = 1.0};
-      o.p_W = Vec3::Constant(10.0);
-      o.p_W[axis] += side * (inner + t / 2);
-      o.half_extents = Vec3::Constant(outer);
-      o.half_extents[axis] = t / 2;
-      walls.push_back(o);
-    }
-  return walls;
 }
 
 class PlannerContract : public ::testing::TestWithParam<std::string> {
@@ -87,7 +72,7 @@ TEST_P(PlannerContract, ReportsInvalidGoal) {
 }
 
 TEST_P(PlannerContract, ReturnsUnderTheStopConditionWhenTheGoalIsSealedOff) {
-  const auto obstacles = sealedObstacles();
+  const auto obstacles = gapf::testing::sealedBox();
   const PrimitiveWorld world(kBounds, obstacles);
   const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 3};
   const std::uint64_t cap = 20000;
@@ -115,7 +100,7 @@ TEST_P(PlannerContract, SameSeedGivesTheIdenticalPath) {
 }
 
 TEST_P(PlannerContract, HonoursADeadline) {
-  const auto obstacles = sealedObstacles();
+  const auto obstacles = gapf::testing::sealedBox();
   const PrimitiveWorld world(kBounds, obstacles);
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r = planner()->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},

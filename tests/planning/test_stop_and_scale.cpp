@@ -7,6 +7,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "independent_checker.hpp"
+#include "sealed_box.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,6 +20,7 @@
 using namespace gapf;
 using namespace gapf::planning;
 using Clock = std::chrono::steady_clock;
+using gapf::testing::sealedBox;
 
 namespace {
 
@@ -27,23 +29,6 @@ double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>
 // Slack over a deadline: the check interval of the slowest loop plus post-processing's last
 // round, on a loaded 2-core machine.
 constexpr double kSlack = 1.0;
-
-// A hollow cube of six boxes around (10, 10, 10): no way in, so only the stop condition ends a
-// search for it.
-std::vector<Obstacle> sealedBox() {
-  std::vector<Obstacle> walls;
-  const double inner = 1.5, t = 0.4, outer = inner + t;
-  for (int axis = 0; axis < 3; ++axis)
-    for (double side : {-1.0, 1.0}) {
-      Obstacle o{.id = "w", .shape = Shape::Box, .cls = ObstacleClass::Building, .confidence = 1.0};
-      o.p_W = Vec3::Constant(10.0);
-      o.p_W[axis] += side * (inner + t / 2);
-      o.half_extents = Vec3::Constant(outer);
-      o.half_extents[axis] = t / 2;
-      walls.push_back(o);
-    }
-  return walls;
-}
 
 Scenario load(const std::string& name) { return loadScenario(std::string(GAPF_SOURCE_DIR) + "/data/scenarios/" + name + ".json"); }
 
