@@ -22,6 +22,9 @@ target_compile_options(gapf_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   -Wno-restrict)  # GCC 12 false positives inside libstdc++ string code
 add_library(gapf::warnings ALIAS gapf_warnings)
 
+include(GNUInstallDirs)
+include(cmake/GapfModule.cmake)  # gapf_add_module(): one library per module, installed and exported
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
@@ -46,6 +49,7 @@ add_subdirectory(detect)
 add_subdirectory(mapping)
 add_subdirectory(pipeline)
 add_subdirectory(tools)
+include(cmake/GapfInstall.cmake)  # install(), gapfConfig.cmake, CPack .deb (README "Install")
 
 if(GAPF_BUILD_TESTS)
   add_subdirectory(tests)

@@ -3,11 +3,8 @@
 # cv::undistortPoints lives in calib3d, which the top level does not ask for (directory scope).
 find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
 
-file(GLOB GAPF_MAPPING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(gapf_mapping ${GAPF_MAPPING_SOURCES})
-add_library(gapf::mapping ALIAS gapf_mapping)
-target_include_directories(gapf_mapping PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+gapf_add_module(mapping)
 target_include_directories(gapf_mapping SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(gapf_mapping
   PUBLIC gapf::planning nlohmann_json::nlohmann_json
-  PRIVATE ${OpenCV_LIBS} ${GeographicLib_LIBRARIES} gapf::warnings)
+  PRIVATE ${OpenCV_LIBS} ${GeographicLib_LIBRARIES})

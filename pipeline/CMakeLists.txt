@@ -7,3 +7,9 @@ target_link_libraries(gapf_pipeline PUBLIC gapf::planning gapf::detect gapf::map
 
 add_executable(gapf main.cpp)
 target_link_libraries(gapf PRIVATE gapf::pipeline gapf::warnings)
+
+# Installed as <prefix>/bin/gapf (cmake/GapfInstall.cmake installs the model beside it, in
+# <prefix>/share/gapf); resources.cpp falls back to the configured data folder.
+install(TARGETS gapf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+set_property(SOURCE src/resources.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             GAPF_INSTALL_FULL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")

@@ -7,6 +7,7 @@
 #include "gapf/pipeline/commands.hpp"
 #include "cli_checks.hpp"
 #include "image_read.hpp"
+#include "gapf/pipeline/resources.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -216,7 +217,7 @@ int runDetect(const DetectOptions& opt) {
     cfg.keep_discarded = opt.keep_discarded;
     if (!opt.names.empty()) cfg.names_file = opt.names;
     if (opt.imgsz > 0) cfg.input_size = {opt.imgsz, opt.imgsz};
-    const detect::Detector det(opt.model, map, cfg);
+    const detect::Detector det(resolveModel(opt.model), map, cfg);  // no --model: the bundled one
     if (const auto unl = map.isByName() ? std::vector<std::string>{} : map.unlisted(det.info().class_names);
         !unl.empty()) {
       std::string list;
@@ -249,7 +250,7 @@ void addDetectCommand(CLI::App& app, CommandContext& ctx) {
   auto opt = std::make_shared<DetectOptions>();
   auto* sub = app.add_subcommand("detect", "Detect trees, poles, signs and buildings (YOLOv8 ONNX) in frames");
   sub->add_option("--model", opt->model, "YOLOv8 detection model (.onnx, as ultralytics exports it), e.g. "
-                                         "models/gapf-yolov8n.onnx")->required();
+                                         "models/gapf-yolov8n.onnx (the default: the bundled one)");
   sub->add_option("--input", opt->input, "An image, a folder of images, or a video")->required();
   sub->add_option("--class-map", opt->class_map,
                   "Class map JSON (model class -> tree|pole|sign|building|discard), e.g. "

@@ -7,6 +7,7 @@
 #include "gapf/pipeline/mission.hpp"
 #include "gapf/pipeline/run.hpp"
 #include "cli_checks.hpp"
+#include "gapf/pipeline/resources.hpp"
 #include "gapf/planning/planners.hpp"
 
 #include <nlohmann/json.hpp>
@@ -134,7 +135,7 @@ struct RunOptions {
 
 int runCommand(const RunOptions& o) {
   RunConfig cfg;
-  cfg.model = o.model;
+  cfg.model = resolveModel(o.model);  // no --model: the bundled one (gapf/pipeline/resources.hpp)
   cfg.class_map = o.class_map;
   cfg.telemetry = o.telemetry;
   cfg.camera = o.camera;
@@ -272,7 +273,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<RunOptions>();
   auto* sub = app.add_subcommand("run", "Frames + telemetry -> 3D obstacle map -> G-APF path, per sequence");
   sub->add_option("--input", o->input, "A folder of images, a video, or a folder of sequences (batch)")->required();
-  sub->add_option("--model", o->model, "YOLOv8 detection model (.onnx)")->required();
+  sub->add_option("--model", o->model, "YOLOv8 detection model (.onnx); default: the bundled models/gapf-yolov8n.onnx");
   sub->add_option("--out", o->out, "Output folder: OUT/<sequence>/{path.json, obstacles.json, map.bt}")->capture_default_str();
   sub->add_option("--class-map", o->class_map, "Class map JSON (model class -> tree|pole|sign|building|discard)");
   sub->add_option("--telemetry", o->telemetry, "Pose file (.jsonl/.csv) or DJI .srt (default: found beside the frames)");

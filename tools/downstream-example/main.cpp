@@ -1,0 +1,54 @@
+// Plans through a small primitive world with the planner factory, using gapf only through its
+// installed headers and exported CMake targets (tools/setup/check-install.sh builds and runs it).
+// Prints the status; exits 0 only for an exact path.
+#include "gapf/detect/class_map.hpp"
+#include "gapf/mapping/geo.hpp"
+#include "gapf/planning/planners.hpp"
+#include "gapf/planning/primitive_world.hpp"
+
+#include <cstdio>
+#include <string>
+
+int main(int argc, char** argv) {
+  namespace gp = gapf::planning;
+  const std::string planner_name = argc > 1 ? argv[1] : "gapf";
+
+  // A 40 m x 20 m x 20 m box with a tree canopy and a pole between start and goal.
+  gp::Obstacle tree;
+  tree.id = "T1";
+  tree.shape = gp::Shape::Sphere;
+  tree.cls = gapf::ObstacleClass::Tree;
+  tree.p_W = {20.0, 10.0, 6.0};
+  tree.radius = 4.0;
+  gp::Obstacle pole;
+  pole.id = "P1";
+  pole.shape = gp::Shape::Column;
+  pole.cls = gapf::ObstacleClass::Pole;
+  pole.p_W = {28.0, 7.0, 0.0};
+  pole.radius = 0.3;
+  pole.height = 12.0;
+  const gp::Aabb bounds{{0.0, 0.0, 0.0}, {40.0, 20.0, 20.0}};
+  const gp::PrimitiveWorld world(bounds, {tree, pole});
+
+  gp::PlanningProblem problem;
+  problem.world = &world;
+  problem.start_W = {2.0, 10.0, 6.0};
+  problem.goal_W = {38.0, 10.0, 6.0};
+  problem.safety_radius = 0.5;
+  problem.seed = 1;
+
+  const auto planner = gp::makePlanner(planner_name);
+  const gp::PlanResult result = planner->solve(problem, gp::StopCondition::after(std::chrono::seconds(10)));
+
+  // The goal in WGS84 for a home point (gapf::mapping), and the bundled model's class map (gapf::detect).
+  const gapf::mapping::GeoFrame frame(47.3977, 8.5456);
+  const gapf::mapping::Geodetic goal = frame.toGeodetic(problem.goal_W);
+  const auto cls = gapf::detect::ClassMap::byName().map("Tree");
+
+  std::printf("planner %s: status %s, %zu waypoints, length %.2f m, min clearance %.2f m\n", planner->name().c_str(),
+              std::string(gp::toString(result.status)).c_str(), result.path.size(), result.length,
+              result.min_clearance);
+  std::printf("goal at lat %.6f lon %.6f; class \"Tree\" -> %s\n", goal.lat_deg, goal.lon_deg,
+              cls ? std::string(gapf::toString(*cls)).c_str() : "discarded");
+  return gp::isSuccess(result.status) ? 0 : 1;
+}
