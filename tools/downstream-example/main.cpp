@@ -6,27 +6,20 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <string>
 
+namespace gp = gapf::planning;
+
 int main(int argc, char** argv) {
-  namespace gp = gapf::planning;
   const std::string planner_name = argc > 1 ? argv[1] : "gapf";
 
   // A 40 m x 20 m x 20 m box with a tree canopy and a pole between start and goal.
-  gp::Obstacle tree;
-  tree.id = "T1";
-  tree.shape = gp::Shape::Sphere;
-  tree.cls = gapf::ObstacleClass::Tree;
-  tree.p_W = {20.0, 10.0, 6.0};
-  tree.radius = 4.0;
-  gp::Obstacle pole;
-  pole.id = "P1";
-  pole.shape = gp::Shape::Column;
-  pole.cls = gapf::ObstacleClass::Pole;
-  pole.p_W = {28.0, 7.0, 0.0};
-  pole.radius = 0.3;
-  pole.height = 12.0;
+  const gp::Obstacle tree{.id = "T1", .shape = gp::Shape::Sphere, .cls = gapf::ObstacleClass::Tree,
+                          .p_W = {20.0, 10.0, 6.0}, .radius = 4.0};
+  const gp::Obstacle pole{.id = "P1", .shape = gp::Shape::Column, .cls = gapf::ObstacleClass::Pole,
+                          .p_W = {28.0, 7.0, 0.0}, .radius = 0.3, .height = 12.0};
   const gp::Aabb bounds{{0.0, 0.0, 0.0}, {40.0, 20.0, 20.0}};
   const gp::PrimitiveWorld world(bounds, {tree, pole});
 

@@ -44,7 +44,7 @@ mkdir "$tmp/work"
 cp -r "$root/data/sample/flight-01" "$root/data/sample/mission.json" "$tmp/work/"
 cd "$tmp/work"
 t2=$(date +%s)
-gapf run --input flight-01 --mission mission.json --out out --no-timings --quiet
+gapf --log-level warn run --input flight-01 --mission mission.json --out out --no-timings --quiet
 t3=$(date +%s)
 test -f out/flight-01/path.json || { echo "check-deb: gapf run wrote no out/flight-01/path.json" >&2; exit 1; }
 grep -q '"status": "exact"' out/flight-01/path.json ||
