@@ -3,10 +3,12 @@
 // folder. tools/setup/check-install.sh and check-deb.sh run the installed executable itself.
 #include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/resources.hpp"
+#include "gapf_cli.hpp"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
 
 #include <unistd.h>
@@ -90,6 +92,24 @@ TEST_F(ResourcesTest, NoneFoundNamesTheOptionAndEveryPlaceTried) {
     EXPECT_NE(what.find(b.string()), std::string::npos) << what;
     EXPECT_EQ(what.rfind("--model: ", 0), 0u) << what;
   }
+}
+
+// The real executable in a source checkout: no --model reads models/gapf-yolov8n.onnx and writes
+// exactly what --model models/gapf-yolov8n.onnx writes (the document names the same path).
+TEST_F(ResourcesTest, DetectWithoutModelInACheckoutEqualsTheExplicitBundledModel) {
+  const std::string frame = "data/sample/flight-01/frames/frame_0000.jpg";
+  const std::string gapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf --log-level warn detect --input " + frame;
+  const auto run = [&](const std::string& extra, const fs::path& out) {
+    const std::string cmd = "cd '" + std::string(GAPF_SOURCE_DIR) + "' && " + gapf + extra + " --out '" + out.string() +
+                            "' >/dev/null 2>&1";
+    return std::system(cmd.c_str());
+  };
+  ASSERT_EQ(run("", dir_ / "default"), 0);
+  ASSERT_EQ(run(" --model models/gapf-yolov8n.onnx", dir_ / "explicit"), 0);
+  const std::string by_default = gapf::testing::slurp(dir_ / "default/frame_0000.json");
+  EXPECT_NE(by_default.find("\"path\": \"models/gapf-yolov8n.onnx\""), std::string::npos) << by_default;
+  EXPECT_NE(by_default.find("\"detections\""), std::string::npos);
+  EXPECT_EQ(by_default, gapf::testing::slurp(dir_ / "explicit/frame_0000.json"));
 }
 
 }  // namespace
