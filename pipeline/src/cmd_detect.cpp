@@ -217,7 +217,7 @@ int runDetect(const DetectOptions& opt) {
     cfg.keep_discarded = opt.keep_discarded;
     if (!opt.names.empty()) cfg.names_file = opt.names;
     if (opt.imgsz > 0) cfg.input_size = {opt.imgsz, opt.imgsz};
-    const detect::Detector det(resolveModel(opt.model), map, cfg);  // no --model: the bundled one
+    const detect::Detector det(opt.model, map, cfg);
     if (const auto unl = map.isByName() ? std::vector<std::string>{} : map.unlisted(det.info().class_names);
         !unl.empty()) {
       std::string list;
@@ -266,7 +266,10 @@ void addDetectCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--imgsz", opt->imgsz,
                   "Run the network at this square input size (multiple of 32) instead of the exported one")
       ->check(CLI::Range(32, 4096));
-  sub->callback([opt, &ctx] { ctx.exit_code = runDetect(*opt); });
+  sub->callback([opt, &ctx] {
+    opt->model = resolveModel(opt->model);  // no --model: the bundled one (gapf/pipeline/resources.hpp)
+    ctx.exit_code = runDetect(*opt);
+  });
 }
 
 }  // namespace gapf::pipeline
