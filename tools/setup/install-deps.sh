@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages gapf needs that are missing (run as root).
 #   install-deps.sh          build + run dependencies
 #   install-deps.sh --tests  also what the test suite needs (gdal-bin for ogrinfo, chromium; slurm-wlm,
-#                            munge and python3-yaml for the one-node Slurm test, tests/cluster/)
+#                            munge and python3-yaml for the one-node Slurm test, tests/cluster/;
+#                            dpkg-dev and file for the .deb's Depends from dpkg-shlibdeps, check-deb.sh)
 set -euo pipefail
 
 packages=(
@@ -14,7 +15,7 @@ packages=(
   libnanoflann-dev
 )
 if [[ "${1:-}" == "--tests" ]]; then
-  packages+=(gdal-bin chromium slurm-wlm munge python3-yaml)
+  packages+=(gdal-bin chromium slurm-wlm munge python3-yaml dpkg-dev file)
 fi
 if [[ "${1:-}" == "--sanitize" ]]; then  # tools/setup/sanitize.sh: clang 14, its sanitizer and libFuzzer runtimes
   packages+=(clang-14 libclang-rt-14-dev gdal-bin chromium)
