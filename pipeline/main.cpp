@@ -1,5 +1,6 @@
 // gapf: aerial frames -> obstacle map -> safe UAV flight path (G-APF).
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/commands.hpp"
 
@@ -33,6 +34,9 @@ int main(int argc, char** argv) {
     std::cerr << "gapf: error: " << e.what() << "\n";
     return e.usage() ? 2 : 4;  // README "Exit codes": 4 = an output could not be written (disk full, I/O)
   } catch (const UserError& e) {
+    std::cerr << "gapf: error: " << e.what() << "\n";
+    return 2;
+  } catch (const gapf::InputError& e) {
     std::cerr << "gapf: error: " << e.what() << "\n";
     return 2;
   } catch (const std::invalid_argument& e) {

@@ -1,4 +1,5 @@
 #include "apf_stepper.hpp"
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 
 #include <algorithm>
@@ -53,8 +54,7 @@ void finishResult(const World& world, PlanResult& result) {
 }  // namespace detail
 
 ApfPlanner::ApfPlanner(std::string name, const ApfConfig& cfg) : name_(std::move(name)), cfg_(cfg) {
-  if (!(cfg_.step > 0.0)) throw std::invalid_argument(name_ + ": step must be > 0");
-  if (cfg_.stall_window < 1) throw std::invalid_argument(name_ + ": stall_window must be >= 1");
+  validateParams(cfg_, name_);  // the ranges declared in params.cpp
 }
 
 PlanResult ApfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {

@@ -2,6 +2,7 @@
 // "Baselines" documents what is ours.
 #include "apf_stepper.hpp"
 #include "gapf/planning/baselines.hpp"
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 #include "random.hpp"
 
@@ -62,16 +63,7 @@ struct Evaluation {
 }  // namespace
 
 ApfPsoPlanner::ApfPsoPlanner(const ApfPsoConfig& cfg) : cfg_(cfg) {
-  if (cfg_.particles < 1) throw std::invalid_argument("apf_pso: particles must be >= 1");
-  if (cfg_.iterations < 0) throw std::invalid_argument("apf_pso: iterations must be >= 0");
-  if (!(cfg_.apf.step > 0.0)) throw std::invalid_argument("apf_pso: step must be > 0");
-  if (cfg_.apf.stall_window < 1) throw std::invalid_argument("apf_pso: stall_window must be >= 1");
-  auto range = [](double lo, double hi, const char* what) {
-    if (!(lo > 0.0 && hi >= lo)) throw std::invalid_argument(std::string("apf_pso: ") + what + " range must satisfy 0 < min <= max");
-  };
-  range(cfg_.k_att_min, cfg_.k_att_max, "k_att");
-  range(cfg_.k_rep_min, cfg_.k_rep_max, "k_rep");
-  range(cfg_.rho_scale_min, cfg_.rho_scale_max, "rho_scale");
+  validateParams(cfg_, "apf_pso");  // the ranges declared in params.cpp
 }
 
 PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {

@@ -1,4 +1,5 @@
 #include "gapf/planning/baselines.hpp"
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/path_processing.hpp"
 #include "gapf/planning/planners.hpp"
 
@@ -6,29 +7,60 @@
 
 namespace gapf::planning {
 
-std::vector<std::string> plannerNames() { return {"apf", "iapf", "rrt", "irrt", "gapf", "apf_pso", "mod_rrt_star"}; }
-
-namespace {
-
-std::unique_ptr<Planner> makeBarePlanner(const std::string& name, const PlannerConfigs& configs) {
-  if (name == "apf") return std::make_unique<ApfPlanner>("apf", configs.apf);
-  if (name == "iapf") return std::make_unique<ApfPlanner>("iapf", configs.iapf);
-  if (name == "rrt") return std::make_unique<RrtPlanner>("rrt", configs.rrt);
-  if (name == "irrt") return std::make_unique<RrtPlanner>("irrt", configs.irrt);
-  if (name == "gapf") return std::make_unique<GapfPlanner>(configs.gapf);
-  if (name == "apf_pso") return std::make_unique<ApfPsoPlanner>(configs.apf_pso);
-  if (name == "mod_rrt_star") return std::make_unique<ModRrtStarPlanner>(configs.mod_rrt_star);
-  std::string known;
-  for (const auto& n : plannerNames()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown planner '" + name + "' (known: " + known + ")");
+// The one planner table (planners.hpp): explicit rows, no static registration.
+const std::vector<PlannerEntry>& plannerTable() {
+  static const std::vector<PlannerEntry> table = {
+      {"apf", [](const PlannerConfigs& c) -> std::unique_ptr<Planner> { return std::make_unique<ApfPlanner>("apf", c.apf); },
+       [](ParamVisitor& v, PlannerConfigs& c) { visitParams(v, c.apf); }, &PathProcessingConfigs::apf},
+      {"iapf", [](const PlannerConfigs& c) -> std::unique_ptr<Planner> { return std::make_unique<ApfPlanner>("iapf", c.iapf); },
+       [](ParamVisitor& v, PlannerConfigs& c) { visitParams(v, c.iapf); }, &PathProcessingConfigs::iapf},
+      {"rrt", [](const PlannerConfigs& c) -> std::unique_ptr<Planner> { return std::make_unique<RrtPlanner>("rrt", c.rrt); },
+       [](ParamVisitor& v, PlannerConfigs& c) { visitParams(v, c.rrt); }, &PathProcessingConfigs::rrt},
+      {"irrt", [](const PlannerConfigs& c) -> std::unique_ptr<Planner> { return std::make_unique<RrtPlanner>("irrt", c.irrt); },
+       [](ParamVisitor& v, PlannerConfigs& c) { visitParams(v, c.irrt); }, &PathProcessingConfigs::irrt},
+      {"gapf", [](const PlannerConfigs& c) -> std::unique_ptr<Planner> { return std::make_unique<GapfPlanner>(c.gapf); },
+       [](ParamVisitor& v, PlannerConfigs& c) { visitParams(v, c.gapf); }, &PathProcessingConfigs::gapf},
+      {"apf_pso", [](const PlannerConfigs& c) -> std::unique_ptr<Planner> { return std::make_unique<ApfPsoPlanner>(c.apf_pso); },
+       [](ParamVisitor& v, PlannerConfigs& c) { visitParams(v, c.apf_pso); }, &PathProcessingConfigs::apf_pso},
+      {"mod_rrt_star",
+       [](const PlannerConfigs& c) -> std::unique_ptr<Planner> { return std::make_unique<ModRrtStarPlanner>(c.mod_rrt_star); },
+       [](ParamVisitor& v, PlannerConfigs& c) { visitParams(v, c.mod_rrt_star); }, &PathProcessingConfigs::mod_rrt_star},
+  };
+  return table;
 }
 
-}  // namespace
+const PlannerEntry* findPlanner(const std::string& name) {
+  for (const PlannerEntry& e : plannerTable())
+    if (name == e.name) return &e;
+  return nullptr;
+}
+
+std::vector<std::string> plannerNames() {
+  std::vector<std::string> names;
+  for (const PlannerEntry& e : plannerTable()) names.emplace_back(e.name);
+  return names;
+}
+
+const PathProcessingConfig& pathProcessingFor(const std::string& planner, const PathProcessingConfigs& c) {
+  const PlannerEntry* e = findPlanner(planner);
+  if (e == nullptr) throw std::invalid_argument("no path-processing settings for planner '" + planner + "'");
+  return c.*e->post;
+}
+
+PathProcessingConfig& pathProcessingFor(const std::string& planner, PathProcessingConfigs& c) {
+  return const_cast<PathProcessingConfig&>(pathProcessingFor(planner, static_cast<const PathProcessingConfigs&>(c)));
+}
 
 std::unique_ptr<Planner> makePlanner(const std::string& name, const PlannerConfigs& configs) {
-  auto planner = makeBarePlanner(name, configs);
+  const PlannerEntry* entry = findPlanner(name);
+  if (entry == nullptr) {
+    std::string known;
+    for (const auto& n : plannerNames()) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown planner '" + name + "' (known: " + known + ")");
+  }
+  auto planner = entry->make(configs);
   // Post-processing wraps the planner (path_processing.hpp), so no planner's own code changes.
-  const PathProcessingConfig& post = pathProcessingFor(name, configs.post);
+  const PathProcessingConfig& post = configs.post.*entry->post;
   if (post.shortcut || post.smooth) return std::make_unique<ProcessedPlanner>(std::move(planner), post);
   return planner;
 }

@@ -1,4 +1,5 @@
 #include "apf_stepper.hpp"
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 #include "potential_connect.hpp"
 
@@ -32,16 +33,7 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 }  // namespace
 
 GapfPlanner::GapfPlanner(const GapfConfig& cfg) : cfg_(cfg) {
-  if (!(cfg_.subgoal_spacing > 0.0)) throw std::invalid_argument("gapf: subgoal_spacing must be > 0");
-  if (!(cfg_.iapf.step > 0.0)) throw std::invalid_argument("gapf: iapf step must be > 0");
-  if (cfg_.global != "connect" && cfg_.global != "irrt")
-    throw std::invalid_argument("gapf: global must be connect or irrt, not '" + cfg_.global + "'");
-  if (cfg_.connect.candidates < 1) throw std::invalid_argument("gapf: connect candidates must be >= 1");
-  if (!(cfg_.connect.range >= 0.0)) throw std::invalid_argument("gapf: connect range must be >= 0");
-  if (!(cfg_.connect.min_step > 0.0)) throw std::invalid_argument("gapf: connect min_step must be > 0");
-  if (!(cfg_.connect.short_step >= 0.0)) throw std::invalid_argument("gapf: connect short_step must be >= 0");
-  if (!(cfg_.connect.extra_iterations_factor >= 0.0))
-    throw std::invalid_argument("gapf: connect extra_iterations_factor must be >= 0");
+  validateParams(cfg_, "gapf");  // the ranges declared in params.cpp
 }
 
 PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {

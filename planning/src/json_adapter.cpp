@@ -1,9 +1,13 @@
 #include "gapf/planning/json_adapter.hpp"
 
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/path_processing.hpp"
+#include "gapf/planning/planners.hpp"
 
 #include <cmath>
+#include <functional>
 #include <set>
 
 namespace gapf::planning {
@@ -19,7 +23,7 @@ class Fields {
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw ScenarioError(source_ + ": " + path(key) + ": " + why);
+    throw InputError(why, {source_, 0, path(key)});
   }
   std::string path(const std::string& key) const {
     if (key.empty()) return where_.empty() ? "(top level)" : where_;
@@ -89,130 +93,89 @@ class Fields {
   mutable std::set<std::string> seen_;
 };
 
-void readPotential(const Fields& f, PotentialConfig& c) {
-  c.k_att = f.positive("k_att", c.k_att);
-  c.k_rep = f.positive("k_rep", c.k_rep);
-  c.c = f.positive("c", c.c);
-  c.min_distance = f.positive("min_distance", c.min_distance);
-  c.goal_weighting = f.boolean("goal_weighting", c.goal_weighting);
-}
+// Reads the declared parameters (params.cpp) from one JSON object; absent keys keep their value.
+class ParamReader final : public ParamVisitor {
+ public:
+  explicit ParamReader(const Fields& f) : f_(f) {}
+  void number(const char* key, double& value, const Range& range, const char*) override {
+    if (!f_.has(key)) return;
+    value = f_.number(key);
+    check(key, value, range);
+  }
+  void integer(const char* key, int& value, const Range& range, const char*) override {
+    if (!f_.has(key)) return;
+    value = static_cast<int>(f_.count(key, 0));
+    check(key, value, range);
+  }
+  void count(const char* key, std::uint64_t& value, const Range& range, const char*) override {
+    if (!f_.has(key)) return;
+    value = f_.count(key, 0);
+    check(key, static_cast<double>(value), range);
+  }
+  void flag(const char* key, bool& value, const char*) override { value = f_.boolean(key, value); }
+  void choice(const char* key, std::string& value, const std::vector<std::string>& options, const char*) override {
+    if (!f_.has(key)) return;
+    value = f_.string(key);
+    std::string list;
+    for (const auto& o : options) {
+      if (value == o) return;
+      list += (list.empty() ? "" : ", ") + o;
+    }
+    f_.fail(key, "'" + value + "' is not one of " + list);
+  }
+  // A [min, max] pair, e.g. "k_att_range": [1, 30].
+  void interval(const char* key, double& lo, double& hi, const Range& range, const char*) override {
+    if (!f_.has(key)) return;
+    const json& v = f_.raw(key);
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) f_.fail(key, "must be [min, max]");
+    const double a = v[0].get<double>(), b = v[1].get<double>();
+    if (!(std::isfinite(a) && std::isfinite(b) && range.contains(a) && range.contains(b) && b >= a))
+      f_.fail(key, "must satisfy " + std::string(range.min_open ? "0 < " : "0 <= ") + "min <= max");
+    lo = a;
+    hi = b;
+  }
+  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
+    if (!f_.has(key)) return;
+    const Fields sub = f_.object(key);
+    ParamReader r(sub);
+    body(r);
+    sub.rejectUnknown();
+  }
 
-void readApf(const Fields& f, ApfConfig& c) {
-  readPotential(f, c.potential);
-  c.step = f.positive("step", c.step);
-  c.goal_tolerance = f.positive("goal_tolerance", c.goal_tolerance);
-  c.max_steps = f.count("max_steps", c.max_steps);
-  c.min_force = f.positive("min_force", c.min_force);
-  c.stall_window = static_cast<int>(f.count("stall_window", static_cast<std::uint64_t>(c.stall_window)));
-  c.stall_fraction = f.positive("stall_fraction", c.stall_fraction);
-  c.direction_weighting = f.boolean("direction_weighting", c.direction_weighting);
-  c.angle_small = f.positive("angle_small", c.angle_small);
-  c.angle_large = f.positive("angle_large", c.angle_large);
-  c.m_small = f.positive("m_small", c.m_small);
-  c.m_medium = f.positive("m_medium", c.m_medium);
-  c.m_large = f.positive("m_large", c.m_large);
-  c.weighting_off_within = f.number("weighting_off_within", c.weighting_off_within);
-  f.rejectUnknown();
-}
+ private:
+  void check(const char* key, double value, const Range& range) const {
+    if (range.bounded() && !range.contains(value)) f_.fail(key, range.requirement());
+  }
+  const Fields& f_;
+};
 
-void readRrt(const Fields& f, RrtConfig& c) {
-  c.step = f.positive("step", c.step);
-  c.goal_bias = f.number("goal_bias", c.goal_bias);
-  if (c.goal_bias < 0.0 || c.goal_bias > 1.0) f.fail("goal_bias", "must be in [0, 1]");
-  c.max_nodes = f.count("max_nodes", c.max_nodes);
-  c.potential_guided = f.boolean("potential_guided", c.potential_guided);
-  c.max_rejections = static_cast<int>(f.count("max_rejections", static_cast<std::uint64_t>(c.max_rejections)));
-  readPotential(f, c.potential);
-  f.rejectUnknown();
-}
+// Writes the declared parameters into one JSON object.
+class ParamWriter final : public ParamVisitor {
+ public:
+  void number(const char* key, double& value, const Range&, const char*) override { j_[key] = value; }
+  void integer(const char* key, int& value, const Range&, const char*) override { j_[key] = value; }
+  void count(const char* key, std::uint64_t& value, const Range&, const char*) override { j_[key] = value; }
+  void flag(const char* key, bool& value, const char*) override { j_[key] = value; }
+  void choice(const char* key, std::string& value, const std::vector<std::string>&, const char*) override { j_[key] = value; }
+  void interval(const char* key, double& lo, double& hi, const Range&, const char*) override { j_[key] = json::array({lo, hi}); }
+  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
+    ParamWriter w;
+    body(w);
+    j_[key] = std::move(w.j_);
+  }
+  json take() { return std::move(j_); }
+
+ private:
+  json j_ = json::object();
+};
 
 // The "post" object of a planner section (path_processing.hpp).
 void readPost(const Fields& section, PathProcessingConfig& c) {
   if (!section.has("post")) return;
   const Fields f = section.object("post");
-  c.shortcut = f.boolean("shortcut", c.shortcut);
-  c.smooth = f.boolean("smooth", c.smooth);
-  c.densify_spacing = f.positive("densify_spacing", c.densify_spacing);
-  c.shortcut_rounds = static_cast<int>(f.count("shortcut_rounds", static_cast<std::uint64_t>(c.shortcut_rounds)));
-  if (c.shortcut_rounds < 1) f.fail("shortcut_rounds", "must be >= 1");
-  c.relax_iterations = static_cast<int>(f.count("relax_iterations", static_cast<std::uint64_t>(c.relax_iterations)));
-  c.smooth_iterations = static_cast<int>(f.count("smooth_iterations", static_cast<std::uint64_t>(c.smooth_iterations)));
-  c.min_corner_angle = f.number("min_corner_angle", c.min_corner_angle);
-  if (c.min_corner_angle < 0.0) f.fail("min_corner_angle", "must be >= 0");
-  c.clearance_margin = f.number("clearance_margin", c.clearance_margin);
-  if (c.clearance_margin < 0.0) f.fail("clearance_margin", "must be >= 0");
+  ParamReader r(f);
+  visitParams(r, c);
   f.rejectUnknown();
-}
-
-// A [min, max] pair of positive numbers, e.g. "k_att_range": [1, 30].
-void readRange(const Fields& f, const std::string& key, double& lo, double& hi) {
-  if (!f.has(key)) return;
-  const json& v = f.raw(key);
-  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) f.fail(key, "must be [min, max]");
-  const double a = v[0].get<double>(), b = v[1].get<double>();
-  if (!(std::isfinite(a) && std::isfinite(b) && a > 0.0 && b >= a)) f.fail(key, "must satisfy 0 < min <= max");
-  lo = a;
-  hi = b;
-}
-
-void readApfPso(const Fields& f, ApfPsoConfig& c) {
-  c.particles = static_cast<int>(f.count("particles", static_cast<std::uint64_t>(c.particles)));
-  if (c.particles < 1) f.fail("particles", "must be >= 1");
-  c.iterations = static_cast<int>(f.count("iterations", static_cast<std::uint64_t>(c.iterations)));
-  c.inertia = f.number("inertia", c.inertia);
-  c.cognitive = f.number("cognitive", c.cognitive);
-  c.social = f.number("social", c.social);
-  readRange(f, "k_att_range", c.k_att_min, c.k_att_max);
-  readRange(f, "k_rep_range", c.k_rep_min, c.k_rep_max);
-  readRange(f, "rho_scale_range", c.rho_scale_min, c.rho_scale_max);
-  c.smoothness_weight = f.number("smoothness_weight", c.smoothness_weight);
-  if (c.smoothness_weight < 0.0) f.fail("smoothness_weight", "must be >= 0");
-  c.failure_penalty = f.positive("failure_penalty", c.failure_penalty);
-  if (f.has("apf")) readApf(f.object("apf"), c.apf);
-  f.rejectUnknown();
-}
-
-void readModRrtStar(const Fields& f, ModRrtStarConfig& c) {
-  c.step = f.positive("step", c.step);
-  c.goal_bias = f.number("goal_bias", c.goal_bias);
-  if (c.goal_bias < 0.0 || c.goal_bias > 1.0) f.fail("goal_bias", "must be in [0, 1]");
-  c.max_nodes = f.count("max_nodes", c.max_nodes);
-  c.rewire_radius = f.positive("rewire_radius", c.rewire_radius);
-  c.goal_radius = f.positive("goal_radius", c.goal_radius);
-  c.extra_iterations_factor = f.number("extra_iterations_factor", c.extra_iterations_factor);
-  if (c.extra_iterations_factor < 0.0) f.fail("extra_iterations_factor", "must be >= 0");
-  c.min_extra_iterations = f.count("min_extra_iterations", c.min_extra_iterations);
-  c.length_weight = f.number("length_weight", c.length_weight);
-  if (c.length_weight < 0.0 || c.length_weight > 1.0) f.fail("length_weight", "must be in [0, 1]");
-  c.shortcut = f.boolean("shortcut", c.shortcut);
-  f.rejectUnknown();
-}
-
-json postJson(const PathProcessingConfig& c) {
-  return {{"shortcut", c.shortcut}, {"smooth", c.smooth}, {"densify_spacing", c.densify_spacing},
-          {"shortcut_rounds", c.shortcut_rounds}, {"relax_iterations", c.relax_iterations}, {"smooth_iterations", c.smooth_iterations},
-          {"min_corner_angle", c.min_corner_angle}, {"clearance_margin", c.clearance_margin}};
-}
-
-json potentialJson(const PotentialConfig& c) {
-  return {{"k_att", c.k_att}, {"k_rep", c.k_rep}, {"c", c.c}, {"min_distance", c.min_distance}, {"goal_weighting", c.goal_weighting}};
-}
-
-json apfJson(const ApfConfig& c) {
-  json j = potentialJson(c.potential);
-  j.update({{"step", c.step}, {"goal_tolerance", c.goal_tolerance}, {"max_steps", c.max_steps}, {"min_force", c.min_force},
-            {"stall_window", c.stall_window}, {"stall_fraction", c.stall_fraction},
-            {"direction_weighting", c.direction_weighting}, {"angle_small", c.angle_small},
-            {"angle_large", c.angle_large}, {"m_small", c.m_small}, {"m_medium", c.m_medium}, {"m_large", c.m_large},
-            {"weighting_off_within", c.weighting_off_within}});
-  return j;
-}
-
-json rrtJson(const RrtConfig& c) {
-  json j = potentialJson(c.potential);
-  j.update({{"step", c.step}, {"goal_bias", c.goal_bias}, {"max_nodes", c.max_nodes},
-            {"potential_guided", c.potential_guided}, {"max_rejections", c.max_rejections}});
-  return j;
 }
 
 Obstacle readObstacle(const Fields& f, size_t index) {
@@ -250,87 +213,28 @@ Obstacle readObstacle(const Fields& f, size_t index) {
 
 void applyPlannerJson(const json& j, const std::string& where, PlannerConfigs& configs) {
   const Fields f(j, where, "planner");
-  // Each planner section may hold a "post" object (path post-processing), read before the
-  // section's own fields so that its rejectUnknown() knows it.
-  auto section = [&](const char* key, auto read, auto& config) {
-    if (!f.has(key)) return;
-    const Fields s = f.object(key);
-    readPost(s, pathProcessingFor(key, configs.post));
-    read(s, config);
-  };
-  section("apf", readApf, configs.apf);
-  section("iapf", readApf, configs.iapf);
-  section("rrt", readRrt, configs.rrt);
-  section("irrt", readRrt, configs.irrt);
-  section("apf_pso", readApfPso, configs.apf_pso);
-  section("mod_rrt_star", readModRrtStar, configs.mod_rrt_star);
-  if (f.has("gapf")) {
-    const Fields g = f.object("gapf");
-    readPost(g, configs.post.gapf);
-    configs.gapf.subgoal_spacing = g.positive("subgoal_spacing", configs.gapf.subgoal_spacing);
-    configs.gapf.subgoal_lookahead = g.positive("subgoal_lookahead", configs.gapf.subgoal_lookahead);
-    configs.gapf.global = g.string("global", configs.gapf.global);
-    if (configs.gapf.global != "connect" && configs.gapf.global != "irrt")
-      g.fail("global", "'" + configs.gapf.global + "' is not one of connect, irrt");
-    configs.gapf.fallback = g.boolean("fallback", configs.gapf.fallback);
-    if (g.has("connect")) {
-      const Fields c = g.object("connect");
-      ConnectConfig& cc = configs.gapf.connect;
-      cc.range = c.number("range", cc.range);
-      if (cc.range < 0.0) c.fail("range", "must be >= 0 (0: 20% of the bounds' longest side)");
-      cc.min_step = c.positive("min_step", cc.min_step);
-      cc.short_step = c.number("short_step", cc.short_step);
-      if (cc.short_step < 0.0) c.fail("short_step", "must be >= 0 (0: off)");
-      cc.clearance_retry = c.boolean("clearance_retry", cc.clearance_retry);
-      cc.max_rejections = static_cast<int>(c.count("max_rejections", static_cast<std::uint64_t>(cc.max_rejections)));
-      cc.candidates = static_cast<int>(c.count("candidates", static_cast<std::uint64_t>(cc.candidates)));
-      if (cc.candidates < 1) c.fail("candidates", "must be >= 1");
-      cc.extra_iterations_factor = c.number("extra_iterations_factor", cc.extra_iterations_factor);
-      if (cc.extra_iterations_factor < 0.0) c.fail("extra_iterations_factor", "must be >= 0");
-      cc.extra_candidates_max_iterations = c.count("extra_candidates_max_iterations", cc.extra_candidates_max_iterations);
-      cc.max_nodes = c.count("max_nodes", cc.max_nodes);
-      readPotential(c, cc.potential);
-      c.rejectUnknown();
-    }
-    if (g.has("irrt")) readRrt(g.object("irrt"), configs.gapf.irrt);
-    if (g.has("iapf")) readApf(g.object("iapf"), configs.gapf.iapf);
-    g.rejectUnknown();
+  for (const PlannerEntry& e : plannerTable()) {
+    if (!f.has(e.name)) continue;
+    const Fields s = f.object(e.name);
+    // The section's "post" object (path post-processing) is read first, so that the section's
+    // rejectUnknown() knows it.
+    readPost(s, configs.post.*e.post);
+    ParamReader r(s);
+    e.params(r, configs);
+    s.rejectUnknown();
   }
 }
 
 json plannerConfigJson(const std::string& planner, const PlannerConfigs& c) {
-  json j = json::object();
-  if (planner == "apf") j = apfJson(c.apf);
-  else if (planner == "iapf") j = apfJson(c.iapf);
-  else if (planner == "rrt") j = rrtJson(c.rrt);
-  else if (planner == "irrt") j = rrtJson(c.irrt);
-  else if (planner == "gapf")
-    j = {{"global", c.gapf.global},
-         {"connect", [&] {
-            const ConnectConfig& cc = c.gapf.connect;
-            json k = potentialJson(cc.potential);
-            k.update({{"range", cc.range}, {"short_step", cc.short_step}, {"clearance_retry", cc.clearance_retry}, {"min_step", cc.min_step}, {"max_rejections", cc.max_rejections},
-                      {"candidates", cc.candidates}, {"extra_iterations_factor", cc.extra_iterations_factor},
-                      {"extra_candidates_max_iterations", cc.extra_candidates_max_iterations}, {"max_nodes", cc.max_nodes}});
-            return k;
-          }()},
-         {"fallback", c.gapf.fallback},
-         {"subgoal_spacing", c.gapf.subgoal_spacing}, {"subgoal_lookahead", c.gapf.subgoal_lookahead}, {"irrt", rrtJson(c.gapf.irrt)}, {"iapf", apfJson(c.gapf.iapf)}};
-  else if (planner == "apf_pso") {
-    const ApfPsoConfig& p = c.apf_pso;
-    j = {{"particles", p.particles}, {"iterations", p.iterations}, {"inertia", p.inertia}, {"cognitive", p.cognitive},
-         {"social", p.social}, {"k_att_range", {p.k_att_min, p.k_att_max}}, {"k_rep_range", {p.k_rep_min, p.k_rep_max}},
-         {"rho_scale_range", {p.rho_scale_min, p.rho_scale_max}}, {"smoothness_weight", p.smoothness_weight},
-         {"failure_penalty", p.failure_penalty}, {"apf", apfJson(p.apf)}};
-  } else if (planner == "mod_rrt_star") {
-    const ModRrtStarConfig& m = c.mod_rrt_star;
-    j = {{"step", m.step}, {"goal_bias", m.goal_bias}, {"max_nodes", m.max_nodes}, {"rewire_radius", m.rewire_radius},
-         {"goal_radius", m.goal_radius}, {"extra_iterations_factor", m.extra_iterations_factor},
-         {"min_extra_iterations", m.min_extra_iterations}, {"length_weight", m.length_weight}, {"shortcut", m.shortcut}};
-  } else {
-    return j;
-  }
-  j["post"] = postJson(pathProcessingFor(planner, c.post));
+  const PlannerEntry* e = findPlanner(planner);
+  if (e == nullptr) return json::object();
+  PlannerConfigs copy = c;  // the visitor interface is non-const (the reader writes through it)
+  ParamWriter w;
+  e->params(w, copy);
+  json j = w.take();
+  ParamWriter post;
+  visitParams(post, copy.post.*e->post);
+  j["post"] = post.take();
   return j;
 }
 
@@ -403,12 +307,12 @@ Scenario parseScenario(const json& j, const std::filesystem::path& base_dir, con
 }
 
 Scenario loadScenario(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw ScenarioError(file.string() + ": no such scenario file");
+  if (!std::filesystem::exists(file)) throw InputError("no such scenario file", {file.string(), 0, ""});
   json j;
   try {
     j = json::parse(readFile(file));
   } catch (const json::parse_error& e) {
-    throw ScenarioError(file.string() + ": not valid JSON: " + e.what());
+    throw InputError(std::string("not valid JSON: ") + e.what(), {file.string(), 0, ""});
   }
   return parseScenario(j, file.parent_path(), file.string());
 }

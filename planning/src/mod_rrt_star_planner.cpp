@@ -1,6 +1,7 @@
 // MOD-RRT* (ref [44], Qi et al.), path-generation procedure; tools/bench/README.md "Baselines".
 #include "gapf/planning/baselines.hpp"
 #include "gapf/planning/path_processing.hpp"
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 #include "nearest_index.hpp"
 #include "random.hpp"
@@ -24,12 +25,7 @@ struct Candidate {
 }  // namespace
 
 ModRrtStarPlanner::ModRrtStarPlanner(const ModRrtStarConfig& cfg) : cfg_(cfg) {
-  if (!(cfg_.step > 0.0)) throw std::invalid_argument("mod_rrt_star: step must be > 0");
-  if (!(cfg_.goal_bias >= 0.0 && cfg_.goal_bias <= 1.0)) throw std::invalid_argument("mod_rrt_star: goal_bias must be in [0, 1]");
-  if (!(cfg_.rewire_radius > 0.0)) throw std::invalid_argument("mod_rrt_star: rewire_radius must be > 0");
-  if (!(cfg_.goal_radius > 0.0)) throw std::invalid_argument("mod_rrt_star: goal_radius must be > 0");
-  if (!(cfg_.extra_iterations_factor >= 0.0)) throw std::invalid_argument("mod_rrt_star: extra_iterations_factor must be >= 0");
-  if (!(cfg_.length_weight >= 0.0 && cfg_.length_weight <= 1.0)) throw std::invalid_argument("mod_rrt_star: length_weight must be in [0, 1]");
+  validateParams(cfg_, "mod_rrt_star");  // the ranges declared in params.cpp
 }
 
 PlanResult ModRrtStarPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {

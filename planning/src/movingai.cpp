@@ -1,6 +1,7 @@
 #include "gapf/planning/movingai.hpp"
 
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -34,7 +35,7 @@ class LineReader {
   int lineNumber() const { return line_no_; }
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw std::invalid_argument(source_ + ":" + std::to_string(line_no_) + ": " + what);
+    throw InputError(what, {source_, line_no_, ""});
   }
 
  private:
@@ -78,8 +79,8 @@ double parseDouble(const LineReader& r, std::string_view token, const char* what
 
 std::string readExisting(const fs::path& path, const char* kind) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw std::runtime_error(std::string(kind) + " " + path.string() + " does not exist");
-  if (fs::is_directory(path, ec)) throw std::runtime_error(std::string(kind) + " " + path.string() + " is a directory");
+  if (!fs::exists(path, ec)) throw InputError(std::string(kind) + " does not exist", {path.string(), 0, ""});
+  if (fs::is_directory(path, ec)) throw InputError(std::string(kind) + " is a directory, expected a file", {path.string(), 0, ""});
   return gapf::readFile(path);
 }
 
@@ -88,7 +89,7 @@ std::string readExisting(const fs::path& path, const char* kind) {
 MovingAiMap parseMovingAiMap(std::string_view text, const std::string& source) {
   LineReader r(text, source);
   std::string_view line;
-  if (!r.next(line)) throw std::invalid_argument(source + ":1: empty file, expected header 'voxel X Y Z'");
+  if (!r.next(line)) throw InputError("empty file, expected header 'voxel X Y Z'", {source, 1, ""});
   {
     const auto t = tokens(line);
     if (t.empty() || t[0] != "voxel") r.fail("expected header 'voxel X Y Z'");
@@ -131,7 +132,7 @@ MovingAiScenarioFile parseMovingAiScenario(std::string_view text, const std::str
   LineReader r(text, source);
   std::string_view line;
   MovingAiScenarioFile scen;
-  if (!r.next(line)) throw std::invalid_argument(source + ":1: empty file, expected 'version 1'");
+  if (!r.next(line)) throw InputError("empty file, expected 'version 1'", {source, 1, ""});
   {
     const auto t = tokens(line);
     if (t.size() != 2 || t[0] != "version") r.fail("expected 'version 1'");
@@ -139,7 +140,7 @@ MovingAiScenarioFile parseMovingAiScenario(std::string_view text, const std::str
     if (scen.version != 1) r.fail("unsupported version " + std::to_string(scen.version) + " (only version 1 is known)");
   }
   if (!r.next(line) || isBlank(line)) {
-    if (r.lineNumber() < 2) throw std::invalid_argument(source + ":2: missing the map file name");
+    if (r.lineNumber() < 2) throw InputError("missing the map file name", {source, 2, ""});
     r.fail("missing the map file name");
   }
   {

@@ -1,5 +1,6 @@
 #include "gapf/planning/path_processing.hpp"
 
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 
 #include <algorithm>
@@ -10,14 +11,7 @@
 namespace gapf::planning {
 namespace {
 
-void validate(const PathProcessingConfig& cfg) {
-  if (!(cfg.densify_spacing > 0.0)) throw std::invalid_argument("path processing: densify_spacing must be > 0");
-  if (cfg.shortcut_rounds < 1) throw std::invalid_argument("path processing: shortcut_rounds must be >= 1");
-  if (cfg.relax_iterations < 0) throw std::invalid_argument("path processing: relax_iterations must be >= 0");
-  if (cfg.smooth_iterations < 0) throw std::invalid_argument("path processing: smooth_iterations must be >= 0");
-  if (!(cfg.clearance_margin >= 0.0)) throw std::invalid_argument("path processing: clearance_margin must be >= 0");
-  if (!(cfg.min_corner_angle >= 0.0)) throw std::invalid_argument("path processing: min_corner_angle must be >= 0");
-}
+void validate(const PathProcessingConfig& cfg) { validateParams(cfg, "path processing"); }
 
 double turningAngle(const Vec3& a, const Vec3& p, const Vec3& b) {
   const Vec3 u = p - a, v = b - p;
@@ -180,20 +174,7 @@ std::vector<Waypoint> processPath(const World& world, const std::vector<Waypoint
   return out;
 }
 
-const PathProcessingConfig& pathProcessingFor(const std::string& planner, const PathProcessingConfigs& c) {
-  if (planner == "apf") return c.apf;
-  if (planner == "iapf") return c.iapf;
-  if (planner == "rrt") return c.rrt;
-  if (planner == "irrt") return c.irrt;
-  if (planner == "gapf") return c.gapf;
-  if (planner == "apf_pso") return c.apf_pso;
-  if (planner == "mod_rrt_star") return c.mod_rrt_star;
-  throw std::invalid_argument("no path-processing settings for planner '" + planner + "'");
-}
-
-PathProcessingConfig& pathProcessingFor(const std::string& planner, PathProcessingConfigs& c) {
-  return const_cast<PathProcessingConfig&>(pathProcessingFor(planner, static_cast<const PathProcessingConfigs&>(c)));
-}
+// pathProcessingFor: factory.cpp, over the planner table.
 
 ProcessedPlanner::ProcessedPlanner(std::unique_ptr<Planner> inner, const PathProcessingConfig& cfg)
     : inner_(std::move(inner)), cfg_(cfg) {

@@ -1,3 +1,4 @@
+#include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/potential.hpp"
 #include "nearest_index.hpp"
@@ -10,9 +11,7 @@
 namespace gapf::planning {
 
 RrtPlanner::RrtPlanner(std::string name, const RrtConfig& cfg) : name_(std::move(name)), cfg_(cfg) {
-  if (!(cfg_.step > 0.0)) throw std::invalid_argument(name_ + ": step must be > 0");
-  if (!(cfg_.goal_bias >= 0.0 && cfg_.goal_bias <= 1.0)) throw std::invalid_argument(name_ + ": goal_bias must be in [0, 1]");
-  if (cfg_.max_rejections < 0) throw std::invalid_argument(name_ + ": max_rejections must be >= 0");
+  validateParams(cfg_, name_);  // the ranges declared in params.cpp
 }
 
 PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {

@@ -131,8 +131,8 @@ TEST(Baselines, JsonSections) {
   EXPECT_DOUBLE_EQ(c.mod_rrt_star.rewire_radius, 3.0);
   EXPECT_FALSE(c.mod_rrt_star.shortcut);
   EXPECT_TRUE(c.post.mod_rrt_star.smooth);
-  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"apf_pso": {"k_att_range": [20, 2]}})"), "planners", c), ScenarioError);
-  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"mod_rrt_star": {"radius": 1}})"), "planners", c), ScenarioError);
+  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"apf_pso": {"k_att_range": [20, 2]}})"), "planners", c), gapf::InputError);
+  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"mod_rrt_star": {"radius": 1}})"), "planners", c), gapf::InputError);
   const auto j = plannerConfigJson("apf_pso", PlannerConfigs{});
   EXPECT_EQ(j["particles"], PlannerConfigs{}.apf_pso.particles);
 }

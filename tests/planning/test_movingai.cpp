@@ -1,5 +1,6 @@
 // Moving AI 3D benchmark parsing (SPEC "Formats"): the hand-made files in tests/data/movingai, and
 // every error case with a message that names the file and line.
+#include "gapf/common/input_error.hpp"
 #include "gapf/planning/movingai.hpp"
 
 #include <gtest/gtest.h>
@@ -152,7 +153,7 @@ TEST(MovingAi, MapErrorsNameTheLine) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.text);
-    expectThrowWith<std::invalid_argument>([&] { gp::parseMovingAiMap(c.text, "bad.3dmap"); }, c.parts);
+    expectThrowWith<gapf::InputError>([&] { gp::parseMovingAiMap(c.text, "bad.3dmap"); }, c.parts);
   }
 }
 
@@ -179,7 +180,7 @@ TEST(MovingAi, ScenarioErrorsNameTheLine) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.text);
-    expectThrowWith<std::invalid_argument>([&] { gp::parseMovingAiScenario(c.text, "bad.3dscen"); }, c.parts);
+    expectThrowWith<gapf::InputError>([&] { gp::parseMovingAiScenario(c.text, "bad.3dscen"); }, c.parts);
   }
 }
 
@@ -190,10 +191,10 @@ TEST(MovingAi, FileErrorsNameTheFile) {
   {
     std::ofstream(bad) << "voxel 2 2 2\n0 0\n";
   }
-  expectThrowWith<std::invalid_argument>([&] { gp::loadMovingAiMap(bad); }, {bad.string() + ":2:", "truncated"});
+  expectThrowWith<gapf::InputError>([&] { gp::loadMovingAiMap(bad); }, {bad.string() + ":2:", "truncated"});
   const fs::path missing = dir / "nope.3dmap";
-  expectThrowWith<std::runtime_error>([&] { gp::loadMovingAiMap(missing); }, {missing.string(), "does not exist"});
-  expectThrowWith<std::runtime_error>([&] { gp::loadMovingAiScenario(dir / "nope.3dscen"); },
+  expectThrowWith<gapf::InputError>([&] { gp::loadMovingAiMap(missing); }, {missing.string(), "does not exist"});
+  expectThrowWith<gapf::InputError>([&] { gp::loadMovingAiScenario(dir / "nope.3dscen"); },
                                       {(dir / "nope.3dscen").string(), "does not exist"});
   fs::remove_all(dir);
 }

@@ -169,8 +169,8 @@ TEST(PathProcessing, JsonSectionsAndUnknownKeys) {
   EXPECT_DOUBLE_EQ(c.rrt.step, 0.5);
   EXPECT_TRUE(c.post.gapf.shortcut);
   EXPECT_FALSE(c.post.gapf.smooth);
-  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"rrt": {"post": {"shortcutt": true}}})"), "planners", c), ScenarioError);
-  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"gapf": {"iapf": {"post": {}}}})"), "planners", c), ScenarioError);
+  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"rrt": {"post": {"shortcutt": true}}})"), "planners", c), gapf::InputError);
+  EXPECT_THROW(applyPlannerJson(nlohmann::json::parse(R"({"gapf": {"iapf": {"post": {}}}})"), "planners", c), gapf::InputError);
   EXPECT_EQ(plannerConfigJson("gapf", PlannerConfigs{})["post"]["shortcut"], true);
   EXPECT_EQ(plannerConfigJson("apf", PlannerConfigs{})["post"]["shortcut"], false);
 }

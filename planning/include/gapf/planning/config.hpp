@@ -1,6 +1,7 @@
 #pragma once
 // Configuration of every planner, with the paper's defaults (Table 3) or ours where the paper is
-// silent (each marked "ours"). JSON <-> Config lives only in json_adapter.hpp.
+// silent (each marked "ours"). Each field's JSON key, range and doc are declared once, in
+// params.cpp (params.hpp); JSON <-> Config lives only in json_adapter.hpp.
 #include <cstdint>
 #include <string>
 
@@ -21,7 +22,6 @@ struct PotentialConfig {
 struct ApfConfig {
   PotentialConfig potential{.goal_weighting = false};
   double step = 0.2;                // L [m], Table 3
-  double goal_tolerance = 0.2;      // reached when within this of the goal (ours: one step)
   std::uint64_t max_steps = 20000;  // ours: hard cap on path points
   // Local minimum (ours): |F_all| below this, or ...
   double min_force = 1e-6;
@@ -53,7 +53,6 @@ struct RrtConfig {
   double step = 1.0;               // ours: StepSize of the tree (Table 3's 0.2 m is the APF step)
   double goal_bias = 0.05;         // ours: probability of sampling the goal itself
   std::uint64_t max_nodes = 200000;  // ours: the search is infeasible past this many nodes
-  double collision_resolution = 0.05;  // unused by exact primitive checks; voxel worlds use it
   // Alg. 2 only (IRRT): keep X_rand only if U(X_rand) < U(X_new); after `max_rejections`
   // consecutive iterations that added no node (rejected or collided), samples skip the test until
   // a node is added, so the planner stays probabilistically complete (SPEC "IRRT").
@@ -184,10 +183,11 @@ inline PathProcessingConfig defaultGapfPathProcessing() {
   return c;
 }
 
-// Post-processing per planner (keyed like the factory's names).
+// Post-processing per planner; the planner table (planners.hpp) names each planner's member here.
+// These initialisers are the post-processing defaults: off, except G-APF's (issue 5).
 struct PathProcessingConfigs {
   PathProcessingConfig apf{}, iapf{}, rrt{}, irrt{};
-  PathProcessingConfig gapf = defaultGapfPathProcessing();  // on in G-APF's default (issue 5)
+  PathProcessingConfig gapf = defaultGapfPathProcessing();
   PathProcessingConfig apf_pso{}, mod_rrt_star{};
 };
 

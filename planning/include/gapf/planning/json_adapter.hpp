@@ -1,13 +1,13 @@
 #pragma once
 // The one JSON adapter of the planning module: scenario files in, path documents out.
 // Algorithms never see JSON.
+#include "gapf/common/input_error.hpp"
 #include "gapf/planning/planner.hpp"
 #include "gapf/planning/scenario.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <stdexcept>
 #include <string>
 
 namespace gapf::planning {
@@ -17,12 +17,8 @@ inline constexpr int kScenarioVersion = 1;
 inline constexpr const char* kPathFormat = "gapf.path";
 inline constexpr int kPathVersion = 1;
 
-// Every malformed field is reported as "<file>: <json path>: <problem>".
-class ScenarioError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
-
+// Every reader here throws gapf::InputError (input_error.hpp): file, JSON path as the field, and
+// the problem, "<file>: <json path>: <problem>".
 Scenario loadScenario(const std::filesystem::path& file);
 // `base_dir` resolves a relative map file; `source` names the input in messages.
 Scenario parseScenario(const nlohmann::json& j, const std::filesystem::path& base_dir, const std::string& source);

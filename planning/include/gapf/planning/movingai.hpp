@@ -7,8 +7,8 @@
 // cutting, out of bounds blocked). Voxel (x, y, z) covers [x, x+1) * resolution (and so on for y,
 // z) in W, so its centre is (i + 0.5) * resolution: voxelCentre().
 //
-// Parse errors throw std::invalid_argument with "<file>:<line>: <what>"; a missing or unreadable
-// file throws std::runtime_error naming it.
+// Parse errors throw gapf::InputError with file and line ("<file>:<line>: <what>"); a missing
+// file, or a folder, throws gapf::InputError naming it.
 #include "gapf/common/frames.hpp"
 
 #include <Eigen/Core>

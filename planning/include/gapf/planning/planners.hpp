@@ -47,10 +47,26 @@ class GapfPlanner final : public Planner {
   GapfConfig cfg_;
 };
 
-// The explicit factory: "apf", "iapf", "rrt", "irrt", "gapf", "apf_pso", "mod_rrt_star"
-// (baselines.hpp). A planner whose PathProcessingConfig (configs.post) enables shortcutting or
-// smoothing comes wrapped in a ProcessedPlanner (path_processing.hpp); G-APF's default has both.
-// Throws std::invalid_argument for an unknown name, listing the known ones.
+class ParamVisitor;  // params.hpp
+
+// One row per planner, the only place planner names are spelt out (factory.cpp): the factory,
+// the JSON reader and writer of the "planners" sections, the post-processing lookup and the
+// README's parameter table all go through it. Order: the order of plannerNames().
+struct PlannerEntry {
+  const char* name;                                         // factory name = JSON section key
+  std::unique_ptr<Planner> (*make)(const PlannerConfigs&);  // the bare planner, without post-processing
+  void (*params)(ParamVisitor&, PlannerConfigs&);           // the section's parameters (params.hpp)
+  // Its post-processing settings; their default is PathProcessingConfigs{}.*post (config.hpp).
+  PathProcessingConfig PathProcessingConfigs::*post;
+};
+const std::vector<PlannerEntry>& plannerTable();
+// nullptr for an unknown name.
+const PlannerEntry* findPlanner(const std::string& name);
+
+// The explicit factory over plannerTable(): "apf", "iapf", "rrt", "irrt", "gapf", "apf_pso",
+// "mod_rrt_star" (baselines.hpp). A planner whose PathProcessingConfig (configs.post) enables
+// shortcutting or smoothing comes wrapped in a ProcessedPlanner (path_processing.hpp); G-APF's
+// default has both. Throws std::invalid_argument for an unknown name, listing the known ones.
 std::unique_ptr<Planner> makePlanner(const std::string& name, const PlannerConfigs& configs = {});
 std::vector<std::string> plannerNames();
 

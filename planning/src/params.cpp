@@ -1,0 +1,268 @@
+// The one declaration of every planner parameter (params.hpp): key, range, doc. The order of the
+// lines is the order the JSON reader checks them in.
+#include "gapf/planning/params.hpp"
+
+#include "gapf/planning/planners.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace gapf::planning {
+
+void visitParams(ParamVisitor& v, PotentialConfig& c) {
+  v("k_att", c.k_att, kPositive, "attractive gain k_att (Eq. 1, 3), Table 3");
+  v("k_rep", c.k_rep, kPositive, "repulsive gain k_rep (Eq. 8), Table 3");
+  v("c", c.c, kPositive, "potential constant c (Eq. 1, 8), Table 3");
+  v("min_distance", c.min_distance, kPositive, "[m] d(X, X_t) is clamped to at least this before 1/d (ours)");
+  v("goal_weighting", c.goal_weighting, "Eq. 9 goal-distance weighting phi");
+}
+
+void visitParams(ParamVisitor& v, ApfConfig& c) {
+  visitParams(v, c.potential);
+  v("step", c.step, kPositive, "[m] step L, Table 3");
+  v("max_steps", c.max_steps, kNonNegative, "hard cap on path points (ours)");
+  v("min_force", c.min_force, kPositive, "local minimum when |F_all| is below this (ours)");
+  v("stall_window", c.stall_window, kAtLeastOne, "steps over which progress is measured (ours)");
+  v("stall_fraction", c.stall_fraction, kPositive,
+    "local minimum when the net displacement over stall_window steps is below stall_fraction * stall_window * step (ours)");
+  v("direction_weighting", c.direction_weighting, "Eq. 13 direction weighting (IAPF, G-APF)");
+  v("angle_small", c.angle_small, kPositive, "[rad] Eq. 13: (m, m') = (m_small, 1 - m_small) up to this angle (pi/6)");
+  v("angle_large", c.angle_large, kPositive, "[rad] Eq. 13: m_medium up to this angle, m_large above (pi/3)");
+  v("m_small", c.m_small, kPositive, "Eq. 13 weight m for small turns");
+  v("m_medium", c.m_medium, kPositive, "Eq. 13 weight m for medium turns");
+  v("m_large", c.m_large, kPositive, "Eq. 13 weight m for large turns");
+  v("weighting_off_within", c.weighting_off_within, kAnyNumber,
+    "[m] no direction weighting this close to the current target, where the walker would orbit it (ours)");
+}
+
+void visitParams(ParamVisitor& v, RrtConfig& c) {
+  v("step", c.step, kPositive, "[m] tree step size (ours; Table 3's 0.2 m is the APF step)");
+  v("goal_bias", c.goal_bias, kUnitInterval, "probability of sampling the goal itself (ours)");
+  v("max_nodes", c.max_nodes, kNonNegative, "the search is infeasible past this many nodes (ours)");
+  v("potential_guided", c.potential_guided, "Alg. 2 (IRRT): keep X_rand only if U(X_rand) < U(X_new)");
+  v("max_rejections", c.max_rejections, kNonNegative,
+    "Alg. 2: after this many consecutive iterations without a node, samples skip the potential test");
+  visitParams(v, c.potential);
+}
+
+void visitParams(ParamVisitor& v, ConnectConfig& c) {
+  v("range", c.range, Range{0.0, std::numeric_limits<double>::infinity(), false, "0: 20% of the bounds' longest side"},
+    "[m] longest extension; 0 = 20% of the bounds' longest side (OMPL's default)");
+  v("min_step", c.min_step, kPositive, "[m] no retried extension is shorter than this");
+  v("short_step", c.short_step, Range{0.0, std::numeric_limits<double>::infinity(), false, "0: off"},
+    "[m] a blocked extension is also retried this long (0 = off)");
+  v("clearance_retry", c.clearance_retry, "retry a blocked extension within the near node's clearance sphere");
+  v("max_rejections", c.max_rejections, kNonNegative, "as rrt: consecutive failures before samples skip the potential test");
+  v("candidates", c.candidates, kAtLeastOne, "global paths compared after shortcutting");
+  v("extra_iterations_factor", c.extra_iterations_factor, kNonNegative,
+    "the candidates after the first share this many times the first one's iterations");
+  v("extra_candidates_max_iterations", c.extra_candidates_max_iterations, kNonNegative,
+    "extra candidates only when the first took at most this many iterations (0 = no limit)");
+  v("max_nodes", c.max_nodes, kNonNegative, "per tree");
+  visitParams(v, c.potential);
+}
+
+void visitParams(ParamVisitor& v, GapfConfig& c) {
+  v("subgoal_spacing", c.subgoal_spacing, kPositive, "[m] global-path points are resampled at this before they serve as sub-goals");
+  v("subgoal_lookahead", c.subgoal_lookahead, kPositive, "[m] the active sub-goal stays at least this far ahead (ours)");
+  v.choice("global", c.global, {"connect", "irrt"}, "global stage: connect (ours) or irrt (Alg. 2)");
+  v("fallback", c.fallback, "finish along the global path when the local stage fails (ours)");
+  v("connect", c.connect, "the connect global stage");
+  v("irrt", c.irrt, "the irrt global stage (Alg. 2)");
+  v("iapf", c.iapf, "the local stage (IAPF)");
+}
+
+void visitParams(ParamVisitor& v, ApfPsoConfig& c) {
+  v("particles", c.particles, kAtLeastOne, "swarm size (ours)");
+  v("iterations", c.iterations, kNonNegative, "PSO iterations (ours)");
+  v("inertia", c.inertia, kAnyNumber, "PSO inertia weight (Clerc-Kennedy)");
+  v("cognitive", c.cognitive, kAnyNumber, "PSO cognitive weight");
+  v("social", c.social, kAnyNumber, "PSO social weight");
+  v.interval("k_att_range", c.k_att_min, c.k_att_max, kPositive, "search interval of k_att");
+  v.interval("k_rep_range", c.k_rep_min, c.k_rep_max, kPositive, "search interval of k_rep");
+  v.interval("rho_scale_range", c.rho_scale_min, c.rho_scale_max, kPositive, "search interval of the threat-distance scale s");
+  v("smoothness_weight", c.smoothness_weight, kNonNegative, "[m per rad] fitness weight of the turning angles");
+  v("failure_penalty", c.failure_penalty, kPositive, "[m] fitness added for a walk that does not reach the goal");
+  v("apf", c.apf, "the walker whose coefficients are tuned");
+}
+
+void visitParams(ParamVisitor& v, ModRrtStarConfig& c) {
+  v("step", c.step, kPositive, "[m] tree step size (ours)");
+  v("goal_bias", c.goal_bias, kUnitInterval, "probability of sampling the goal (ours)");
+  v("max_nodes", c.max_nodes, kNonNegative, "the search is infeasible past this many nodes");
+  v("rewire_radius", c.rewire_radius, kPositive, "[m] neighbourhood of choose-parent and rewire (ours)");
+  v("goal_radius", c.goal_radius, kPositive, "[m] nodes this close to the goal with a free segment are candidates (ours)");
+  v("extra_iterations_factor", c.extra_iterations_factor, kNonNegative,
+    "after the first solution, grow for this many times its iterations (ours)");
+  v("min_extra_iterations", c.min_extra_iterations, kNonNegative, "... but at least this many");
+  v("length_weight", c.length_weight, kUnitInterval, "choice within the Pareto front (objectives min-max normalised)");
+  v("shortcut", c.shortcut, "Qi et al.'s shortcutting of the initial path");
+}
+
+void visitParams(ParamVisitor& v, PathProcessingConfig& c) {
+  v("shortcut", c.shortcut, "greedy furthest-visible shortcutting, then elastic relaxation");
+  v("smooth", c.smooth, "corner cutting (Chaikin) where the cut keeps the clearance");
+  v("densify_spacing", c.densify_spacing, kPositive, "[m] the path is resampled at this before shortcutting");
+  v("shortcut_rounds", c.shortcut_rounds, kAtLeastOne, "resample-and-shortcut rounds (stops early once no shorter)");
+  v("relax_iterations", c.relax_iterations, kNonNegative, "vertex relaxation sweeps after the shortcut (0 = off)");
+  v("smooth_iterations", c.smooth_iterations, kNonNegative, "corner-cutting rounds (ours)");
+  v("min_corner_angle", c.min_corner_angle, kNonNegative, "[rad] corners turning less than this are left alone (ours)");
+  v("clearance_margin", c.clearance_margin, kNonNegative, "[m] added to the safety radius for every new segment (ours)");
+}
+
+namespace {
+
+std::string formatNumber(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
+
+// Checks each declared range; the first violation throws.
+class Validator final : public ParamVisitor {
+ public:
+  explicit Validator(std::string owner) : owner_(std::move(owner)) {}
+  void number(const char* key, double& value, const Range& range, const char*) override { check(key, value, range); }
+  void integer(const char* key, int& value, const Range& range, const char*) override { check(key, value, range); }
+  void count(const char* key, std::uint64_t& value, const Range& range, const char*) override {
+    check(key, static_cast<double>(value), range);
+  }
+  void flag(const char*, bool&, const char*) override {}
+  void choice(const char* key, std::string& value, const std::vector<std::string>& options, const char*) override {
+    for (const auto& o : options)
+      if (value == o) return;
+    std::string list;
+    for (const auto& o : options) list += (list.empty() ? "" : ", ") + o;
+    fail(key, "must be one of " + list + ", not '" + value + "'");
+  }
+  void interval(const char* key, double& lo, double& hi, const Range& range, const char*) override {
+    if (!(range.contains(lo) && range.contains(hi) && lo <= hi)) fail(key, intervalRequirement(range));
+  }
+  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
+    const std::string saved = prefix_;
+    prefix_ += std::string(key) + ".";
+    body(*this);
+    prefix_ = saved;
+  }
+
+  static std::string intervalRequirement(const Range& r) {
+    return "must satisfy " + formatNumber(r.min) + (r.min_open ? " < " : " <= ") + "min <= max";
+  }
+
+ private:
+  void check(const char* key, double value, const Range& range) {
+    if (range.bounded() && !range.contains(value)) fail(key, range.requirement());
+  }
+  [[noreturn]] void fail(const char* key, const std::string& why) const {
+    throw std::invalid_argument(owner_ + ": " + prefix_ + key + " " + why);
+  }
+  std::string owner_;
+  std::string prefix_;
+};
+
+template <class C>
+void validateWith(const C& config, const std::string& owner) {
+  C copy = config;  // the visitor interface is non-const (the reader writes through it)
+  Validator v(owner);
+  visitParams(v, copy);
+}
+
+// Rows of the README parameter table.
+class TableWriter final : public ParamVisitor {
+ public:
+  explicit TableWriter(std::string prefix) : prefix_(std::move(prefix)) {}
+  void number(const char* key, double& value, const Range& range, const char* doc) override {
+    row(key, "number", formatNumber(value), range.requirement(), doc);
+  }
+  void integer(const char* key, int& value, const Range& range, const char* doc) override {
+    row(key, "integer", std::to_string(value), integerRequirement(range), doc);
+  }
+  void count(const char* key, std::uint64_t& value, const Range& range, const char* doc) override {
+    row(key, "integer", std::to_string(value), integerRequirement(range), doc);
+  }
+  void flag(const char* key, bool& value, const char* doc) override { row(key, "bool", value ? "true" : "false", "", doc); }
+  void choice(const char* key, std::string& value, const std::vector<std::string>& options, const char* doc) override {
+    std::string list;
+    for (const auto& o : options) list += (list.empty() ? "" : ", ") + ("`" + o + "`");
+    row(key, "string", "`" + value + "`", "one of " + list, doc);
+  }
+  void interval(const char* key, double& lo, double& hi, const Range& range, const char* doc) override {
+    row(key, "[min, max]", "[" + formatNumber(lo) + ", " + formatNumber(hi) + "]", Validator::intervalRequirement(range), doc);
+  }
+  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
+    const std::string saved = prefix_;
+    prefix_ += std::string(key) + ".";
+    body(*this);
+    prefix_ = saved;
+  }
+  std::string str() const { return out_.str(); }
+
+ private:
+  static std::string integerRequirement(const Range& r) {
+    // Every integer is read as a non-negative integer; only a stronger bound is worth a word.
+    return r.min > 0.0 || r.max < std::numeric_limits<double>::infinity() ? r.requirement() : "must be >= 0";
+  }
+  void row(const char* key, const char* type, const std::string& def, const std::string& req, const char* doc) {
+    std::string range = req.rfind("must be ", 0) == 0 ? req.substr(8) : req;
+    if (range.rfind("must satisfy ", 0) == 0) range = range.substr(13);
+    std::string text;
+    for (const char* p = doc; *p != '\0'; ++p) text += *p == '|' ? std::string("\\|") : std::string(1, *p);  // markdown cell
+    out_ << "| `" << prefix_ << key << "` | " << type << " | " << def << " | " << range << " | " << text << " |\n";
+  }
+  std::string prefix_;
+  std::ostringstream out_;
+};
+
+}  // namespace
+
+std::string Range::requirement() const {
+  std::string s;
+  const bool has_min = min > -std::numeric_limits<double>::infinity();
+  const bool has_max = max < std::numeric_limits<double>::infinity();
+  if (has_min && has_max) s = "must be in " + std::string(min_open ? "(" : "[") + formatNumber(min) + ", " + formatNumber(max) + "]";
+  else if (has_min) s = std::string("must be ") + (min_open ? "> " : ">= ") + formatNumber(min);
+  else if (has_max) s = "must be <= " + formatNumber(max);
+  if (!s.empty() && note != nullptr) s += std::string(" (") + note + ")";
+  return s;
+}
+
+void validateParams(const ApfConfig& c, const std::string& owner) { validateWith(c, owner); }
+void validateParams(const RrtConfig& c, const std::string& owner) { validateWith(c, owner); }
+void validateParams(const GapfConfig& c, const std::string& owner) { validateWith(c, owner); }
+void validateParams(const ApfPsoConfig& c, const std::string& owner) { validateWith(c, owner); }
+void validateParams(const ModRrtStarConfig& c, const std::string& owner) { validateWith(c, owner); }
+void validateParams(const PathProcessingConfig& c, const std::string& owner) { validateWith(c, owner); }
+
+std::string parameterTableMarkdown() {
+  PlannerConfigs defaults;
+  std::ostringstream out;
+  out << "<!-- Generated from planning/src/params.cpp by tests/planning/test_param_table.cpp; regenerate with\n"
+         "     GAPF_WRITE_PARAM_TABLE=1 build/tests/planning/planning_test_param_table -->\n\n";
+  out << "| planner | config section | post-processing by default |\n|---|---|---|\n";
+  const PathProcessingConfig off{};
+  for (const PlannerEntry& e : plannerTable()) {
+    const PathProcessingConfig& post = defaults.post.*e.post;
+    std::string on;
+    if (post.shortcut) on += "shortcut";
+    if (post.smooth) on += std::string(on.empty() ? "" : " + ") + "smooth";
+    if (on.empty()) on = "off";
+    if (post.relax_iterations != off.relax_iterations) on += " (relax_iterations " + std::to_string(post.relax_iterations) + ")";
+    out << "| `" << e.name << "` | `planners." << e.name << "` | " << on << " |\n";
+  }
+  out << "\n| key (in `planners`) | type | default | range | meaning |\n|---|---|---|---|---|\n";
+  for (const PlannerEntry& e : plannerTable()) {
+    TableWriter t(std::string(e.name) + ".");
+    e.params(t, defaults);
+    out << t.str();
+  }
+  PathProcessingConfig post{};
+  TableWriter t("<planner>.post.");
+  visitParams(t, post);
+  out << t.str();
+  return out.str();
+}
+
+}  // namespace gapf::planning
