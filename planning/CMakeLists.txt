@@ -5,7 +5,8 @@ add_library(gapf_common
   common/src/atomic_file.cpp
   common/src/obstacle_class.cpp
   common/src/camera.cpp
-  common/src/input_error.cpp)
+  common/src/input_error.cpp
+  common/src/obstacle.cpp)
 add_library(gapf::common ALIAS gapf_common)
 target_include_directories(gapf_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common/include)
 target_link_libraries(gapf_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE gapf::warnings)

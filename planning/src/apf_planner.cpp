@@ -46,7 +46,7 @@ Aabb samplingBounds(const Aabb& bounds) {
   return b;
 }
 
-void finishResult(const World& world, PlanResult& result) {
+void finishResult(const CollisionWorld& world, PlanResult& result) {
   result.length = pathLength(result.path);
   result.min_clearance = result.path.empty() ? 0.0 : pathClearance(world, result.path);
 }

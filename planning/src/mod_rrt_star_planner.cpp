@@ -3,7 +3,7 @@
 #include "gapf/planning/path_processing.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
-#include "nearest_index.hpp"
+#include "gapf/planning/nearest_index.hpp"
 #include "random.hpp"
 
 #include <algorithm>

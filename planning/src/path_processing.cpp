@@ -21,7 +21,7 @@ double turningAngle(const Vec3& a, const Vec3& p, const Vec3& b) {
 }
 
 // Elastic relaxation (see the header); `radius` already includes the margin.
-void relax(const World& world, std::vector<Waypoint>& path, double radius, int iterations, const StopCondition* stop) {
+void relax(const CollisionWorld& world, std::vector<Waypoint>& path, double radius, int iterations, const StopCondition* stop) {
   if (path.size() < 3) return;
   for (int it = 0; it < iterations; ++it) {
     if (stop && stop->expired()) return;
@@ -68,7 +68,7 @@ std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spa
   return out;
 }
 
-std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypoint>& path, double radius,
+std::vector<Waypoint> shortcutGreedy(const CollisionWorld& world, const std::vector<Waypoint>& path, double radius,
                                      const StopCondition* stop) {
   if (path.size() < 3) return path;
   std::vector<Waypoint> out{path.front()};
@@ -90,7 +90,7 @@ std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypo
   return out;
 }
 
-std::vector<Waypoint> shortcutPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
+std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vector<Waypoint>& path, double safety_radius,
                                    const PathProcessingConfig& cfg, const StopCondition* stop) {
   validate(cfg);
   if (path.size() < 3) return path;
@@ -130,7 +130,7 @@ std::vector<Waypoint> shortcutPath(const World& world, const std::vector<Waypoin
   return out;
 }
 
-std::vector<Waypoint> smoothPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
+std::vector<Waypoint> smoothPath(const CollisionWorld& world, const std::vector<Waypoint>& path, double safety_radius,
                                  const PathProcessingConfig& cfg, const StopCondition* stop) {
   validate(cfg);
   const double radius = safety_radius + cfg.clearance_margin;
@@ -166,7 +166,7 @@ std::vector<Waypoint> smoothPath(const World& world, const std::vector<Waypoint>
   return cur;
 }
 
-std::vector<Waypoint> processPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
+std::vector<Waypoint> processPath(const CollisionWorld& world, const std::vector<Waypoint>& path, double safety_radius,
                                   const PathProcessingConfig& cfg, const StopCondition* stop) {
   std::vector<Waypoint> out = path;
   if (cfg.shortcut) out = shortcutPath(world, out, safety_radius, cfg, stop);

@@ -109,7 +109,7 @@ int sampleCount(double length, double spacing) {
 }
 }  // namespace
 
-double pathClearance(const World& world, const std::vector<Waypoint>& path, double spacing) {
+double pathClearance(const CollisionWorld& world, const std::vector<Waypoint>& path, double spacing) {
   if (path.empty()) return 0.0;
   double best = world.clearance(path.front().p_W);
   // Samples every `spacing` metres, but skips ahead where the clearance proves that no point can

@@ -51,7 +51,7 @@ double inflatedDistance(const NearObstacle& o, double safety_radius) { return o.
 
 }  // namespace
 
-ForceField totalForce(const World& world, const Vec3& p, const Vec3& goal, double safety_radius,
+ForceField totalForce(const ThreatField& world, const Vec3& p, const Vec3& goal, double safety_radius,
                       const PotentialConfig& cfg, std::vector<NearObstacle>& scratch) {
   ForceField f;
   f.attractive = attractiveForce(p, goal, cfg);
@@ -72,7 +72,7 @@ ForceField totalForce(const World& world, const Vec3& p, const Vec3& goal, doubl
   return f;
 }
 
-double totalPotential(const World& world, const Vec3& p, const Vec3& goal, double safety_radius,
+double totalPotential(const ThreatField& world, const Vec3& p, const Vec3& goal, double safety_radius,
                       const PotentialConfig& cfg, std::vector<NearObstacle>& scratch) {
   const double d_goal = (goal - p).norm();
   double u = attractivePotential(d_goal, cfg);

@@ -1,7 +1,7 @@
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/potential.hpp"
-#include "nearest_index.hpp"
+#include "gapf/planning/nearest_index.hpp"
 #include "random.hpp"
 
 #include <chrono>

@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/planning/scenario.hpp"
 #include "gapf/planning/voxel_world.hpp"
 
@@ -17,8 +18,8 @@ std::unique_ptr<World> makeVoxelWorld(const Scenario& scenario) {
   const std::string ext = map.file.extension().string();
   if (ext == ".3dmap") return std::make_unique<VoxelWorld>(VoxelWorld::fromMovingAi(map.file, cfg));
   if (ext == ".bt") return std::make_unique<VoxelWorld>(VoxelWorld::fromBt(map.file, cfg));
-  throw std::invalid_argument("scenario '" + scenario.name + "': map.file " + map.file.string() +
-                              ": expected a Moving AI .3dmap or an OctoMap .bt file");
+  throw InputError("scenario '" + scenario.name + "': expected a Moving AI .3dmap or an OctoMap .bt file",
+                   {map.file.string(), 0, "map.file"});
 }
 
 }  // namespace gapf::planning

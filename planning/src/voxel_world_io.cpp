@@ -4,6 +4,7 @@
 #include "voxel_world_impl.hpp"
 
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
 
 #include <octomap/OcTree.h>
@@ -44,7 +45,7 @@ Sidecar readSidecar(const fs::path& path) {
   int line_no = 0;
   const std::string src = path.string();
   auto fail = [&](const std::string& what) -> void {
-    throw std::invalid_argument(src + ":" + std::to_string(line_no) + ": " + what);
+    throw InputError(what, {src, line_no, ""});
   };
   auto nextLine = [&](const char* expect) -> std::istringstream {
     if (!std::getline(in, line)) {
@@ -207,10 +208,10 @@ void pruneAll(octomap::OcTree& tree, octomap::OcTreeNode* node) {
 VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config) {
   config.validate();
   std::error_code ec;
-  if (!fs::exists(bt, ec)) throw std::runtime_error("OctoMap file " + bt.string() + " does not exist");
+  if (!fs::exists(bt, ec)) throw InputError("OctoMap file does not exist", {bt.string(), 0, ""});
   octomap::OcTree tree(config.resolution);
   if (!tree.readBinary(bt.string()))
-    throw std::runtime_error("cannot read " + bt.string() + " as an OctoMap binary tree (.bt)");
+    throw InputError("cannot be read as an OctoMap binary tree (.bt)", {bt.string(), 0, ""});
   VoxelWorldConfig cfg = config;
   cfg.resolution = tree.getResolution();
 
@@ -219,15 +220,15 @@ VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config
   if (fs::exists(side, ec)) {
     sc = readSidecar(side);
     if (std::abs(sc->resolution - cfg.resolution) > 1e-9 * cfg.resolution)
-      throw std::invalid_argument(side.string() + ": resolution " + fmt::format("{}", sc->resolution) +
-                                  " does not match the tree's " + fmt::format("{}", cfg.resolution));
+      throw InputError("resolution " + fmt::format("{}", sc->resolution) + " does not match the tree's " +
+                           fmt::format("{}", cfg.resolution), {side.string(), 0, ""});
   }
   Aabb bounds;
   if (sc) {
     bounds = sc->bounds;
   } else {
     if (tree.size() == 0)
-      throw std::invalid_argument(bt.string() + " holds an empty tree and has no sidecar: its bounds are unknown");
+      throw InputError("holds an empty tree and has no sidecar: its bounds are unknown", {bt.string(), 0, ""});
     tree.getMetricMin(bounds.min.x(), bounds.min.y(), bounds.min.z());
     tree.getMetricMax(bounds.max.x(), bounds.max.y(), bounds.max.z());
   }
@@ -242,8 +243,8 @@ VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config
     fill = w->paletteIndex({cfg.default_class, cfg.default_confidence, 0.0}, lookup);
   }
   auto outside = [&](const Eigen::Vector3i& v) {
-    return std::invalid_argument(
-        fmt::format("{}: occupied voxel ({}, {}, {}) lies outside the bounds", bt.string(), v.x(), v.y(), v.z()));
+    return InputError(fmt::format("occupied voxel ({}, {}, {}) lies outside the bounds", v.x(), v.y(), v.z()),
+                      {bt.string(), 0, ""});
   };
   const int depth = static_cast<int>(tree.getTreeDepth());
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
@@ -286,8 +287,9 @@ VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config
         }
       }
       if (!full)
-        throw std::invalid_argument(fmt::format("{}: brick at ({}, {}, {}) is not fully occupied in {} (stale sidecar?)",
-                                                side.string(), v.x(), v.y(), v.z(), bt.string()));
+        throw InputError(fmt::format("brick at ({}, {}, {}) is not fully occupied in {} (stale sidecar?)", v.x(), v.y(),
+                                     v.z(), bt.string()),
+                         {side.string(), 0, ""});
       w->setBrickUniform(bx, by, bz, entry[static_cast<std::size_t>(p)]);
     }
     for (const Sidecar::Run& r : sc->runs)
@@ -295,8 +297,9 @@ VoxelWorld VoxelWorld::fromBt(const fs::path& bt, const VoxelWorldConfig& config
         const Eigen::Vector3i v = r.v + Eigen::Vector3i(0, 0, i);
         const Eigen::Vector3i l = v - w->lo;
         if (w->cellAt(l) == 0)
-          throw std::invalid_argument(fmt::format("{}: voxel ({}, {}, {}) is not occupied in {} (stale sidecar?)",
-                                                  side.string(), v.x(), v.y(), v.z(), bt.string()));
+          throw InputError(fmt::format("voxel ({}, {}, {}) is not occupied in {} (stale sidecar?)", v.x(), v.y(), v.z(),
+                                       bt.string()),
+                           {side.string(), 0, ""});
         w->setCell(l, entry[static_cast<std::size_t>(r.p)]);
       }
   }

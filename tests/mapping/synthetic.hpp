@@ -4,7 +4,7 @@
 // of mapping's own projectedBox), optionally with Brown-Conrady distortion applied by hand.
 #include "gapf/common/camera.hpp"
 #include "gapf/mapping/lifting.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <cmath>
 #include <optional>

@@ -5,7 +5,7 @@
 #include "mini_schema.hpp"
 #include "scene_truth.hpp"
 
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

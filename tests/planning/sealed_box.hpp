@@ -2,7 +2,7 @@
 // A hollow cube of six boxes around (10, 10, 10): no way in, so only the stop condition (or a
 // planner's own failure) ends a search for a goal inside it. Shared by the contract and the
 // stop/scale tests.
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <vector>
 

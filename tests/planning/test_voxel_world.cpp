@@ -518,7 +518,7 @@ TEST(VoxelWorld, BadInputsGiveClearErrors) {
   try {
     (void)gp::VoxelWorld::fromBt(dir / "w.bt");
     ADD_FAILURE() << "no exception";
-  } catch (const std::invalid_argument& e) {
+  } catch (const gapf::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("w.bt.classes:3:"), std::string::npos) << e.what();
   }
   gp::VoxelWorldConfig cfg;
@@ -552,7 +552,7 @@ TEST(VoxelWorld, EmptyWorldIsFreeEverywhereInside) {
   EXPECT_EQ(back.occupiedVoxelCount(), 0u);
   EXPECT_EQ(back.bounds().max, bounds.max);
   fs::remove(gp::VoxelWorld::sidecarPath(dir / "empty.bt"));
-  EXPECT_THROW((void)gp::VoxelWorld::fromBt(dir / "empty.bt"), std::invalid_argument);  // bounds unknown
+  EXPECT_THROW((void)gp::VoxelWorld::fromBt(dir / "empty.bt"), gapf::InputError);  // bounds unknown
   fs::remove_all(dir);
 }
 

@@ -151,7 +151,7 @@ TEST(VoxelWorldIo, BrickLineTheTreeDoesNotBackIsAnError) {
   try {
     (void)gp::VoxelWorld::fromBt(dir / "w.bt");
     ADD_FAILURE() << "no exception";
-  } catch (const std::invalid_argument& e) {
+  } catch (const gapf::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("not fully occupied"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);

@@ -1,7 +1,7 @@
 #pragma once
 // An independent brute-force collision checker for tests: its own distance formulas, no spatial
 // index, dense sampling. Planners are never checked by the world they planned in.
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 #include "gapf/planning/planner.hpp"
 
 #include <algorithm>

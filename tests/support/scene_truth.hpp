@@ -1,7 +1,7 @@
 #pragma once
 // Ground truth of a rendered sequence (tools/scene obstacles.json) as planning primitives, by id.
 #include "gapf/common/obstacle_class.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -27,8 +27,6 @@ target_link_libraries(gapf-bench PRIVATE gapf_bench_core CLI11::CLI11 gapf::warn
 target_compile_definitions(gapf-bench PRIVATE GAPF_BENCH_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/data/scenarios")
 
 add_executable(gapf-microbench src/microbench.cpp)
-# nearest_index.hpp is internal to the planning module: included from its source folder.
-target_include_directories(gapf-microbench PRIVATE ${PROJECT_SOURCE_DIR}/planning/src)
 target_link_libraries(gapf-microbench PRIVATE gapf_bench_core benchmark::benchmark gapf::warnings)
 target_compile_definitions(gapf-microbench PRIVATE GAPF_BENCH_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/data/scenarios")
 

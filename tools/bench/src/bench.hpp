@@ -3,7 +3,7 @@
 // problems), OMPL planners behind the same World, trials (optionally in forked worker processes)
 // and the report (CSV, Markdown, PNG).
 #include "gapf/planning/config.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 #include "gapf/planning/planner.hpp"
 
 #include <cstdint>

@@ -1,10 +1,10 @@
 // gapf-microbench: Google Benchmark timings of the hot kernels on the SPEC complex world and on a
 // 10,000-obstacle random world: force at a point (Eq. 5 totalForce), near-obstacle query, segment
-// collision, nearest tree node (NearestIndex, a nanoflann k-d tree internal to planning/src). Prints figures only.
+// collision, nearest tree node (NearestIndex, the nanoflann k-d tree of gapf/planning/nearest_index.hpp). Prints figures only.
 #include "bench.hpp"
 
 #include "gapf/planning/potential.hpp"
-#include "nearest_index.hpp"
+#include "gapf/planning/nearest_index.hpp"
 
 #include <benchmark/benchmark.h>
 

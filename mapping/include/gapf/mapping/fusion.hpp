@@ -2,7 +2,7 @@
 // Fusing per-frame observations of the same object into one obstacle (README, "Fusion").
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/mapping/lifting.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <array>
 #include <string>

@@ -7,7 +7,7 @@
 #include "gapf/common/camera.hpp"
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/mapping/camera_file.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <array>
 #include <optional>

@@ -3,7 +3,7 @@
 // frames), and the OctoMap output (map.bt through planning::VoxelWorld).
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/mapping/lifting.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <filesystem>
 #include <map>

@@ -4,7 +4,7 @@
 // planner keeping the safety radius from the grown shape keeps safety radius + k sigma_h from the
 // estimate and the safety radius from the upper bound. Eq. 7's threat distance is not touched.
 #include "gapf/mapping/fusion.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <vector>
 

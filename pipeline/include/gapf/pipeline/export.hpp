@@ -4,7 +4,7 @@
 // Every input is a path document ("gapf.path" v1, planning/README.md); every output is written
 // atomically. Formats and choices: pipeline/README-export.md.
 #include "gapf/common/frames.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -159,7 +159,7 @@ struct ModRrtStarConfig {
 
 // Path post-processing (path_processing.hpp), an option of every planner, applied to the returned
 // path by the factory's decorator. Both steps only ever shorten the path and check every new
-// segment with World::isSegmentFree at safety radius + clearance_margin.
+// segment with CollisionWorld::isSegmentFree at safety radius + clearance_margin.
 struct PathProcessingConfig {
   bool shortcut = false;  // greedy furthest-visible shortcutting, then elastic relaxation
   bool smooth = false;    // corner cutting (Chaikin) where the cut keeps the clearance

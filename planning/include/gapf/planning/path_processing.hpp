@@ -3,7 +3,7 @@
 // of every planner (PathProcessingConfig in config.hpp; on in G-APF's default).
 //
 // Every step keeps the path's endpoints and only ever makes it shorter. Every segment it creates
-// is checked with World::isSegmentFree at safety radius + clearance_margin; pieces of the original
+// is checked with CollisionWorld::isSegmentFree at safety radius + clearance_margin; pieces of the original
 // segments are kept as they are (the planner already checked them). Provenance survives: a point
 // it creates on (or moves off) a segment keeps the stage of that segment's end point and gets
 // Waypoint::shortcut = true; original waypoints that survive untouched keep their stage and flag. With a StopCondition, each step
@@ -33,16 +33,16 @@
 namespace gapf::planning {
 
 // Greedy furthest-visible shortcut of the (already resampled) polyline.
-std::vector<Waypoint> shortcutGreedy(const World& world, const std::vector<Waypoint>& path, double radius,
+std::vector<Waypoint> shortcutGreedy(const CollisionWorld& world, const std::vector<Waypoint>& path, double radius,
                                      const StopCondition* stop = nullptr);
 // Step 1 above (resample, greedy, relax, greedy).
-std::vector<Waypoint> shortcutPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
+std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vector<Waypoint>& path, double safety_radius,
                                    const PathProcessingConfig& cfg, const StopCondition* stop = nullptr);
 // Step 2 above.
-std::vector<Waypoint> smoothPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
+std::vector<Waypoint> smoothPath(const CollisionWorld& world, const std::vector<Waypoint>& path, double safety_radius,
                                  const PathProcessingConfig& cfg, const StopCondition* stop = nullptr);
 // Both, as enabled in cfg.
-std::vector<Waypoint> processPath(const World& world, const std::vector<Waypoint>& path, double safety_radius,
+std::vector<Waypoint> processPath(const CollisionWorld& world, const std::vector<Waypoint>& path, double safety_radius,
                                   const PathProcessingConfig& cfg, const StopCondition* stop = nullptr);
 // The polyline resampled so that no segment is longer than `spacing` (new points: the stage of the
 // segment's end point, shortcut = true).

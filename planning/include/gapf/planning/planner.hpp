@@ -135,6 +135,6 @@ inline Stage segmentStage(const Waypoint& from, const Waypoint& to) {
 // goal's segment for the stage of the waypoint before it, which produced the step in).
 std::vector<std::pair<Stage, double>> metresByStage(const std::vector<Waypoint>& path);
 // Smallest surface distance along the polyline, sampled at <= `spacing` metres.
-double pathClearance(const World& world, const std::vector<Waypoint>& path, double spacing = 0.05);
+double pathClearance(const CollisionWorld& world, const std::vector<Waypoint>& path, double spacing = 0.05);
 
 }  // namespace gapf::planning

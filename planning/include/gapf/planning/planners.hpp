@@ -76,7 +76,7 @@ namespace detail {
 // std::nullopt when the problem is valid.
 std::optional<PlanResult> checkProblem(const PlanningProblem& problem);
 // Fills length and min_clearance from the path.
-void finishResult(const World& world, PlanResult& result);
+void finishResult(const CollisionWorld& world, PlanResult& result);
 // Planners sample and place nodes only within +-kMaxCoordinate [m] on each axis: beyond ~1e154 m
 // squared distances overflow a double, so nearest-node queries would compare infinities
 // (issue 13: bounds of 1e308). Start and goal beyond it are invalid. 1e150 m is far beyond any

@@ -46,10 +46,10 @@ struct ForceField {
   Vec3 repulsive = Vec3::Zero();
   Vec3 total() const { return attractive + repulsive; }
 };
-ForceField totalForce(const World& world, const Vec3& p, const Vec3& goal, double safety_radius,
+ForceField totalForce(const ThreatField& world, const Vec3& p, const Vec3& goal, double safety_radius,
                       const PotentialConfig& cfg, std::vector<NearObstacle>& scratch);
 // U = U_att + sum_i U_rep_i (same weighting rule), used by IRRT's sample test (Alg. 2).
-double totalPotential(const World& world, const Vec3& p, const Vec3& goal, double safety_radius,
+double totalPotential(const ThreatField& world, const Vec3& p, const Vec3& goal, double safety_radius,
                       const PotentialConfig& cfg, std::vector<NearObstacle>& scratch);
 
 }  // namespace gapf::planning

@@ -4,7 +4,7 @@
 // only by json_adapter.hpp.
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/planning/config.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 #include "gapf/planning/planner.hpp"
 
 #include <filesystem>

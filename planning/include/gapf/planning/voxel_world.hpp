@@ -21,8 +21,9 @@
 //    DynamicEDT3D's getters are const array reads. Many threads may query at once.
 //  * Memory: 2 bytes per voxel of the bricks that hold an obstacle surface (a brick all inside one
 //    obstacle is shared), plus ~25 bytes per distance-field cell of the tiles built.
+#include "gapf/common/input_error.hpp"
+#include "gapf/common/obstacle.hpp"
 #include "gapf/common/obstacle_class.hpp"
-#include "gapf/planning/obstacle.hpp"
 #include "gapf/planning/world.hpp"
 
 #include <Eigen/Core>
@@ -82,6 +83,8 @@ class VoxelWorld final : public World {
   // free. Resolution from the file. If the sidecar sidecarPath(bt) written by saveBt() exists, it
   // restores the bounds and each voxel's class/confidence (a .bt stores occupancy only); otherwise
   // bounds = the tree's metric bounding box and every voxel gets the default class/confidence.
+  // A missing or unreadable file, a malformed or stale sidecar throw gapf::InputError naming the
+  // file (and the sidecar's line).
   static VoxelWorld fromBt(const std::filesystem::path& bt, const VoxelWorldConfig& config = {});
 
   // Rasterises primitives: a voxel is occupied iff the obstacle's interior meets the voxel's cube

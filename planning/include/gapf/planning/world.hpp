@@ -1,9 +1,10 @@
 #pragma once
-// The narrow query interface through which every planner sees the world. Implementations are
+// The narrow query interfaces through which the planners see the world, split by concern:
+// CollisionWorld (free space) and ThreatField (repulsion); World is both. Implementations are
 // immutable after construction, so every method is const and safe to call from many threads.
 #include "gapf/common/frames.hpp"
 #include "gapf/common/obstacle_class.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <vector>
 
@@ -18,9 +19,10 @@ struct NearObstacle {
   double threat_distance = 1.0;  // rho_i (Eq. 7)
 };
 
-class World {
+// Collision queries: all that the sampling planners, post-processing and path checks need.
+class CollisionWorld {
  public:
-  virtual ~World() = default;
+  virtual ~CollisionWorld() = default;
 
   // Axis-aligned planning volume; points outside are never free.
   virtual Aabb bounds() const = 0;
@@ -34,13 +36,27 @@ class World {
 
   // Distance from p_W to the nearest obstacle surface (+infinity in an empty world).
   virtual double clearance(const Vec3& p_W) const = 0;
+};
 
-  // Appends to `out` (after clearing it) every obstacle whose surface is within `range` of p_W.
+// The potential field's threat queries (Eq. 7-8): which obstacles repel at p_W.
+class ThreatField {
+ public:
+  virtual ~ThreatField() = default;
+
+  // Appends to `out` (after clearing it) the obstacles within `range` of p_W that repel there.
+  // Primitive worlds report every obstacle whose surface is within `range`, one entry per
+  // obstacle. Voxel worlds report at most ONE entry, the nearest occupied voxel (if within
+  // `range`): a map is a surface of voxels, and summing one repulsion per voxel would make the
+  // force grow with the resolution (planning/README-voxel.md "nearObstacles"). Callers must not
+  // assume more than one entry per obstacle or per direction.
   // `out` is caller-owned so that hot loops reuse its capacity.
   virtual void nearObstacles(const Vec3& p_W, double range, std::vector<NearObstacle>& out) const = 0;
 
   // The largest threat distance of any obstacle: the range beyond which no obstacle repels.
   virtual double maxThreatDistance() const = 0;
 };
+
+// Both: what the potential-field planners (APF, IAPF, IRRT, G-APF) and PlanningProblem take.
+class World : public CollisionWorld, public ThreatField {};
 
 }  // namespace gapf::planning

@@ -4,7 +4,7 @@
 // Frame W = local ENU (frames.hpp); the ground is the plane z = 0; every object stands on it.
 #include "gapf/common/frames.hpp"
 #include "gapf/common/obstacle_class.hpp"
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <Eigen/Core>
 

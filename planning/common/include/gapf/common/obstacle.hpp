@@ -1,12 +1,13 @@
 #pragma once
 // Primitive obstacles. Their distance is always to the SURFACE (the paper's d(X, X_t) measured to
-// the obstacle's extent, not its centre; SPEC "Potential fields").
+// the obstacle's extent, not its centre; SPEC "Potential fields"). In common (issue 14) because
+// mapping builds them and planning plans around them.
 #include "gapf/common/frames.hpp"
 #include "gapf/common/obstacle_class.hpp"
 
 #include <string>
 
-namespace gapf::planning {
+namespace gapf {
 
 enum class Shape {
   Sphere,  // centre p_W, radius                       (non-rigid: tree canopy)
@@ -52,4 +53,16 @@ SurfaceDistance surfaceDistance(const Obstacle& o, const Vec3& p_W);
 // radius, NaN, confidence outside (0, 1], ...).
 void validate(const Obstacle& o);
 
+}  // namespace gapf
+
+namespace gapf::planning {
+// Planning's worlds and the modules that used them before the move name these planning::...;
+// new code writes gapf::Obstacle.
+using gapf::Aabb;
+using gapf::Obstacle;
+using gapf::Shape;
+using gapf::SurfaceDistance;
+using gapf::surfaceDistance;
+using gapf::toString;
+using gapf::validate;
 }  // namespace gapf::planning

@@ -1,5 +1,6 @@
 #pragma once
-// Internal: nearest tree node for the RRT family, a k-d tree (nanoflann's dynamic index: a
+// Nearest tree node for the RRT family (public so that tools/bench can measure it; not part of
+// the planner contract, hence namespace detail), a k-d tree (nanoflann's dynamic index: a
 // logarithmic set of static trees, O(log^2 n) amortised inserts, O(log^2 n) queries).
 //
 // It replaces a uniform hash grid whose cost grew with the distance from a query to the tree in

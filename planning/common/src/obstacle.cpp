@@ -1,9 +1,9 @@
-#include "gapf/planning/obstacle.hpp"
+#include "gapf/common/obstacle.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-namespace gapf::planning {
+namespace gapf {
 
 std::string_view toString(Shape s) {
   switch (s) {
@@ -109,4 +109,4 @@ void validate(const Obstacle& o) {
   }
 }
 
-}  // namespace gapf::planning
+}  // namespace gapf
