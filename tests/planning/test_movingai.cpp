@@ -192,6 +192,13 @@ TEST(MovingAi, FileErrorsNameTheFile) {
     std::ofstream(bad) << "voxel 2 2 2\n0 0\n";
   }
   expectThrowWith<gapf::InputError>([&] { gp::loadMovingAiMap(bad); }, {bad.string() + ":2:", "truncated"});
+  // The parts of the error, not only its text: file and line (issue 14).
+  try {
+    gp::loadMovingAiMap(bad);
+  } catch (const gapf::InputError& e) {
+    EXPECT_EQ(e.file(), bad.string());
+    EXPECT_EQ(e.line(), 2);
+  }
   const fs::path missing = dir / "nope.3dmap";
   expectThrowWith<gapf::InputError>([&] { gp::loadMovingAiMap(missing); }, {missing.string(), "does not exist"});
   expectThrowWith<gapf::InputError>([&] { gp::loadMovingAiScenario(dir / "nope.3dscen"); },
