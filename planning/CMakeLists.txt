@@ -5,7 +5,8 @@ gapf_add_module(common DIR common SOURCES
   common/src/atomic_file.cpp
   common/src/obstacle_class.cpp
   common/src/camera.cpp
-  common/src/input_error.cpp)
+  common/src/input_error.cpp
+  common/src/obstacle.cpp)
 target_link_libraries(gapf_common PUBLIC Eigen3::Eigen spdlog::spdlog)
 
 # gapf::planning: worlds, planners, scenario/path JSON adapter.
