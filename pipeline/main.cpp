@@ -1,6 +1,8 @@
 // gapf: aerial frames -> obstacle map -> safe UAV flight path (G-APF).
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
+#include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
 
 #include <CLI/CLI.hpp>
@@ -25,17 +27,22 @@ int main(int argc, char** argv) {
   addRunCommand(app, ctx);
   addTelemetryCommand(app, ctx);
 
+  // The one place where exceptions become exit codes (README "Exit codes"); subcommands throw.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
-  } catch (const gapf::OutputError& e) {
-    std::cerr << "gapf: error: " << e.what() << "\n";
-    return e.usage() ? 2 : 4;  // README "Exit codes": 4 = an output could not be written (disk full, I/O)
-  } catch (const UserError& e) {
+  } catch (const Interrupted& e) {
+    return 128 + e.signal();  // gapf run logged where it stopped: 130 (SIGINT) / 143 (SIGTERM)
+  } catch (const gapf::InputError& e) {
     std::cerr << "gapf: error: " << e.what() << "\n";
     return 2;
+  } catch (const gapf::OutputError& e) {
+    std::cerr << "gapf: error: " << e.what() << "\n";
+    return e.usage() ? 2 : 4;  // 4 = an output could not be written (disk full, I/O)
   } catch (const std::invalid_argument& e) {
+    // Transition: planning's ScenarioError (an invalid_argument) until it becomes InputError
+    // (issue 14, the planning part); remove this clause then.
     std::cerr << "gapf: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

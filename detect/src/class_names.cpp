@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/detect/class_names.hpp"
 
 #include "gapf/detect/error.hpp"
@@ -18,7 +19,7 @@ class LiteralReader {
   LiteralReader(std::string_view text, std::string_view source) : t_(text), src_(source) {}
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw DetectError(std::string(src_) + ": cannot parse class names: " + what + " at character " +
+    throw InputError(std::string(src_) + ": cannot parse class names: " + what + " at character " +
                       std::to_string(p_) + " of \"" + std::string(t_.substr(0, 120)) +
                       (t_.size() > 120 ? "..." : "") + "\"");
   }
@@ -160,7 +161,7 @@ std::vector<std::string> parseNamesLiteral(std::string_view text, std::string_vi
 
 std::vector<std::string> readNamesFile(const std::filesystem::path& path) {
   std::ifstream in(path);
-  if (!in) throw DetectError("cannot read names file " + path.string());
+  if (!in) throw InputError("cannot read names file " + path.string());
   std::vector<std::string> lines;
   std::string line;
   while (std::getline(in, line)) {
@@ -169,10 +170,10 @@ std::vector<std::string> readNamesFile(const std::filesystem::path& path) {
     lines.push_back(b == std::string::npos ? std::string() : line.substr(b, e - b + 1));
   }
   while (!lines.empty() && lines.back().empty()) lines.pop_back();
-  if (lines.empty()) throw DetectError("names file " + path.string() + " has no class names");
+  if (lines.empty()) throw InputError("names file " + path.string() + " has no class names");
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (lines[i].empty()) {
-      throw DetectError("names file " + path.string() + ": line " + std::to_string(i + 1) +
+      throw InputError("names file " + path.string() + ": line " + std::to_string(i + 1) +
                         " is blank (one class name per line, line i = class i - 1)");
     }
   }

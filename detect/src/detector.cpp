@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/detect/detector.hpp"
 
 #include "gapf/common/log.hpp"
@@ -56,13 +57,13 @@ struct Detector::Impl {
   std::vector<std::optional<ObstacleClass>> targets;  // per model class: Eq. 6 mapping
 
   cv::Mat toBgr(const cv::Mat& image) const {
-    if (image.empty()) throw std::invalid_argument("detect: empty image");
-    if (image.depth() != CV_8U) throw std::invalid_argument("detect: expected an 8-bit image");
+    if (image.empty()) throw InputError("detect: empty image");
+    if (image.depth() != CV_8U) throw InputError("detect: expected an 8-bit image");
     if (image.channels() == 3) return image;
     cv::Mat bgr;
     if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
     else if (image.channels() == 4) cv::cvtColor(image, bgr, cv::COLOR_BGRA2BGR);
-    else throw std::invalid_argument("detect: expected a 1-, 3- or 4-channel image");
+    else throw InputError("detect: expected a 1-, 3- or 4-channel image");
     return bgr;
   }
 
@@ -85,7 +86,7 @@ struct Detector::Impl {
     try {
       out = net.forward(output_layer);
     } catch (const cv::Exception& e) {
-      throw DetectError("OpenCV DNN forward failed for model " + info.path.string() + ": " + explainOpenCvError(e));
+      throw InputError("OpenCV DNN forward failed for model " + info.path.string() + ": " + explainOpenCvError(e));
     }
     use(out);
   }
@@ -105,10 +106,10 @@ Detector::Detector(const std::filesystem::path& model_path, ClassMap class_map, 
   d.class_map = std::move(class_map);
   d.config = config;
   if (!(config.conf_threshold >= 0.f && config.conf_threshold < 1.f)) {
-    throw std::invalid_argument("detector: conf threshold must be in [0, 1)");
+    throw InputError("detector: conf threshold must be in [0, 1)");
   }
   if (!(config.iou_threshold > 0.f && config.iou_threshold <= 1.f)) {
-    throw std::invalid_argument("detector: IoU threshold must be in (0, 1]");
+    throw InputError("detector: IoU threshold must be in (0, 1]");
   }
   PreparedModel pm = prepareOnnxModel(model_path, config.input_size);
   const std::string p = model_path.string();
@@ -124,16 +125,16 @@ Detector::Detector(const std::filesystem::path& model_path, ClassMap class_map, 
       d.net = cv::dnn::readNetFromONNX(pm.bytes.data(), pm.bytes.size());
     } catch (const cv::Exception& e) {
       cv::utils::logging::setLogLevel(level);
-      throw DetectError("OpenCV 4.6 DNN cannot load model " + p + ": " + explainOpenCvError(e));
+      throw InputError("OpenCV 4.6 DNN cannot load model " + p + ": " + explainOpenCvError(e));
     }
     cv::utils::logging::setLogLevel(level);
   }
-  if (d.net.empty()) throw DetectError("OpenCV DNN loaded an empty network from " + p);
+  if (d.net.empty()) throw InputError("OpenCV DNN loaded an empty network from " + p);
   d.net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   d.net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   const auto outs = d.net.getUnconnectedOutLayersNames();
   if (outs.size() != 1) {
-    throw DetectError("model " + p + " has " + std::to_string(outs.size()) +
+    throw InputError("model " + p + " has " + std::to_string(outs.size()) +
                       " outputs after loading; a YOLOv8 detector has one");
   }
   d.output_layer = outs[0];
@@ -160,16 +161,16 @@ Detector::Detector(const std::filesystem::path& model_path, ClassMap class_map, 
         anchors = out.size[2];
       }
     });
-  } catch (const DetectError& e) {
+  } catch (const InputError& e) {
     if (pm.input_size == pm.exported_size) throw;
-    throw DetectError(std::string(e.what()) + " (at the overridden input size " + std::to_string(pm.input_size.width) +
+    throw InputError(std::string(e.what()) + " (at the overridden input size " + std::to_string(pm.input_size.width) +
                       "x" + std::to_string(pm.input_size.height) + "; the model may have its input size baked in)");
   }
   const int W = pm.input_size.width, H = pm.input_size.height;
   const int expected_n = anchorCount(pm.input_size, {8, 16, 32});
   const std::string size_text = std::to_string(W) + "x" + std::to_string(H);
   auto layoutError = [&](const std::string& expected) {
-    return DetectError("model " + p + ": output '" + pm.output_name + "' has shape " + found +
+    return InputError("model " + p + ": output '" + pm.output_name + "' has shape " + found +
                        ", which is not a YOLOv8 detection layout; expected " + expected + " (N = " +
                        std::to_string(expected_n) + " anchors for a " + size_text + " input, strides 8/16/32)" +
                        (pm.input_size == pm.exported_size
@@ -213,12 +214,12 @@ Detector::Detector(const std::filesystem::path& model_path, ClassMap class_map, 
   if (names.empty()) {
     for (int i = 0; i < nc; ++i) names.push_back("class" + std::to_string(i));
   } else if (static_cast<int>(names.size()) != nc) {
-    throw DetectError("model " + p + ": " + std::to_string(names.size()) + " class names (" +
+    throw InputError("model " + p + ": " + std::to_string(names.size()) + " class names (" +
                       (config.names_file.empty() ? std::string("metadata 'names'") : config.names_file.string()) +
                       ") but the head has " + std::to_string(nc) + " classes");
   }
   if (layout == HeadLayout::Decoded && pm.input_size != pm.exported_size) {
-    throw DetectError("model " + p + ": its output is already decoded (anchor grid baked in), so it cannot run at "
+    throw InputError("model " + p + ": its output is already decoded (anchor grid baked in), so it cannot run at "
                       "another input size; drop the input size override or re-export at the size you want");
   }
   d.info.layout = layout;

@@ -1,4 +1,5 @@
 // The JSON adapter of gapf::detect (class maps in, detection records out).
+#include "gapf/common/input_error.hpp"
 #include "gapf/detect/json_io.hpp"
 
 #include "gapf/common/atomic_file.hpp"
@@ -19,21 +20,21 @@ ClassMap parseClassMapJson(std::string_view text, std::string_view source) {
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw DetectError("class map " + src + ": invalid JSON: " + e.what());
+    throw InputError("class map " + src + ": invalid JSON: " + e.what());
   }
-  if (!j.is_object()) throw DetectError("class map " + src + ": expected a JSON object at the top level");
+  if (!j.is_object()) throw InputError("class map " + src + ": expected a JSON object at the top level");
   static const std::set<std::string> known{"format", "model", "notes", "classes"};
   for (const auto& [key, value] : j.items()) {
     if (!known.count(key)) {
-      throw DetectError("class map " + src + ": unknown key \"" + key +
+      throw InputError("class map " + src + ": unknown key \"" + key +
                         "\" (expected format, model, notes, classes)");
     }
   }
   if (j.contains("format") && j["format"] != "gapf.class-map/1") {
-    throw DetectError("class map " + src + ": format " + j["format"].dump() + " is not \"gapf.class-map/1\"");
+    throw InputError("class map " + src + ": format " + j["format"].dump() + " is not \"gapf.class-map/1\"");
   }
   if (!j.contains("classes") || !j["classes"].is_object()) {
-    throw DetectError("class map " + src + ": missing object \"classes\" (model class name -> "
+    throw InputError("class map " + src + ": missing object \"classes\" (model class name -> "
                       "tree|pole|sign|building|discard)");
   }
   ClassMap map;
@@ -41,7 +42,7 @@ ClassMap parseClassMapJson(std::string_view text, std::string_view source) {
   std::set<std::string> seen;
   for (const auto& [name, value] : j["classes"].items()) {
     if (!value.is_string()) {
-      throw DetectError("class map " + src + ": classes.\"" + name + "\" must be a string " +
+      throw InputError("class map " + src + ": classes.\"" + name + "\" must be a string " +
                         "(tree|pole|sign|building|discard), got " + value.dump());
     }
     const std::string target = value.get<std::string>();
@@ -49,14 +50,14 @@ ClassMap parseClassMapJson(std::string_view text, std::string_view source) {
     if (ClassMap::normalise(target) != "discard") {
       cls = parseObstacleClass(ClassMap::normalise(target));
       if (!cls) {
-        throw DetectError("class map " + src + ": classes.\"" + name + "\" is \"" + target +
+        throw InputError("class map " + src + ": classes.\"" + name + "\" is \"" + target +
                           "\"; expected tree, pole, sign, building or discard");
       }
     }
     const std::string key = ClassMap::normalise(name);
-    if (key.empty()) throw DetectError("class map " + src + ": empty class name in \"classes\"");
+    if (key.empty()) throw InputError("class map " + src + ": empty class name in \"classes\"");
     if (!seen.insert(key).second) {
-      throw DetectError("class map " + src + ": class \"" + name + "\" is listed twice (names compare "
+      throw InputError("class map " + src + ": class \"" + name + "\" is listed twice (names compare "
                         "case-insensitively, with '_' and '-' as spaces)");
     }
     map.set(name, cls);
@@ -68,8 +69,8 @@ ClassMap loadClassMap(const std::filesystem::path& path) {
   std::string text;
   try {
     text = readFile(path);
-  } catch (const std::exception& e) {
-    throw DetectError(std::string("cannot read class map: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string("cannot read class map: ") + e.what());
   }
   return parseClassMapJson(text, path.string());
 }

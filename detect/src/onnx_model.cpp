@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/detect/onnx_model.hpp"
 
 #include "gapf/common/log.hpp"
@@ -42,13 +43,13 @@ namespace {
 
 std::string readModelFile(const fs::path& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw DetectError("model file " + path.string() + " does not exist");
-  if (fs::is_directory(path, ec)) throw DetectError("model path " + path.string() + " is a directory, not an .onnx file");
+  if (!fs::exists(path, ec)) throw InputError("model file " + path.string() + " does not exist");
+  if (fs::is_directory(path, ec)) throw InputError("model path " + path.string() + " is a directory, not an .onnx file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw DetectError("cannot open model file " + path.string());
+  if (!in) throw InputError("cannot open model file " + path.string());
   std::ostringstream ss;
   ss << in.rdbuf();
-  if (!in.good() && !in.eof()) throw DetectError("cannot read model file " + path.string());
+  if (!in.good() && !in.eof()) throw InputError("cannot read model file " + path.string());
   return ss.str();
 }
 
@@ -240,7 +241,7 @@ void checkOperators(const onnx::GraphProto& g, const fs::path& path) {
   if (dynamic_quant) {
     msg += "; dynamically quantised models are not supported: use the FP32 export";
   }
-  throw DetectError(msg);
+  throw InputError(msg);
 }
 
 }  // namespace
@@ -250,10 +251,10 @@ PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_overrid
   onnx::ModelProto model;
   if (bytes.empty() || bytes.size() > static_cast<std::size_t>(INT32_MAX) ||
       !model.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
-    throw DetectError("model file " + path.string() + " is not an ONNX model (protobuf parse failed)");
+    throw InputError("model file " + path.string() + " is not an ONNX model (protobuf parse failed)");
   }
   if (!model.has_graph() || model.graph().node_size() == 0) {
-    throw DetectError("model file " + path.string() + " is not an ONNX model (no graph)");
+    throw InputError("model file " + path.string() + " is not an ONNX model (no graph)");
   }
   PreparedModel pm;
   pm.path = path;
@@ -268,7 +269,7 @@ PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_overrid
     if (p.key() == "task") pm.task = p.value();
   }
   if (!pm.task.empty() && pm.task != "detect") {
-    throw DetectError("model " + path.string() + " is a YOLOv8 '" + pm.task +
+    throw InputError("model " + path.string() + " is a YOLOv8 '" + pm.task +
                       "' model (metadata task); a detection model (task 'detect') is expected");
   }
 
@@ -279,17 +280,17 @@ PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_overrid
   for (const auto& in : g.input()) {
     if (init_names.count(in.name())) continue;  // IR < 4 lists initializers as inputs
     if (input) {
-      throw DetectError("model " + path.string() + " has more than one input ('" + input->name() + "', '" +
+      throw InputError("model " + path.string() + " has more than one input ('" + input->name() + "', '" +
                         in.name() + "'); a YOLOv8 detector has one image input 1x3xHxW");
     }
     input = &in;
   }
-  if (!input) throw DetectError("model " + path.string() + " has no image input");
+  if (!input) throw InputError("model " + path.string() + " has no image input");
   pm.input_name = input->name();
   const std::string in_shape = shapeString(input->type());
   if (!input->type().has_tensor_type() || !input->type().tensor_type().has_shape() ||
       input->type().tensor_type().shape().dim_size() != 4) {
-    throw DetectError("model " + path.string() + ": input '" + pm.input_name + "' has shape " + in_shape +
+    throw InputError("model " + path.string() + ": input '" + pm.input_name + "' has shape " + in_shape +
                       "; expected 1x3xHxW");
   }
   auto* in_dims = g.mutable_input();
@@ -303,29 +304,29 @@ PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_overrid
     return d.has_dim_value() ? d.dim_value() : 0;
   };
   if (dimValue(2) <= 0 || dimValue(3) <= 0) {
-    throw DetectError("model " + path.string() + ": input '" + pm.input_name + "' has dynamic size " + in_shape +
+    throw InputError("model " + path.string() + ": input '" + pm.input_name + "' has dynamic size " + in_shape +
                       "; export the model with a static image size (ultralytics: export(format='onnx', "
                       "imgsz=640, dynamic=False))");
   }
   if (dimValue(1) != 3) {
-    throw DetectError("model " + path.string() + ": input '" + pm.input_name + "' has shape " + in_shape +
+    throw InputError("model " + path.string() + ": input '" + pm.input_name + "' has shape " + in_shape +
                       "; expected 3 colour channels (1x3xHxW)");
   }
   if (dimValue(0) <= 0) shape->mutable_dim(0)->set_dim_value(1);  // dynamic batch: we feed one frame
   if (dimValue(0) != 1) {
-    throw DetectError("model " + path.string() + ": input batch size is " + std::to_string(dimValue(0)) +
+    throw InputError("model " + path.string() + ": input batch size is " + std::to_string(dimValue(0)) +
                       " (shape " + in_shape + "); export with batch 1");
   }
   pm.input_size = {static_cast<int>(dimValue(3)), static_cast<int>(dimValue(2))};
   pm.exported_size = pm.input_size;
   if (pm.input_size.width % 32 != 0 || pm.input_size.height % 32 != 0) {
-    throw DetectError("model " + path.string() + ": input size " + std::to_string(pm.input_size.width) + "x" +
+    throw InputError("model " + path.string() + ": input size " + std::to_string(pm.input_size.width) + "x" +
                       std::to_string(pm.input_size.height) +
                       " (WxH) is not a multiple of 32, the largest YOLOv8 stride");
   }
   if (!input_size_override.empty() && input_size_override != pm.input_size) {
     if (input_size_override.width % 32 != 0 || input_size_override.height % 32 != 0) {
-      throw DetectError("input size override " + std::to_string(input_size_override.width) + "x" +
+      throw InputError("input size override " + std::to_string(input_size_override.width) + "x" +
                         std::to_string(input_size_override.height) + " is not a multiple of 32");
     }
     pm.input_size = input_size_override;
@@ -351,7 +352,7 @@ PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_overrid
     if (g.output_size() != 1) {
       std::string shapes;
       for (const auto& o : g.output()) shapes += (shapes.empty() ? "" : ", ") + o.name() + " " + shapeString(o.type());
-      throw DetectError("model " + path.string() + " has " + std::to_string(g.output_size()) + " outputs (" + shapes +
+      throw InputError("model " + path.string() + " has " + std::to_string(g.output_size()) + " outputs (" + shapes +
                         "); a YOLOv8 detector has one output 1x(4+nc)xN or 1x(64+nc)xN");
     }
     pm.output_name = g.output(0).name();
@@ -373,7 +374,7 @@ PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_overrid
   }
   checkOperators(g, path);
   if (!model.SerializeToString(&pm.bytes)) {
-    throw DetectError("model " + path.string() + ": cannot serialise the prepared graph");
+    throw InputError("model " + path.string() + ": cannot serialise the prepared graph");
   }
   return pm;
 }

@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/geo.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
@@ -10,7 +11,7 @@ namespace gapf::mapping {
 
 void validateLatLon(double lat, double lon, const char* what) {
   if (!std::isfinite(lat) || !std::isfinite(lon) || std::abs(lat) > 90.0 || std::abs(lon) > 180.0)
-    throw std::invalid_argument(std::string(what) + ": latitude/longitude out of range (" +
+    throw InputError(std::string(what) + ": latitude/longitude out of range (" +
                                 std::to_string(lat) + ", " + std::to_string(lon) + ")");
 }
 
@@ -22,7 +23,7 @@ GeoFrame::GeoFrame(double lat0, double lon0, std::optional<double> ground_abs_al
     : lat0_(lat0), lon0_(lon0), ground_abs_alt_(ground_abs_alt) {
   validateLatLon(lat0, lon0, "origin of W");
   if (ground_abs_alt && !std::isfinite(*ground_abs_alt))
-    throw std::invalid_argument("origin of W: ground altitude is not finite");
+    throw InputError("origin of W: ground altitude is not finite");
   // The origin sits at height 0: relative altitudes are heights above it.
   impl_ = std::make_unique<Impl>(Impl{GeographicLib::LocalCartesian(lat0, lon0, 0.0)});
 }
@@ -45,7 +46,7 @@ Vec3 GeoFrame::toEnu(const Geodetic& g) const {
   double h = g.alt_m;
   if (g.alt_ref == AltitudeRef::Absolute) {
     if (!ground_abs_alt_)
-      throw std::invalid_argument(
+      throw InputError(
           "an absolute altitude needs the absolute altitude of the ground at the home point "
           "(give a home point with its altitude)");
     h -= *ground_abs_alt_;

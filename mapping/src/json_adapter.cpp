@@ -1,5 +1,6 @@
 // The mapping module's one JSON adapter: camera files, pose-file JSON lines, mapping config.
 // Algorithms never see JSON.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/config.hpp"
 #include "gapf/mapping/json_adapter.hpp"
@@ -21,7 +22,7 @@ using nlohmann::json;
 namespace {
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument(where + ": " + what);
+  throw InputError(where + ": " + what);
 }
 
 double number(const json& j, const char* key, const std::string& where) {
@@ -120,7 +121,7 @@ CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source)
   }
   try {
     k.validate();
-  } catch (const std::invalid_argument& e) {
+  } catch (const InputError& e) {
     fail(where, e.what());
   }
   return k;
@@ -130,8 +131,8 @@ CameraIntrinsics loadCameraFile(const std::filesystem::path& path) {
   std::string text;
   try {
     text = readFile(path);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string("camera file: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string("camera file: ") + e.what());
   }
   return parseCameraJson(text, path.string());
 }
@@ -296,8 +297,8 @@ MappingConfig loadMappingConfig(const std::filesystem::path& path) {
   std::string text;
   try {
     text = readFile(path);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string("mapping config: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string("mapping config: ") + e.what());
   }
   return parseMappingConfig(text, path.string());
 }
@@ -333,7 +334,7 @@ json fusedObstacleJson(const FusedObstacle& f, const std::optional<GeoFrame>& ge
 json fusedObstaclesJson(const std::vector<FusedObstacle>& fused, const std::optional<GeoFrame>& geo,
                         const std::vector<Inflation>* inflation) {
   if (inflation && inflation->size() != fused.size())
-    throw std::invalid_argument("fusedObstaclesJson: one inflation per obstacle expected");
+    throw InputError("fusedObstaclesJson: one inflation per obstacle expected");
   json a = json::array();
   for (std::size_t i = 0; i < fused.size(); ++i)
     a.push_back(fusedObstacleJson(fused[i], geo, inflation ? &(*inflation)[i] : nullptr));

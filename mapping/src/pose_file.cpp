@@ -1,4 +1,5 @@
 // Pose files: JSON lines (records parsed in json_adapter.cpp) or CSV with a header line.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "gapf/common/atomic_file.hpp"
@@ -16,7 +17,7 @@ namespace {
 using detail::PoseRecord;
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument(where + ": " + what);
+  throw InputError(where + ": " + what);
 }
 
 std::vector<std::string> splitCsv(std::string_view line) {
@@ -206,8 +207,8 @@ TelemetryTrack loadPoseFile(const std::filesystem::path& path, const AttitudeDef
   std::string text;
   try {
     text = readFile(path);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string("pose file: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string("pose file: ") + e.what());
   }
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });

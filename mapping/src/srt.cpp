@@ -14,6 +14,7 @@
 // GPS(a, b, c): older firmware writes longitude, latitude, satellites (an integer); the Matrice
 // 300 / 30 write latitude, longitude, altitude with a unit or a decimal point ("0.0M"). The third
 // field decides, because a satellite count is never fractional and never carries a unit.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "gapf/common/atomic_file.hpp"
@@ -289,8 +290,8 @@ void lexLine(std::string_view s, int line_no, Fields& out) {
 
 // A block whose own fields are broken (a value that is not a number, out of range, a malformed
 // time line): skipped like an N/A block (SrtConfig::skip_bad_blocks), fatal otherwise.
-struct BadBlock : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
+struct BadBlock : InputError {
+  using InputError::InputError;
 };
 
 enum class Unit { Degree, Metre, Milliseconds };
@@ -299,8 +300,6 @@ struct Num {
   bool na = false;  // N/A
   double v = 0.0;
 };
-
-std::string where(const std::string& source, int line) { return source + ":" + std::to_string(line); }
 
 // A number with an optional unit: degrees (any bytes >= 0x80 after it: the degree sign in any
 // encoding), metres ("m", "M"), milliseconds ("ms"). "N/A" gives na. Anything else throws.
@@ -327,8 +326,8 @@ Num number(std::string_view raw, Unit unit, const std::string& source, int line,
     }
   }
   if (!ok)
-    throw BadBlock(where(source, line) + ": " + what + " is not a finite number: \"" +
-                                std::string(s.substr(0, 40)) + "\"");
+    throw BadBlock(std::string(what) + " is not a finite number: \"" +
+                                std::string(s.substr(0, 40)) + "\"", {source, line, ""});
   return {false, v};
 }
 
@@ -381,13 +380,13 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
     bool arrow = false;
     out.timecode = timecodeLine(b.lines[0].text, arrow);
     if (arrow && !out.timecode)
-      throw BadBlock(where(source, b.lines[0].number) + ": block " + std::to_string(b.number) +
+      throw BadBlock("block " + std::to_string(b.number) +
                                   ": expected 'HH:MM:SS,mmm --> HH:MM:SS,mmm', got \"" +
-                                  std::string(trimAll(b.lines[0].text).substr(0, 60)) + "\"");
+                                  std::string(trimAll(b.lines[0].text).substr(0, 60)) + "\"", {source, b.lines[0].number, ""});
     if (!arrow && clockTime(b.lines[0].text) && b.lines[0].text.find(':') < 4)
-      throw BadBlock(where(source, b.lines[0].number) + ": block " + std::to_string(b.number) +
+      throw BadBlock("block " + std::to_string(b.number) +
                                   ": expected 'HH:MM:SS,mmm --> HH:MM:SS,mmm', got \"" +
-                                  std::string(trimAll(b.lines[0].text).substr(0, 60)) + "\"");
+                                  std::string(trimAll(b.lines[0].text).substr(0, 60)) + "\"", {source, b.lines[0].number, ""});
     if (out.timecode) first_text = 1;
   }
   Fields f;
@@ -423,19 +422,19 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
   }
   if (lat->na || lon->na) {
     if (!cfg.skip_no_fix)
-      throw std::invalid_argument(where(source, b.line) + ": block " + std::to_string(b.number) + " has no GPS fix (N/A)");
+      throw InputError("block " + std::to_string(b.number) + " has no GPS fix (N/A)", {source, b.line, ""});
     out.reason = "position N/A (no GPS fix)";
     return out;
   }
   if (lat->v == 0.0 && lon->v == 0.0) {  // DJI writes 0, 0 before the first GPS fix
     if (!cfg.skip_no_fix)
-      throw std::invalid_argument(where(source, b.line) + ": block " + std::to_string(b.number) + " has no GPS fix (0, 0)");
+      throw InputError("block " + std::to_string(b.number) + " has no GPS fix (0, 0)", {source, b.line, ""});
     out.reason = "position 0, 0 (no GPS fix)";
     return out;
   }
   if (std::abs(lat->v) > 90.0 || std::abs(lon->v) > 180.0)
-    throw BadBlock(where(source, b.line) + ": block " + std::to_string(b.number) + ": latitude " +
-                                std::to_string(lat->v) + " / longitude " + std::to_string(lon->v) + " out of range");
+    throw BadBlock("block " + std::to_string(b.number) + ": latitude " +
+                                std::to_string(lat->v) + " / longitude " + std::to_string(lon->v) + " out of range", {source, b.line, ""});
   out.lat = lat->v;
   out.lon = lon->v;
 
@@ -448,7 +447,7 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
       h.lat_deg = lat_first ? a.v : c.v;
       h.lon_deg = lat_first ? c.v : a.v;
       if (std::abs(h.lat_deg) > 90.0 || std::abs(h.lon_deg) > 180.0)
-        throw BadBlock(where(source, home->line) + ": block " + std::to_string(b.number) + ": HOME latitude / longitude out of range");
+        throw BadBlock("block " + std::to_string(b.number) + ": HOME latitude / longitude out of range", {source, home->line, ""});
       out.home = h;
     }
   }
@@ -490,8 +489,8 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
   }
   if (const Group* g = f.group({"f.pry"}); g && g->args.size() >= 3) out.f_yaw = optArg(g, 2, Unit::Degree, source, "F.PRY yaw");
   if (out.g_pitch && (*out.g_pitch < -90.0 || *out.g_pitch > 90.0))
-    throw BadBlock(where(source, b.line) + ": block " + std::to_string(b.number) + ": gimbal pitch " +
-                                std::to_string(*out.g_pitch) + " out of range [-90, 90]");
+    throw BadBlock("block " + std::to_string(b.number) + ": gimbal pitch " +
+                                std::to_string(*out.g_pitch) + " out of range [-90, 90]", {source, b.line, ""});
 
   out.dialect = pos_dialect;
   const std::string alt_field = out.alt_field;
@@ -513,8 +512,8 @@ std::vector<RawBlock> splitBlocks(const std::vector<Line>& lines, const std::str
     if (i >= n) break;
     auto number = blockNumber(lines[i].text);
     if (!number)
-      throw std::invalid_argument(where(source, lines[i].number) + ": expected a subtitle block number, got \"" +
-                                  std::string(trimAll(lines[i].text).substr(0, 60)) + "\"");
+      throw InputError("expected a subtitle block number, got \"" +
+                                  std::string(trimAll(lines[i].text).substr(0, 60)) + "\"", {source, lines[i].number, ""});
     RawBlock b;
     b.number = *number;
     b.line = lines[i].number;
@@ -532,9 +531,9 @@ TelemetryTrack parseSrt(std::string_view text, std::string_view source_view, con
   const std::string source(source_view);
   const auto lines = splitAllLines(text);
   if (std::all_of(lines.begin(), lines.end(), [](const Line& l) { return isBlank(l.text); }))
-    throw std::invalid_argument(source + ":1: empty SRT file (no subtitle blocks)");
+    throw InputError("empty SRT file (no subtitle blocks)", {source, 1, ""});
   if (cfg.altitude_m && !std::isfinite(*cfg.altitude_m))
-    throw std::invalid_argument("--altitude must be a finite number of metres");
+    throw InputError("--altitude must be a finite number of metres");
   const auto blocks = splitBlocks(lines, source);
 
   TelemetryInfo info;
@@ -557,8 +556,8 @@ TelemetryTrack parseSrt(std::string_view text, std::string_view source_view, con
     if (!bp.usable) {
       if (b.last && !cfg.allow_truncated_last_block && bp.reason.find("N/A") == std::string::npos &&
           bp.reason.find("0, 0") == std::string::npos)
-        throw std::invalid_argument(where(source, b.line) + ": block " + std::to_string(b.number) + " has " + bp.reason +
-                                    ": the file is cut off mid-block");
+        throw InputError("block " + std::to_string(b.number) + " has " + bp.reason +
+                                    ": the file is cut off mid-block", {source, b.line, ""});
       skip(b, bp.reason, bp.timecode);
       continue;
     }
@@ -568,17 +567,15 @@ TelemetryTrack parseSrt(std::string_view text, std::string_view source_view, con
     std::string first;
     if (!info.skipped.empty())
       first = " (first: block " + std::to_string(info.skipped.front().number) + ": " + info.skipped.front().reason + ")";
-    throw std::invalid_argument(where(source, blocks.empty() ? 1 : blocks.front().line) +
-                                ": no block has a GPS position ([latitude: ..] [longitude: ..] or GPS(..)): " +
-                                std::to_string(blocks.size()) + " blocks" + first);
+    throw InputError("no block has a GPS position ([latitude: ..] [longitude: ..] or GPS(..)): " +
+                                std::to_string(blocks.size()) + " blocks" + first, {source, blocks.empty() ? 1 : blocks.front().line, ""});
   }
 
   // Altitude: the file's, unless --altitude; fatal when no block has one.
   const bool any_alt = std::any_of(good.begin(), good.end(), [](const auto& g) { return g.second.alt.has_value(); });
   if (!any_alt && !cfg.altitude_m)
-    throw std::invalid_argument(where(source, good.front().first->line) +
-                                ": the blocks have GPS positions but no altitude ([rel_alt:], [altitude:], H ..m, "
-                                "BAROMETER:, Hb:); give the height above the ground with --altitude M");
+    throw InputError("the blocks have GPS positions but no altitude ([rel_alt:], [altitude:], H ..m, "
+                                "BAROMETER:, Hb:); give the height above the ground with --altitude M", {source, good.front().first->line, ""});
   // Time: the timecode line, else the date line (Mavic 2 style), else the sum of DiffTime.
   const BlockPose& first = good.front().second;
   info.time_source = first.timecode ? "timecode" : first.date ? "date line" : first.diff_ms ? "DiffTime" : "none";
@@ -642,8 +639,8 @@ TelemetryTrack parseSrt(std::string_view text, std::string_view source_view, con
   std::sort(info.skipped.begin(), info.skipped.end(),
             [](const SkippedBlock& a, const SkippedBlock& b) { return a.line < b.line; });
   if (poses.empty())
-    throw std::invalid_argument(where(source, good.front().first->line) + ": no block has both a GPS position and " +
-                                (info.time_source == "none" ? std::string("an altitude") : "a " + info.time_source));
+    throw InputError("no block has both a GPS position and " +
+                                (info.time_source == "none" ? std::string("an altitude") : "a " + info.time_source), {source, good.front().first->line, ""});
   if (!info.skipped.empty()) {
     std::string list;
     for (std::size_t k = 0; k < info.skipped.size() && k < 5; ++k)
@@ -664,8 +661,8 @@ TelemetryTrack loadSrt(const std::filesystem::path& path, const SrtConfig& cfg) 
   std::string text;
   try {
     text = readFile(path);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string("SRT file: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string("SRT file: ") + e.what());
   }
   return parseSrt(text, path.string(), cfg);
 }

@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "gapf/common/log.hpp"
@@ -67,7 +68,7 @@ TelemetryTrack::TelemetryTrack(std::string source, std::vector<FramePose> poses,
   if (has_time_) {
     for (std::size_t i = 1; i < poses_.size(); ++i) {
       if (!(poses_[i].t > poses_[i - 1].t))
-        throw std::invalid_argument(source_ + ":" + std::to_string(poses_[i].source_line) +
+        throw InputError(source_ + ":" + std::to_string(poses_[i].source_line) +
                                     ": time " + std::to_string(poses_[i].t) +
                                     " s is not after the previous entry's");
     }
@@ -76,11 +77,11 @@ TelemetryTrack::TelemetryTrack(std::string source, std::vector<FramePose> poses,
 
 TelemetryTrack TelemetryTrack::fixed(const FixedPose& f) {
   if (!std::isfinite(f.altitude_m) || !(f.altitude_m > 0.0))
-    throw std::invalid_argument("fixed pose: altitude must be a positive number of metres");
+    throw InputError("fixed pose: altitude must be a positive number of metres");
   if (!std::isfinite(f.pitch_deg) || f.pitch_deg < -90.0 || f.pitch_deg > 90.0)
-    throw std::invalid_argument("fixed pose: pitch must be in [-90, 90] degrees");
+    throw InputError("fixed pose: pitch must be in [-90, 90] degrees");
   if (!std::isfinite(f.heading_deg) || !std::isfinite(f.roll_deg))
-    throw std::invalid_argument("fixed pose: heading and roll must be finite");
+    throw InputError("fixed pose: heading and roll must be finite");
   FramePose p;
   p.index = 0;
   p.p_W = Vec3(0.0, 0.0, f.altitude_m);
@@ -158,7 +159,7 @@ std::optional<FramePose> TelemetryTrack::atTime(double t, double tolerance_s) co
 }
 
 std::optional<FramePose> TelemetryTrack::forVideoFrame(int i, double fps, double tolerance_s) const {
-  if (!(fps > 0.0)) throw std::invalid_argument("video frame rate must be positive");
+  if (!(fps > 0.0)) throw InputError("video frame rate must be positive");
   auto p = atTime(i / fps, tolerance_s);
   if (p) p->index = i;
   return p;
@@ -166,14 +167,14 @@ std::optional<FramePose> TelemetryTrack::forVideoFrame(int i, double fps, double
 
 FramePose TelemetryTrack::frame(std::string_view name) const {
   if (auto p = findFrame(name)) return *p;
-  throw std::invalid_argument(source_ + ": no pose for frame \"" + std::string(name) + "\"");
+  throw InputError(source_ + ": no pose for frame \"" + std::string(name) + "\"");
 }
 
 FramePose TelemetryTrack::videoFrame(int i, double fps) const {
   if (!has_time_ && !fixed_)
-    throw std::invalid_argument(source_ + ": has no times, so video frames cannot be matched to it");
+    throw InputError(source_ + ": has no times, so video frames cannot be matched to it");
   if (auto p = forVideoFrame(i, fps)) return *p;
-  throw std::invalid_argument(source_ + ": no pose for video frame " + std::to_string(i) + " (t = " +
+  throw InputError(source_ + ": no pose for video frame " + std::to_string(i) + " (t = " +
                               std::to_string(i / fps) + " s is outside the telemetry's time span)");
 }
 
@@ -181,14 +182,14 @@ void TelemetryTrack::resolve(const std::optional<GeoFrame>& geo, const ResolveCo
   for (auto& p : poses_) {
     if (p.p_W) continue;
     if (!p.geodetic)
-      throw std::invalid_argument(source_ + ":" + std::to_string(p.source_line) + ": pose has no position");
+      throw InputError(source_ + ":" + std::to_string(p.source_line) + ": pose has no position");
     if (!geo)
-      throw std::invalid_argument(source_ + ":" + std::to_string(p.source_line) +
+      throw InputError(source_ + ":" + std::to_string(p.source_line) +
                                   ": geodetic position but no geodetic origin for W");
     try {
       p.p_W = geo->toEnu(*p.geodetic);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(source_ + ":" + std::to_string(p.source_line) + ": " + e.what());
+    } catch (const InputError& e) {
+      throw InputError(source_ + ":" + std::to_string(p.source_line) + ": " + e.what());
     }
   }
   if (!cfg.heading_from_track || fixed_) return;
@@ -254,7 +255,7 @@ std::string groundReference(const TelemetryTrack& track, const std::optional<Hom
 
 Transform cameraPoseOf(const FramePose& pose) {
   if (!pose.p_W)
-    throw std::invalid_argument("pose of frame " + (pose.frame.empty() ? std::to_string(pose.index) : pose.frame) +
+    throw std::logic_error("pose of frame " + (pose.frame.empty() ? std::to_string(pose.index) : pose.frame) +
                                 " has no ENU position (resolve the telemetry first)");
   return cameraPose(*pose.p_W, pose.heading_deg, pose.pitch_deg, pose.roll_deg);
 }
@@ -269,14 +270,14 @@ std::vector<double> numberList(std::string_view text, std::string_view what, std
     const std::string_view part = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     auto x = detail::parseDouble(part);
     if (!x)
-      throw std::invalid_argument(std::string(what) + ": \"" + std::string(detail::trim(part)) +
+      throw InputError(std::string(what) + ": \"" + std::string(detail::trim(part)) +
                                   "\" is not a number (expected " + form + ")");
     v.push_back(*x);
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
   if (v.size() < lo || v.size() > hi)
-    throw std::invalid_argument(std::string(what) + ": expected " + form + ", got " + std::to_string(v.size()) + " numbers");
+    throw InputError(std::string(what) + ": expected " + form + ", got " + std::to_string(v.size()) + " numbers");
   return v;
 }
 }  // namespace
@@ -290,8 +291,8 @@ FixedPose parseFixedPose(std::string_view text, std::string_view what) {
   if (v.size() > 3) f.roll_deg = v[3];
   try {
     (void)TelemetryTrack::fixed(f);  // validates
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string(what) + ": " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string(what) + ": " + e.what());
   }
   return f;
 }
@@ -299,7 +300,7 @@ FixedPose parseFixedPose(std::string_view text, std::string_view what) {
 HomePoint parseHomePoint(std::string_view text, std::string_view what) {
   const auto v = numberList(text, what, 2, 3, "LAT,LON[,ALT]");
   if (std::abs(v[0]) > 90.0 || std::abs(v[1]) > 180.0)
-    throw std::invalid_argument(std::string(what) + ": latitude/longitude out of range");
+    throw InputError(std::string(what) + ": latitude/longitude out of range");
   HomePoint h;
   h.lat_deg = v[0];
   h.lon_deg = v[1];

@@ -1,4 +1,5 @@
 // gapf detect: frames (image | folder of images | video) -> YOLOv8 detections, one JSON per frame.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/detect/detector.hpp"
@@ -128,7 +129,7 @@ class Runner {
 
   int finish() {
     // A fatal outcome leaves no summary.json: its presence means the run finished.
-    if (frames_.empty()) throw UserError("no frame of " + opt_.input + " could be read (" + std::to_string(skipped_.size()) + " skipped)");
+    if (frames_.empty()) throw InputError("no frame of " + opt_.input + " could be read (" + std::to_string(skipped_.size()) + " skipped)");
     if (!opt_.out.empty()) {
       writeOut(fs::path(opt_.out) / "summary.json",
                detect::summaryToJson(frames_, skipped_, det_.info(), det_.config(), opt_.class_map));
@@ -137,7 +138,7 @@ class Runner {
     for (const auto& f : frames_) total += f.detections;
     std::fprintf(stderr, "detect     %zu frame(s), %d detection(s), %zu skipped%s%s\n", frames_.size(), total,
                  skipped_.size(), opt_.out.empty() ? "" : ", written to ", opt_.out.c_str());
-    if (frames_.empty()) throw UserError("no frame of " + opt_.input + " could be read");
+    if (frames_.empty()) throw InputError("no frame of " + opt_.input + " could be read");
     return skipped_.empty() ? 0 : 1;
   }
 
@@ -180,7 +181,7 @@ void runVideo(const fs::path& path, Runner& run) {
     cap.open(path.string(), cv::CAP_ANY);
     cv::utils::logging::setLogLevel(level);
   }
-  if (!cap.isOpened()) throw UserError(path.string() + " is neither an image nor a video OpenCV can open");
+  if (!cap.isOpened()) throw InputError(path.string() + " is neither an image nor a video OpenCV can open");
   const std::string stem = path.stem().string();
   cv::Mat img;
   int n = 0;
@@ -203,44 +204,40 @@ void runVideo(const fs::path& path, Runner& run) {
 }
 
 int runDetect(const DetectOptions& opt) {
-  if (opt.annotate && opt.out.empty()) throw UserError("--annotate needs --out DIR");
+  if (opt.annotate && opt.out.empty()) throw InputError("--annotate needs --out DIR");
   const fs::path input(opt.input);
   std::error_code ec;
-  if (!fs::exists(input, ec)) throw UserError("input " + opt.input + " does not exist");
-  try {
-    detect::ClassMap map;
-    if (!opt.class_map.empty()) map = detect::loadClassMap(opt.class_map);
-    detect::DetectorConfig cfg;
-    cfg.conf_threshold = opt.conf;
-    cfg.iou_threshold = opt.iou;
-    cfg.keep_discarded = opt.keep_discarded;
-    if (!opt.names.empty()) cfg.names_file = opt.names;
-    if (opt.imgsz > 0) cfg.input_size = {opt.imgsz, opt.imgsz};
-    const detect::Detector det(opt.model, map, cfg);
-    if (const auto unl = map.isByName() ? std::vector<std::string>{} : map.unlisted(det.info().class_names);
-        !unl.empty()) {
-      std::string list;
-      for (const auto& n : unl) list += (list.empty() ? "" : ", ") + n;
-      log::warn("class map {} does not list {} of the model's classes (discarded): {}", opt.class_map, unl.size(), list);
-    }
-    Runner run(opt, det);
-    if (fs::is_directory(input, ec)) {
-      std::vector<fs::path> files;
-      for (const auto& e : fs::directory_iterator(input)) {
-        if (e.is_regular_file() && isImageFile(e.path())) files.push_back(e.path());
-      }
-      std::sort(files.begin(), files.end());
-      if (files.empty()) throw UserError("input folder " + opt.input + " holds no images (jpg, png, bmp, tif, webp)");
-      runImages(files, run);
-    } else if (isImageFile(input)) {
-      runImages({input}, run);
-    } else {
-      runVideo(input, run);
-    }
-    return run.finish();
-  } catch (const detect::DetectError& e) {
-    throw UserError(e.what());
+  if (!fs::exists(input, ec)) throw InputError("input " + opt.input + " does not exist");
+  detect::ClassMap map;
+  if (!opt.class_map.empty()) map = detect::loadClassMap(opt.class_map);
+  detect::DetectorConfig cfg;
+  cfg.conf_threshold = opt.conf;
+  cfg.iou_threshold = opt.iou;
+  cfg.keep_discarded = opt.keep_discarded;
+  if (!opt.names.empty()) cfg.names_file = opt.names;
+  if (opt.imgsz > 0) cfg.input_size = {opt.imgsz, opt.imgsz};
+  const detect::Detector det(opt.model, map, cfg);
+  if (const auto unl = map.isByName() ? std::vector<std::string>{} : map.unlisted(det.info().class_names);
+      !unl.empty()) {
+    std::string list;
+    for (const auto& n : unl) list += (list.empty() ? "" : ", ") + n;
+    log::warn("class map {} does not list {} of the model's classes (discarded): {}", opt.class_map, unl.size(), list);
   }
+  Runner run(opt, det);
+  if (fs::is_directory(input, ec)) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(input)) {
+      if (e.is_regular_file() && isImageFile(e.path())) files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw InputError("input folder " + opt.input + " holds no images (jpg, png, bmp, tif, webp)");
+    runImages(files, run);
+  } else if (isImageFile(input)) {
+    runImages({input}, run);
+  } else {
+    runVideo(input, run);
+  }
+  return run.finish();
 }
 
 }  // namespace

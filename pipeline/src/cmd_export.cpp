@@ -1,4 +1,5 @@
 // gapf export: path.json -> a mission-tool, GIS or viewer file (pipeline/README-export.md).
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "cli_checks.hpp"
@@ -25,18 +26,14 @@ struct ExportOptions {
 
 int runExport(const ExportOptions& opt) {
   const auto format = parseExportFormat(opt.format);
-  if (!format) throw UserError("--format: '" + opt.format + "' is not one of plan, wpl, geojson, kml, csv, html");
+  if (!format) throw InputError("--format: '" + opt.format + "' is not one of plan, wpl, geojson, kml, csv, html");
   ExportConfig cfg;
-  try {
-    if (!opt.home.empty()) cfg.home = parseGeoPoint(opt.home, "--home");
-  } catch (const std::invalid_argument& e) {
-    throw UserError(e.what());
-  }
+  if (!opt.home.empty()) cfg.home = parseGeoPoint(opt.home, "--home");
   if (opt.firmware == "px4") cfg.firmware = Firmware::Px4;
   else if (opt.firmware == "ardupilot") cfg.firmware = Firmware::ArduPilot;
-  else throw UserError("--firmware: '" + opt.firmware + "' is not one of px4, ardupilot");
-  if (!(opt.tolerance >= 0.0)) throw UserError("--tolerance must be >= 0");
-  if (!(opt.cruise_speed > 0.0) || !(opt.hover_speed > 0.0)) throw UserError("--cruise-speed and --hover-speed must be > 0");
+  else throw InputError("--firmware: '" + opt.firmware + "' is not one of px4, ardupilot");
+  if (!(opt.tolerance >= 0.0)) throw InputError("--tolerance must be >= 0");
+  if (!(opt.cruise_speed > 0.0) || !(opt.hover_speed > 0.0)) throw InputError("--cruise-speed and --hover-speed must be > 0");
   cfg.thin = opt.thin;
   cfg.thinning.tolerance = opt.tolerance;
   cfg.cruise_speed = opt.cruise_speed;

@@ -1,4 +1,5 @@
 // gapf plan: one scenario world -> one path.json.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/commands.hpp"
@@ -35,7 +36,7 @@ int runPlan(const PlanOptions& opt) {
   const planning::PlanResult result = planner->solve(scenario.problem(*world), scenario.stop.make());
 
   if (result.status == planning::PlanStatus::InvalidStart || result.status == planning::PlanStatus::InvalidGoal)
-    throw UserError(opt.scenario + ": " + result.message);
+    throw InputError(opt.scenario + ": " + result.message);
 
   nlohmann::json doc = {{"format", planning::kPathFormat},
                         {"version", planning::kPathVersion},

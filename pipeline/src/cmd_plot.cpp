@@ -1,5 +1,6 @@
 // gapf plot: pictures of a path document (top and side PNG views) and the overlay video of a
 // `gapf detect --annotate` run (pipeline/README-export.md).
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "cli_checks.hpp"
@@ -25,7 +26,7 @@ struct PlotOptions {
 
 int runPlot(const PlotOptions& opt) {
   if (opt.path.empty() && opt.detect_summary.empty())
-    throw UserError("give --path (top/side pictures) or --detect-summary with --video (overlay video)");
+    throw InputError("give --path (top/side pictures) or --detect-summary with --video (overlay video)");
   if (!opt.path.empty()) {
     PathDocument doc = loadPathDocument(opt.path);
     if (!opt.raw_path.empty()) attachRawPath(doc, loadPathDocument(opt.raw_path));
@@ -37,8 +38,8 @@ int runPlot(const PlotOptions& opt) {
     std::printf("written    %s\nwritten    %s\n", files.top.string().c_str(), files.side.string().c_str());
   }
   if (!opt.detect_summary.empty()) {
-    if (opt.video.empty()) throw UserError("--detect-summary needs --video OUT.avi");
-    if (!(opt.fps > 0.0)) throw UserError("--fps must be > 0");
+    if (opt.video.empty()) throw InputError("--detect-summary needs --video OUT.avi");
+    if (!(opt.fps > 0.0)) throw InputError("--fps must be > 0");
     const std::size_t frames = writeOverlayVideo(opt.detect_summary, opt.video, opt.fps);
     std::printf("written    %s (%zu frames)\n", opt.video.c_str(), frames);
   }

@@ -1,4 +1,5 @@
 // gapf run: frames + telemetry -> obstacle map -> G-APF path, per sequence, batch-ready.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/batch_safety.hpp"
@@ -29,13 +30,13 @@ std::vector<double> numbers(const std::string& text, const std::string& option, 
       if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument("");
       out.push_back(v);
     } catch (const std::exception&) {
-      throw UserError(option + ": '" + item + "' is not a number (expected " + std::to_string(min_count) + " comma-separated numbers)");
+      throw InputError(option + ": '" + item + "' is not a number (expected " + std::to_string(min_count) + " comma-separated numbers)");
     }
     if (std::abs(out.back()) > kMaxMetres)
-      throw UserError(option + ": '" + item + "' is out of range (|value| <= " + std::to_string(static_cast<long>(kMaxMetres)) + ")");
+      throw InputError(option + ": '" + item + "' is out of range (|value| <= " + std::to_string(static_cast<long>(kMaxMetres)) + ")");
   }
   if (out.size() < min_count || out.size() > max_count)
-    throw UserError(option + ": expected " + (min_count == max_count ? std::to_string(min_count) : std::to_string(min_count) + " to " + std::to_string(max_count)) +
+    throw InputError(option + ": expected " + (min_count == max_count ? std::to_string(min_count) : std::to_string(min_count) + " to " + std::to_string(max_count)) +
                     " comma-separated numbers, got '" + text + "'");
   return out;
 }
@@ -47,22 +48,22 @@ Endpoint parseEnu(const std::string& text, const std::string& option) {
 
 Endpoint parseGeo(const std::string& text, const std::string& option) {
   const auto v = numbers(text, option, 3, 3);
-  if (std::abs(v[0]) > 90 || std::abs(v[1]) > 180) throw UserError(option + ": latitude must be in [-90, 90] and longitude in [-180, 180]");
+  if (std::abs(v[0]) > 90 || std::abs(v[1]) > 180) throw InputError(option + ": latitude must be in [-90, 90] and longitude in [-180, 180]");
   return {std::nullopt, mapping::Geodetic{v[0], v[1], v[2], mapping::AltitudeRef::RelativeToHome}};
 }
 
 // Range checks shared by the options and the mission file (`what` names the option or field).
 void checkLatLon(double lat, double lon, const std::string& what) {
-  if (!(std::abs(lat) <= 90.0)) throw UserError(what + ": latitude " + std::to_string(lat) + " is outside [-90, 90]");
-  if (!(std::abs(lon) <= 180.0)) throw UserError(what + ": longitude " + std::to_string(lon) + " is outside [-180, 180]");
+  if (!(std::abs(lat) <= 90.0)) throw InputError(what + ": latitude " + std::to_string(lat) + " is outside [-90, 90]");
+  if (!(std::abs(lon) <= 180.0)) throw InputError(what + ": longitude " + std::to_string(lon) + " is outside [-180, 180]");
 }
 void checkMetres(double v, const std::string& what) {
-  if (!(std::abs(v) <= kMaxMetres)) throw UserError(what + ": " + std::to_string(v) + " m is out of range (|value| <= 1e6)");
+  if (!(std::abs(v) <= kMaxMetres)) throw InputError(what + ": " + std::to_string(v) + " m is out of range (|value| <= 1e6)");
 }
 // A file option must name a file: a folder gets a message that says so.
 void checkFileOption(const std::string& path, const std::string& option) {
   if (!path.empty() && std::filesystem::is_directory(path))
-    throw UserError(option + ": " + path + " is a directory, expected a file");
+    throw InputError(option + ": " + path + " is a directory, expected a file");
 }
 
 // Mission file: {"start": {"enu": [e, n, u]} | {"wgs84": {"lat", "lon", "alt"}}, "goal": ...,
@@ -72,12 +73,10 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
   try {
     j = nlohmann::json::parse(readFile(file));
   } catch (const nlohmann::json::exception& e) {
-    throw UserError(file + ": not valid JSON: " + e.what());
-  } catch (const std::runtime_error& e) {
-    throw UserError(e.what());
+    throw InputError(file + ": not valid JSON: " + e.what());
   }
   auto endpoint = [&](const char* key) {
-    if (!j.contains(key)) throw UserError(file + ": " + key + " is missing");
+    if (!j.contains(key)) throw InputError(file + ": " + key + " is missing");
     const auto& e = j[key];
     try {
       if (e.contains("enu")) {
@@ -93,11 +92,11 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
         return Endpoint{std::nullopt, mapping::Geodetic{g.at("lat").get<double>(), g.at("lon").get<double>(), g.at("alt").get<double>(),
                                                         mapping::AltitudeRef::RelativeToHome}};
       }
-    } catch (const UserError&) {
+    } catch (const InputError&) {
       throw;
     } catch (const std::exception&) {
     }
-    throw UserError(file + ": " + key + " must be {\"enu\": [e, n, u]} or {\"wgs84\": {\"lat\": .., \"lon\": .., \"alt\": ..}}");
+    throw InputError(file + ": " + key + " must be {\"enu\": [e, n, u]} or {\"wgs84\": {\"lat\": .., \"lon\": .., \"alt\": ..}}");
   };
   start = endpoint("start");
   goal = endpoint("goal");
@@ -110,7 +109,7 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
       home.reset();
     }
     if (!home)
-      throw UserError(file + ": home must be {\"lat\": .., \"lon\": .., \"alt\": ..} (alt optional: the ground's absolute altitude)");
+      throw InputError(file + ": home must be {\"lat\": .., \"lon\": .., \"alt\": ..} (alt optional: the ground's absolute altitude)");
     checkLatLon(home->lat_deg, home->lon_deg, file + ": home");
     if (home->ground_abs_alt_m) checkMetres(*home->ground_abs_alt_m, file + ": home.alt");
   }
@@ -148,22 +147,18 @@ int runCommand(const RunOptions& o) {
   cfg.planner = o.planner;
   planning::makePlanner(cfg.planner, cfg.planners);  // an unknown planner fails before any work
   cfg.frame_step = o.frame_step;
-  if (cfg.frame_step < 1) throw UserError("--frame-step must be >= 1");
+  if (cfg.frame_step < 1) throw InputError("--frame-step must be >= 1");
   if (!o.keyframes.empty()) {
-    if (o.frame_step > 1) throw UserError("give either --keyframes or --frame-step (= --keyframes step:K), not both");
-    try {
-      cfg.keyframes = parseKeyframes(o.keyframes);
-    } catch (const std::invalid_argument& e) {
-      throw UserError(e.what());
-    }
+    if (o.frame_step > 1) throw InputError("give either --keyframes or --frame-step (= --keyframes step:K), not both");
+    cfg.keyframes = parseKeyframes(o.keyframes);
   }
   cfg.safety_radius = o.safety_radius;
-  if (!(o.safety_radius >= 0.0)) throw UserError("--safety-radius must be >= 0");
+  if (!(o.safety_radius >= 0.0)) throw InputError("--safety-radius must be >= 0");
   cfg.map_margin_m = o.map_margin;
-  if (!(o.map_margin >= 0.0)) throw UserError("--map-margin must be >= 0");
-  if (!(o.gps_sigma >= 0.0)) throw UserError("--gps-sigma must be >= 0");
-  if (!(o.heading_sigma >= 0.0)) throw UserError("--heading-sigma must be >= 0");
-  if (!(o.k_sigma >= 0.0)) throw UserError("--k-sigma must be >= 0");
+  if (!(o.map_margin >= 0.0)) throw InputError("--map-margin must be >= 0");
+  if (!(o.gps_sigma >= 0.0)) throw InputError("--gps-sigma must be >= 0");
+  if (!(o.heading_sigma >= 0.0)) throw InputError("--heading-sigma must be >= 0");
+  if (!(o.k_sigma >= 0.0)) throw InputError("--k-sigma must be >= 0");
   cfg.fusion.uncertainty.pose.gps_sigma_m = o.gps_sigma;
   cfg.fusion.uncertainty.pose.heading_sigma_deg = o.heading_sigma;
   cfg.inflation.k_sigma = o.k_sigma;
@@ -173,15 +168,15 @@ int runCommand(const RunOptions& o) {
     std::stringstream ss(o.exports);
     std::string name;
     while (std::getline(ss, name, ',')) {
-      if (!parseExportFormat(name)) throw UserError("--export: '" + name + "' is not one of plan, wpl, geojson, kml, csv, html");
+      if (!parseExportFormat(name)) throw InputError("--export: '" + name + "' is not one of plan, wpl, geojson, kml, csv, html");
       cfg.exports.push_back(name);
     }
   }
   if (!o.pose.empty()) {
     const auto v = numbers(o.pose, "--pose", 1, 3);
     mapping::FixedPose p;
-    if (v.size() > 1 && std::abs(v[1]) > 90.0) throw UserError("--pose: pitch must be in [-90, 90] degrees");
-    if (v.size() > 2 && std::abs(v[2]) > 360.0) throw UserError("--pose: heading must be in [-360, 360] degrees");
+    if (v.size() > 1 && std::abs(v[1]) > 90.0) throw InputError("--pose: pitch must be in [-90, 90] degrees");
+    if (v.size() > 2 && std::abs(v[2]) > 360.0) throw InputError("--pose: heading must be in [-360, 360] degrees");
     p.altitude_m = v[0];
     if (v.size() > 1) p.pitch_deg = v[1];
     if (v.size() > 2) p.heading_deg = v[2];
@@ -192,8 +187,8 @@ int runCommand(const RunOptions& o) {
     }
   }
   if (o.altitude) {
-    if (!(*o.altitude >= 0.0)) throw UserError("--altitude must be a height above the ground >= 0 m");
-    if (cfg.fixed_pose) throw UserError("--altitude applies to telemetry files; --pose already gives the altitude");
+    if (!(*o.altitude >= 0.0)) throw InputError("--altitude must be a height above the ground >= 0 m");
+    if (cfg.fixed_pose) throw InputError("--altitude applies to telemetry files; --pose already gives the altitude");
     cfg.altitude_m = o.altitude;
   }
   if (!o.home.empty()) {
@@ -210,8 +205,8 @@ int runCommand(const RunOptions& o) {
   if (!o.goal.empty()) cfg.goal = parseEnu(o.goal, "--goal");
   if (!o.start_geo.empty()) cfg.start = parseGeo(o.start_geo, "--start-geo");
   if (!o.goal_geo.empty()) cfg.goal = parseGeo(o.goal_geo, "--goal-geo");
-  if (!cfg.start.enu && !cfg.start.wgs84) throw UserError("no start point: give --start E,N,U, --start-geo LAT,LON,ALT or --mission FILE");
-  if (!cfg.goal.enu && !cfg.goal.wgs84) throw UserError("no goal point: give --goal E,N,U, --goal-geo LAT,LON,ALT or --mission FILE");
+  if (!cfg.start.enu && !cfg.start.wgs84) throw InputError("no start point: give --start E,N,U, --start-geo LAT,LON,ALT or --mission FILE");
+  if (!cfg.goal.enu && !cfg.goal.wgs84) throw InputError("no goal point: give --goal E,N,U, --goal-geo LAT,LON,ALT or --mission FILE");
 
   BatchOptions batch;
   batch.quiet = o.quiet;
@@ -221,24 +216,14 @@ int runCommand(const RunOptions& o) {
     char slash = 0;
     std::stringstream ss(o.shard);
     if (!(ss >> k >> slash >> n) || slash != '/' || !ss.eof() || n < 1 || k < 1 || k > n)
-      throw UserError("--shard must be k/n with 1 <= k <= n, got '" + o.shard + "'");
+      throw InputError("--shard must be k/n with 1 <= k <= n, got '" + o.shard + "'");
     batch.shard_index = k - 1;
     batch.shard_count = n;
   }
 
   int failures = 0;
-  std::vector<SequenceReport> reports;
-  try {
-    reports = runBatch(o.input, o.out, cfg, batch, failures);
-  } catch (const Interrupted& e) {
-    return 128 + e.signal();  // runBatch logged where it stopped
-  } catch (const UserError&) {
-    throw;
-  } catch (const OutputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw UserError(e.what());  // model, telemetry and camera files: the user's to fix
-  }
+  // Interrupted (SIGINT/SIGTERM, runBatch logged where it stopped) and every error go to main().
+  const std::vector<SequenceReport> reports = runBatch(o.input, o.out, cfg, batch, failures);
   if (!o.quiet) {
     double detect_s = 0, mapping_s = 0, planning_s = 0;
     int frames = 0;

@@ -1,5 +1,6 @@
 // gapf telemetry: parse a pose file or DJI SRT alone and write its camera track (CSV, GeoJSON or
 // KML), so that users can check the telemetry before they trust a map.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/track.hpp"
@@ -23,14 +24,14 @@ std::vector<double> numberList(const std::string& text, const std::string& optio
     try {
       std::size_t used = 0;
       v.push_back(std::stod(part, &used));
-      if (used != part.size()) throw std::invalid_argument(part);
+      if (used != part.size()) throw InputError(part);
     } catch (const std::exception&) {
-      throw UserError(option + ": '" + part + "' is not a number");
+      throw InputError(option + ": '" + part + "' is not a number");
     }
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
-  if (v.size() < lo || v.size() > hi) throw UserError(option + ": expected " + std::to_string(lo) + " to " + std::to_string(hi) + " numbers");
+  if (v.size() < lo || v.size() > hi) throw InputError(option + ": expected " + std::to_string(lo) + " to " + std::to_string(hi) + " numbers");
   return v;
 }
 
@@ -42,10 +43,10 @@ int telemetryCommand(const TelemetryOptions& o) {
     if (format != "geojson" && format != "kml" && format != "json") format = "csv";
     if (format == "json") format = "geojson";
   }
-  if (format != "csv" && format != "geojson" && format != "kml") throw UserError("--format must be csv, geojson or kml, got '" + format + "'");
+  if (format != "csv" && format != "geojson" && format != "kml") throw InputError("--format must be csv, geojson or kml, got '" + format + "'");
   TelemetrySettings settings;
   settings.altitude_m = o.altitude;
-  if (o.altitude && !(*o.altitude >= 0.0)) throw UserError("--altitude must be a height above the ground >= 0 m");
+  if (o.altitude && !(*o.altitude >= 0.0)) throw InputError("--altitude must be a height above the ground >= 0 m");
   if (!o.pose.empty()) {
     const auto v = numberList(o.pose, "--pose", 2, 3);  // ALT,PITCH[,HEADING]: ALT unused here
     mapping::AttitudeDefaults a;

@@ -1,5 +1,6 @@
 // Mission-tool and GIS writers: QGroundControl .plan, QGC WPL 110, GeoJSON, KML, CSV.
 // Field-by-field choices are documented in pipeline/README-export.md.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/export.hpp"
@@ -114,7 +115,7 @@ std::string_view defaultExtension(ExportFormat f) {
 }
 
 Mission buildMission(const PathDocument& doc, const ExportConfig& config) {
-  if (doc.waypoints.empty()) throw std::invalid_argument(doc.source + ": waypoints: the path has no waypoints");
+  if (doc.waypoints.empty()) throw InputError(doc.source + ": waypoints: the path has no waypoints");
   Mission m;
   if (config.home) {
     m.home = *config.home;
@@ -125,7 +126,7 @@ Mission buildMission(const PathDocument& doc, const ExportConfig& config) {
   } else if (doc.home) {
     m.home = *doc.home;
   } else {
-    throw std::invalid_argument(doc.source +
+    throw InputError(doc.source +
                                 ": no home point: the path document has no \"home\" {\"lat\", \"lon\", \"alt\"}; "
                                 "give one with --home lat,lon,alt");
   }
@@ -308,7 +309,7 @@ std::vector<ExportSummary> exportFormats(const PathDocument& doc, const std::vec
   std::vector<ExportFormat> parsed;
   for (const std::string& name : formats) {
     const auto f = parseExportFormat(name);
-    if (!f) throw std::invalid_argument("export format '" + name + "' is not one of plan, wpl, geojson, kml, csv, html");
+    if (!f) throw InputError("export format '" + name + "' is not one of plan, wpl, geojson, kml, csv, html");
     parsed.push_back(*f);
   }
   std::vector<ExportSummary> out;

@@ -1,4 +1,5 @@
 // W (local ENU at the home point, frames.hpp) -> WGS84 through GeographicLib::LocalCartesian.
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/export.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
@@ -15,7 +16,7 @@ struct EnuToWgs84::Impl {
 EnuToWgs84::EnuToWgs84(const GeoPoint& home) : home_(home) {
   if (!std::isfinite(home.lat) || !std::isfinite(home.lon) || !std::isfinite(home.alt) || std::abs(home.lat) > 90.0 ||
       std::abs(home.lon) > 180.0)
-    throw std::invalid_argument("home point: lat must be in [-90, 90], lon in [-180, 180], all finite");
+    throw InputError("home point: lat must be in [-90, 90], lon in [-180, 180], all finite");
   impl_ = std::make_shared<const Impl>(Impl{GeographicLib::LocalCartesian(home.lat, home.lon, home.alt)});
 }
 

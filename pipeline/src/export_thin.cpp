@@ -1,6 +1,7 @@
 // Waypoint thinning for mission tools: Ramer-Douglas-Peucker in 3D (the polyline keeps its shape
 // within `tolerance`), where every removal is also re-checked against the obstacles of the path
 // document with planning::PrimitiveWorld, so that thinning never cuts a corner into an obstacle.
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "gapf/planning/primitive_world.hpp"
 
@@ -27,7 +28,7 @@ double pointSegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
 ThinningResult thinWaypoints(const std::vector<Vec3>& points_W, const std::vector<PathObstacle>& obstacles,
                              double safety_radius, const ThinningConfig& config) {
   if (!(config.tolerance >= 0.0) || !std::isfinite(config.tolerance))
-    throw std::invalid_argument("thinning tolerance must be a finite number >= 0");
+    throw InputError("thinning tolerance must be a finite number >= 0");
   ThinningResult result;
   const size_t n = points_W.size();
   if (n <= 2) {

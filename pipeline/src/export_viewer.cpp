@@ -4,6 +4,7 @@
 // nothing.
 #include "gapf/pipeline/export.hpp"
 #include "gapf/viewer/assets.hpp"
+#include "text_format.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -37,19 +38,7 @@ std::string base64(std::string_view in) {
   return out;
 }
 
-std::string htmlEscape(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+using text::htmlEscape;
 
 // JSON inside <script type="application/json">: no '<' may appear raw (a "</script>" in a name
 // would end the element), and '<' only occurs inside strings, where \u003c is the same text.

@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/keyframes.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -20,7 +21,7 @@ double number(const std::string& item, const std::string& text) {
     if (used == item.size() && std::isfinite(v)) return v;
   } catch (const std::exception&) {
   }
-  throw std::invalid_argument("--keyframes: '" + text + "': '" + item + "' is not a number (" + kForms + ")");
+  throw InputError("--keyframes: '" + text + "': '" + item + "' is not a number (" + kForms + ")");
 }
 
 // |a - b| in degrees on the circle.
@@ -46,7 +47,7 @@ KeyframeConfig parseKeyframes(const std::string& text) {
   }
   if (text.rfind("step:", 0) == 0) {
     const double k = number(text.substr(5), text);
-    if (k < 1 || k != std::floor(k) || k > 1e6) throw std::invalid_argument("--keyframes: '" + text + "': K must be a whole number >= 1");
+    if (k < 1 || k != std::floor(k) || k > 1e6) throw InputError("--keyframes: '" + text + "': K must be a whole number >= 1");
     cfg.rule = KeyframeConfig::Rule::Step;
     cfg.step = static_cast<int>(k);
     return cfg;
@@ -56,15 +57,15 @@ KeyframeConfig parseKeyframes(const std::string& text) {
     std::stringstream ss(text.substr(5));
     std::string item;
     while (std::getline(ss, item, ',')) v.push_back(number(item, text));
-    if (v.size() != 3) throw std::invalid_argument("--keyframes: '" + text + "': " + kForms);
+    if (v.size() != 3) throw InputError("--keyframes: '" + text + "': " + kForms);
     if (!(v[0] > 0) || !(v[1] > 0) || !(v[2] > 0 && v[2] <= 1))
-      throw std::invalid_argument("--keyframes: '" + text + "': B and T must be positive and O in (0, 1]");
+      throw InputError("--keyframes: '" + text + "': B and T must be positive and O in (0, 1]");
     cfg.max_distance_m = v[0];
     cfg.max_turn_deg = v[1];
     cfg.min_overlap = v[2];
     return cfg;
   }
-  throw std::invalid_argument("--keyframes: '" + text + "': " + kForms);
+  throw InputError("--keyframes: '" + text + "': " + kForms);
 }
 
 std::string keyframeRuleName(const KeyframeConfig& cfg) {
@@ -111,7 +112,7 @@ double footprintOverlap(const std::vector<Eigen::Vector2d>& a, const std::vector
 }
 
 KeyframeSelector::KeyframeSelector(KeyframeConfig cfg, bool motion_known) : cfg_(std::move(cfg)), motion_known_(motion_known) {
-  if (cfg_.step < 1) throw std::invalid_argument("keyframes: step must be >= 1");
+  if (cfg_.step < 1) throw InputError("keyframes: step must be >= 1");
 }
 
 bool KeyframeSelector::candidate(int index) const {

@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/run.hpp"
 
 #include "gapf/common/atomic_file.hpp"
@@ -100,15 +101,15 @@ std::optional<SequenceInput> sequenceIn(const fs::path& path) {
 }  // namespace
 
 std::vector<SequenceInput> discoverSequences(const fs::path& input) {
-  if (!fs::exists(input)) throw UserError(input.string() + ": no such file or folder");
+  if (!fs::exists(input)) throw InputError(input.string() + ": no such file or folder");
   if (auto one = sequenceIn(input)) return {*one};
   if (!fs::is_directory(input))
-    throw UserError(input.string() + ": not a folder of images, a folder of sequences or a video file");
+    throw InputError(input.string() + ": not a folder of images, a folder of sequences or a video file");
   std::vector<SequenceInput> out;
   for (const auto& e : sortedEntries(input))
     if (auto s = sequenceIn(e)) out.push_back(*s);
   if (out.empty())
-    throw UserError(input.string() + ": no images, frames/ folders or videos found (images: .jpg .png .bmp .tif; videos: .mp4 .mov .avi .mkv)");
+    throw InputError(input.string() + ": no images, frames/ folders or videos found (images: .jpg .png .bmp .tif; videos: .mp4 .mov .avi .mkv)");
   return out;
 }
 
@@ -170,9 +171,9 @@ mapping::TelemetryTrack loadTrack(const SequenceInput& in, const RunConfig& cfg,
   }
   source = !cfg.telemetry.empty() ? cfg.telemetry : in.telemetry;
   if (source.empty())
-    throw UserError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames); "
+    throw InputError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames); "
                     "give --telemetry FILE or a fixed pose with --pose ALT,PITCH,HEADING");
-  if (!fs::is_regular_file(source)) throw UserError(source.string() + ": no such telemetry file");
+  if (!fs::is_regular_file(source)) throw InputError(source.string() + ": no such telemetry file");
   return loadTelemetryFile(source, TelemetrySettings{cfg.altitude_m, cfg.attitude});
 }
 
@@ -184,10 +185,10 @@ CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const
   } else if (cfg.hfov_deg) {
     k = CameraIntrinsics::fromHorizontalFov(frame_size.width, frame_size.height, *cfg.hfov_deg);
   } else {
-    throw UserError("sequence '" + in.name + "': no camera intrinsics (camera.json beside the frames); give --camera FILE or --hfov DEG");
+    throw InputError("sequence '" + in.name + "': no camera intrinsics (camera.json beside the frames); give --camera FILE or --hfov DEG");
   }
   if (k.width != frame_size.width || k.height != frame_size.height)
-    throw UserError("sequence '" + in.name + "': the camera file is for " + std::to_string(k.width) + "x" + std::to_string(k.height) +
+    throw InputError("sequence '" + in.name + "': the camera file is for " + std::to_string(k.width) + "x" + std::to_string(k.height) +
                     " frames but the frames are " + std::to_string(frame_size.width) + "x" + std::to_string(frame_size.height));
   return k;
 }
@@ -195,10 +196,10 @@ CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const
 Vec3 resolveEndpoint(const Endpoint& e, const std::optional<mapping::GeoFrame>& geo, const char* what) {
   if (e.enu) return *e.enu;
   if (e.wgs84) {
-    if (!geo) throw UserError(std::string(what) + " is given in WGS84 but the telemetry has no geodetic positions and no --home was given");
+    if (!geo) throw InputError(std::string(what) + " is given in WGS84 but the telemetry has no geodetic positions and no --home was given");
     return geo->toEnu(*e.wgs84);
   }
-  throw UserError(std::string("no ") + what + " point: give --" + what + " E,N,U, --" + what + "-geo LAT,LON,ALT or a --mission file");
+  throw InputError(std::string("no ") + what + " point: give --" + what + " E,N,U, --" + what + "-geo LAT,LON,ALT or a --mission file");
 }
 
 json cameraJson(const CameraIntrinsics& k) {
@@ -221,7 +222,7 @@ class FrameSource {
   explicit FrameSource(const SequenceInput& in) : in_(in) {
     if (!in.video.empty()) {
       cap_.open(in.video.string());
-      if (!cap_.isOpened()) throw UserError(in.video.string() + ": cannot open the video (OpenCV videoio)");
+      if (!cap_.isOpened()) throw InputError(in.video.string() + ": cannot open the video (OpenCV videoio)");
       fps_ = cap_.get(cv::CAP_PROP_FPS);
       total_ = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
     } else {
@@ -383,7 +384,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     if (progress) progress->keyframes(i + 1, report.frames_total, report.frames_used, eta.planned, eta.left(i + 1, report.frames_total));
   }
   if (report.frames_used == 0)
-    throw UserError("sequence '" + in.name + "': no usable frame (" + std::to_string(report.frames_skipped) + " skipped" +
+    throw InputError("sequence '" + in.name + "': no usable frame (" + std::to_string(report.frames_skipped) + " skipped" +
                     (skipped.empty() ? std::string() : ", first: " + skipped.front()["reason"].get<std::string>()) + ")");
 
   // Fused obstacles, the map and the plan.
@@ -507,14 +508,14 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
 std::vector<SequenceReport> runBatch(const fs::path& input, const fs::path& out, const RunConfig& cfg,
                                      const BatchOptions& batch, int& failures) {
   if (batch.shard_count < 1 || batch.shard_index < 0 || batch.shard_index >= batch.shard_count)
-    throw UserError("--shard must be k/n with 1 <= k <= n");
+    throw InputError("--shard must be k/n with 1 <= k <= n");
   const std::vector<SequenceInput> all = discoverSequences(input);
   std::vector<SequenceInput> mine;
   for (size_t i = 0; i < all.size(); ++i)
     if (static_cast<int>(i % static_cast<size_t>(batch.shard_count)) == batch.shard_index) mine.push_back(all[i]);
   std::set<std::string> names;
   for (const auto& s : all)
-    if (!names.insert(s.name).second) throw UserError(input.string() + ": two sequences are both named '" + s.name + "'");
+    if (!names.insert(s.name).second) throw InputError(input.string() + ": two sequences are both named '" + s.name + "'");
 
   // Load the model once, before any output: a bad model fails the whole run.
   detect::ClassMap class_map = cfg.class_map.empty() ? detect::ClassMap{} : detect::loadClassMap(cfg.class_map);
@@ -561,7 +562,7 @@ std::vector<SequenceReport> runBatch(const fs::path& input, const fs::path& out,
       r.name = s.name;
       r.status = std::string("error: ") + e.what();
       reports.push_back(r);
-      if (mine.size() == 1) throw UserError(e.what());  // a single sequence: its error is the run's
+      if (mine.size() == 1) throw;  // a single sequence: its error is the run's (main() maps it)
     }
   }
   return reports;

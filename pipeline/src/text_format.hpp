@@ -14,8 +14,9 @@ inline std::string lower(std::string s) {
   return s;
 }
 
-// XML/KML character data and attribute values.
-inline std::string xmlEscape(std::string_view s) {
+// Markup character data and attribute values: XML/KML escape the apostrophe too, HTML text
+// (the viewer's title) leaves it as it is.
+inline std::string markupEscape(std::string_view s, bool apostrophe) {
   std::string out;
   out.reserve(s.size());
   for (char c : s) {
@@ -24,12 +25,17 @@ inline std::string xmlEscape(std::string_view s) {
       case '<': out += "&lt;"; break;
       case '>': out += "&gt;"; break;
       case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
+      case '\'':
+        if (apostrophe) out += "&apos;";
+        else out += c;
+        break;
       default: out += c;
     }
   }
   return out;
 }
+inline std::string xmlEscape(std::string_view s) { return markupEscape(s, true); }
+inline std::string htmlEscape(std::string_view s) { return markupEscape(s, false); }
 
 // A CSV field: quoted when it contains a separator, a quote or a line break (RFC 4180).
 inline std::string csvField(std::string_view s) {

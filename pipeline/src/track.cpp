@@ -1,4 +1,5 @@
 // The camera track outputs and the telemetry facts of path.json (see track.hpp).
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/track.hpp"
 #include "text_format.hpp"
 
@@ -33,21 +34,21 @@ std::optional<std::pair<double, double>> latLon(const TrackRow& r, const std::op
 }
 
 const Vec3& enu(const TrackRow& r) {
-  if (!r.pose.p_W) throw std::invalid_argument("track row " + r.frame + " has no ENU position (telemetry not resolved)");
+  if (!r.pose.p_W) throw std::logic_error("track row " + r.frame + " has no ENU position (telemetry not resolved)");
   return *r.pose.p_W;
 }
 
 }  // namespace
 
 mapping::TelemetryTrack loadTelemetryFile(const fs::path& file, const TelemetrySettings& s) {
-  if (!fs::is_regular_file(file)) throw std::invalid_argument(file.string() + ": no such telemetry file");
+  if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such telemetry file");
   if (text::lower(file.extension().string()) == ".srt") {
     mapping::SrtConfig cfg;
     cfg.altitude_m = s.altitude_m;
     if (s.attitude) cfg.defaults = *s.attitude;
     return mapping::loadSrt(file, cfg);
   }
-  if (s.altitude_m) throw std::invalid_argument("--altitude applies to DJI SRT telemetry; " + file.string() + " is a pose file");
+  if (s.altitude_m) throw InputError("--altitude applies to DJI SRT telemetry; " + file.string() + " is a pose file");
   return mapping::loadPoseFile(file, s.attitude.value_or(mapping::AttitudeDefaults{}));
 }
 
@@ -128,7 +129,7 @@ json trackGeoJson(const std::vector<TrackRow>& rows, const std::optional<mapping
   json features = json::array();
   for (const auto& r : rows) {
     const auto ll = latLon(r, geo);
-    if (!ll) throw std::invalid_argument("the track has no geodetic positions (ENU telemetry and no --home): no GeoJSON");
+    if (!ll) throw InputError("the track has no geodetic positions (ENU telemetry and no --home): no GeoJSON");
     const json c = {ll->second, ll->first, enu(r).z()};
     line.push_back(c);
     features.push_back({{"type", "Feature"},
@@ -154,7 +155,7 @@ std::string trackKml(const std::vector<TrackRow>& rows, const std::optional<mapp
   std::string coords, points;
   for (const auto& r : rows) {
     const auto ll = latLon(r, geo);
-    if (!ll) throw std::invalid_argument("the track has no geodetic positions (ENU telemetry and no --home): no KML");
+    if (!ll) throw InputError("the track has no geodetic positions (ENU telemetry and no --home): no KML");
     const std::string c = num(ll->second, 8) + "," + num(ll->first, 8) + "," + num(enu(r).z(), 3);
     coords += c + " ";
     points += "    <Placemark><name>" + text::xmlEscape(r.frame) + "</name><description>t " + num(r.pose.t, 3) + " s, yaw " +

@@ -1,4 +1,5 @@
 // Class names (ONNX metadata literal, names files) and class maps (Eq. 6).
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/detect/class_names.hpp"
 #include "gapf/detect/error.hpp"
@@ -19,10 +20,10 @@ namespace {
 std::string errorOf(const std::function<void()>& f) {
   try {
     f();
-  } catch (const DetectError& e) {
+  } catch (const gapf::InputError& e) {
     return e.what();
   }
-  return "<no DetectError>";
+  return "<no InputError>";
 }
 fs::path tempFile(const std::string& name, const std::string& contents) {
   const fs::path p = fs::temp_directory_path() / ("gapf-detect-test-" + std::to_string(::getpid()) + "-" + name);

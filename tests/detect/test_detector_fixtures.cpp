@@ -1,6 +1,7 @@
 // The detector on the tiny fixtures: the stock-layout head is cut and decoded exactly as torch decodes
 // it, a model that ends at the raw head and a decoded-output model load too, boxes come back in frame
 // pixels, and concurrent calls are safe.
+#include "gapf/common/input_error.hpp"
 #include "gapf/detect/detector.hpp"
 #include "gapf/detect/nms.hpp"
 
@@ -183,8 +184,8 @@ TEST(DecodedFixture, ClassMapDiscardsAndKeepDiscarded) {
 
 TEST(Detector, RejectsBadImagesAndAcceptsGray) {
   Detector d(fixture("stock_tiny_op12.onnx"));
-  EXPECT_THROW(d.detect(cv::Mat()), std::invalid_argument);
-  EXPECT_THROW(d.detect(cv::Mat(10, 10, CV_32FC3)), std::invalid_argument);
+  EXPECT_THROW(d.detect(cv::Mat()), gapf::InputError);
+  EXPECT_THROW(d.detect(cv::Mat(10, 10, CV_32FC3)), gapf::InputError);
   EXPECT_NO_THROW(d.detect(cv::Mat(30, 40, CV_8UC1, cv::Scalar(7))));
 }
 

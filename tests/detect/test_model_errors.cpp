@@ -1,4 +1,5 @@
-// Every model the detector cannot use gives a DetectError that says what was wrong.
+// Every model the detector cannot use gives a gapf::InputError that says what was wrong.
+#include "gapf/common/input_error.hpp"
 #include "gapf/detect/detector.hpp"
 #include "gapf/detect/error.hpp"
 #include "gapf/common/atomic_file.hpp"
@@ -15,7 +16,7 @@ namespace {
 std::string loadError(const std::filesystem::path& model, DetectorConfig cfg = {}) {
   try {
     Detector d(model, {}, cfg);
-  } catch (const DetectError& e) {
+  } catch (const gapf::InputError& e) {
     return e.what();
   }
   return "<loaded without error>";
@@ -96,7 +97,7 @@ TEST(ModelErrors, NamesFileDisagreesWithHead) {
 TEST(ModelErrors, BadThresholds) {
   DetectorConfig cfg;
   cfg.iou_threshold = 0.f;
-  EXPECT_THROW(Detector(fixture("stock_tiny_op12.onnx"), {}, cfg), std::invalid_argument);
+  EXPECT_THROW(Detector(fixture("stock_tiny_op12.onnx"), {}, cfg), gapf::InputError);
 }
 
 TEST(ModelErrors, InputSizeOverrides) {

@@ -1,5 +1,6 @@
 // Camera files, undistortion, and the ENU / camera conventions of gapf/common/camera.hpp as
 // mapping uses them.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/telemetry.hpp"
 #include "synthetic.hpp"
@@ -11,7 +12,7 @@
 using namespace gapf;
 using namespace gapf::mapping;
 
-using gapf::testing::errorOf;
+std::string errorOf(const std::function<void()>& f) { return gapf::testing::errorOf<gapf::InputError>(f); }
 
 TEST(CameraFile, ParsesFocalLengthsAndDistortion) {
   const auto k = parseCameraJson(
@@ -103,5 +104,5 @@ TEST(Conventions, HeadingIsClockwiseFromNorthAndImageUpIsForward) {
   p.pitch_deg = -45;
   EXPECT_TRUE(cameraPoseOf(p).isApprox(T));
   FramePose unresolved;
-  EXPECT_THROW(cameraPoseOf(unresolved), std::invalid_argument);
+  EXPECT_THROW(cameraPoseOf(unresolved), std::logic_error);
 }

@@ -1,4 +1,5 @@
 // Geodetic <-> local ENU (GeographicLib::LocalCartesian) and the choice of W's origin.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/geo.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
@@ -46,13 +47,13 @@ TEST(Geo, AxesAreEastNorthUp) {
 
 TEST(Geo, AbsoluteAltitudesNeedTheGroundAltitude) {
   const GeoFrame no_ground(47.0, 8.0);
-  EXPECT_THROW(no_ground.toEnu({47.0, 8.0, 500.0, AltitudeRef::Absolute}), std::invalid_argument);
+  EXPECT_THROW(no_ground.toEnu({47.0, 8.0, 500.0, AltitudeRef::Absolute}), gapf::InputError);
   EXPECT_FALSE(no_ground.absoluteAltitude(Vec3(0, 0, 10)));
   const GeoFrame geo(47.0, 8.0, 420.0);
   EXPECT_NEAR(geo.toEnu({47.0, 8.0, 450.0, AltitudeRef::Absolute}).z(), 30.0, 1e-9);
   EXPECT_NEAR(*geo.absoluteAltitude(Vec3(0, 0, 30)), 450.0, 1e-9);
-  EXPECT_THROW(GeoFrame(91.0, 0.0), std::invalid_argument);
-  EXPECT_THROW(GeoFrame(0.0, 181.0), std::invalid_argument);
+  EXPECT_THROW(GeoFrame(91.0, 0.0), gapf::InputError);
+  EXPECT_THROW(GeoFrame(0.0, 181.0), gapf::InputError);
 }
 
 TEST(Geo, OriginIsTheHomePointElseTheFirstFrame) {

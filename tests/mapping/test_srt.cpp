@@ -1,5 +1,6 @@
 // DJI SRT telemetry: every fixture in ../shared/fixtures/dji-srt/ parses (times increasing,
 // lat/lon in range) or fails with a clear message; the format variants of the SPEC parse.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "error_of.hpp"
@@ -17,7 +18,7 @@ namespace {
 
 const fs::path kDir = fs::path(GAPF_SHARED_DIR) / "fixtures" / "dji-srt";
 
-using gapf::testing::errorOf;
+std::string errorOf(const std::function<void()>& f) { return gapf::testing::errorOf<gapf::InputError>(f); }
 
 bool isSrt(const fs::path& p) {
   std::string ext = p.extension().string();
@@ -59,7 +60,7 @@ TEST(Srt, EveryFixtureParsesOrFailsClearly) {
       TelemetryTrack resolved = t;
       resolved.resolve(geoFrameFor(t));
       for (const auto& p : resolved.poses()) ASSERT_TRUE(p.p_W && p.p_W->allFinite());
-    } catch (const std::invalid_argument& e) {
+    } catch (const gapf::InputError& e) {
       ++failed;
       EXPECT_TRUE(broken) << "a good fixture failed: " << e.what();
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << "message must name the file: " << e.what();

@@ -1,12 +1,13 @@
 // Fuzz-style robustness of the SRT reader: 10,000 seeded random mutations of each vendored sample
 // (tests/data/dji-srt-parser/) never crash or hang; each either parses into a sane track or throws
-// std::invalid_argument whose message starts "file:line: " (gapf exits 2 with it).
+// gapf::InputError whose message starts "file:line: " (gapf exits 2 with it).
 //
 // Each mutation works on a run of up to 6 consecutive blocks of the sample (from a random block,
 // or from the file's start one time in eight, to keep a BOM and the first-block rules in play):
 // 10^4 parses of the whole 85 KB files would cost minutes, and a reader that handles every block
 // run handles the file they make up. 1 to 4 edits per input: a random byte, a deleted range, an
 // inserted DJI-ish token, a duplicated range, a cut, a changed digit.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "gapf/common/atomic_file.hpp"
@@ -150,10 +151,10 @@ TEST(SrtFuzz, MutatedSamplesParseOrFailWithFileAndLine) {
         }
         try {
           t.resolve(geoFrameFor(t));  // what gapf run does next
-        } catch (const std::invalid_argument& e) {
+        } catch (const gapf::InputError& e) {
           ASSERT_TRUE(std::regex_search(e.what(), message)) << e.what() << "\n" << printable(input);
         }
-      } catch (const std::invalid_argument& e) {
+      } catch (const gapf::InputError& e) {
         ++refused;
         ASSERT_TRUE(std::regex_search(e.what(), message)) << "message without file:line: " << e.what() << "\n"
                                                           << printable(input);

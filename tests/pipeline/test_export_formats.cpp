@@ -1,5 +1,6 @@
 // QGroundControl .plan (structure from QGC's "Plan File Format" developer docs), QGC WPL 110
 // (MAVLink's mission plain-text format), CSV, the home point and the geodesy behind them.
+#include "gapf/common/input_error.hpp"
 #include "export_test_util.hpp"
 
 #include "gapf/common/atomic_file.hpp"
@@ -233,7 +234,7 @@ TEST(Home, MissingHomeIsAClearErrorAndWritesNothing) {
     try {
       exportPath(doc, f, {}, out);
       ADD_FAILURE() << "no error for " << toString(f);
-    } catch (const std::invalid_argument& e) {
+    } catch (const gapf::InputError& e) {
       EXPECT_NE(std::string(e.what()).find("no home point"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("--home"), std::string::npos) << e.what();
     }
@@ -248,14 +249,14 @@ TEST(Home, ParsesLatLonAlt) {
   EXPECT_DOUBLE_EQ(g.lon, 8.25);
   EXPECT_DOUBLE_EQ(g.alt, 400.0);
   for (const char* bad : {"", "47.5,8.25", "47.5,8.25,1,2", "a,b,c", "91,0,0", "0,181,0", "1,2,nan", "1,,3"})
-    EXPECT_THROW(parseGeoPoint(bad), std::invalid_argument) << bad;
+    EXPECT_THROW(parseGeoPoint(bad), gapf::InputError) << bad;
 }
 
 TEST(PathDocument, MalformedFieldsAreNamed) {
   auto message = [](const json& j) {
     try {
       parsePathDocument(j, "bad.json");
-    } catch (const std::invalid_argument& e) {
+    } catch (const gapf::InputError& e) {
       return std::string(e.what());
     }
     return std::string("(no error)");
@@ -285,7 +286,7 @@ TEST(PathDocument, MalformedFieldsAreNamed) {
 TEST(ExportFormats, WritesEachNamedFormatOrNothing) {
   const auto dir = test::scratchDir();
   const PathDocument doc = test::complexFinal();
-  EXPECT_THROW(exportFormats(doc, {"plan", "shp"}, withHome(), dir), std::invalid_argument);
+  EXPECT_THROW(exportFormats(doc, {"plan", "shp"}, withHome(), dir), gapf::InputError);
   EXPECT_TRUE(std::filesystem::is_empty(dir)) << "a bad name must stop the export before any file";
   const auto written = exportFormats(doc, {"plan", "kml", "csv"}, withHome(), dir, "seq1");
   ASSERT_EQ(written.size(), 3u);

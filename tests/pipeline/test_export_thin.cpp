@@ -1,5 +1,6 @@
 // Waypoint thinning: Ramer-Douglas-Peucker in 3D whose removals are re-checked against the
 // obstacles (pipeline/src/export_thin.cpp).
+#include "gapf/common/input_error.hpp"
 #include "export_test_util.hpp"
 
 #include "gapf/planning/primitive_world.hpp"
@@ -134,9 +135,9 @@ TEST(Thinning, ZeroToleranceKeepsEveryBend) {
 TEST(Thinning, RejectsABadTolerance) {
   ThinningConfig cfg;
   cfg.tolerance = -1.0;
-  EXPECT_THROW(thinWaypoints({{0, 0, 0}, {1, 1, 1}, {2, 2, 3}}, {}, 0.3, cfg), std::invalid_argument);
+  EXPECT_THROW(thinWaypoints({{0, 0, 0}, {1, 1, 1}, {2, 2, 3}}, {}, 0.3, cfg), gapf::InputError);
   cfg.tolerance = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(thinWaypoints({{0, 0, 0}, {1, 1, 1}, {2, 2, 3}}, {}, 0.3, cfg), std::invalid_argument);
+  EXPECT_THROW(thinWaypoints({{0, 0, 0}, {1, 1, 1}, {2, 2, 3}}, {}, 0.3, cfg), gapf::InputError);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // The overlay video of a `gapf detect --annotate` run (MJPG .avi, OpenCV's own writer).
+#include "gapf/common/input_error.hpp"
 #include "export_test_util.hpp"
 
 #include <gtest/gtest.h>
@@ -52,11 +53,11 @@ TEST(OverlayVideo, NeedsAnnotatedFrames) {
   try {
     writeOverlayVideo(summary, avi);
     ADD_FAILURE() << "no error";
-  } catch (const std::invalid_argument& e) {
+  } catch (const gapf::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--annotate"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(avi));
-  EXPECT_THROW(writeOverlayVideo(dir / "missing.json", avi), std::invalid_argument);
+  EXPECT_THROW(writeOverlayVideo(dir / "missing.json", avi), gapf::InputError);
 }
 
 }  // namespace

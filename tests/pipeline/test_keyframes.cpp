@@ -6,6 +6,7 @@
 // pipeline/README-keyframes.md ("Keyframes") ran the same test over a 900-frame flight:
 //   bash tools/bench/keyframes-30fps.sh
 // (GAPF_KEYFRAMES_FLIGHT=DIR uses a flight rendered beforehand instead of rendering one).
+#include "gapf/common/input_error.hpp"
 #include <algorithm>
 
 #include "gapf_cli.hpp"
@@ -91,7 +92,7 @@ TEST(KeyframeOption, ParsesTheFormsAndNamesTheOptionOnBadInput) {
     try {
       parseKeyframes(bad);
       ADD_FAILURE() << "accepted '" << bad << "'";
-    } catch (const std::invalid_argument& e) {
+    } catch (const gapf::InputError& e) {
       EXPECT_NE(std::string(e.what()).find("--keyframes"), std::string::npos) << e.what();
     }
   }

@@ -1,4 +1,5 @@
 // `gapf plot` pictures: top and side PNGs with every layer the issue asks for, by colour.
+#include "gapf/common/input_error.hpp"
 #include "export_test_util.hpp"
 
 #include "gapf/common/atomic_file.hpp"
@@ -22,7 +23,7 @@ int countColour(const cv::Mat& bgr, cv::Vec3b c, int tol = 12) {
   return n;
 }
 
-// The plot's colours (pipeline/src/export_plot.cpp, BGR).
+// The plot's colours (pipeline/src/plot.cpp, BGR).
 const cv::Vec3b kPath{0, 0, 235}, kGlobal{255, 80, 30}, kRaw{150, 150, 0}, kSubGoal{208, 0, 208}, kTree{168, 160, 154};
 const cv::Vec3b kBuilding{0x6b, 0x7d, 0x8b}, kTreeClass{0x57, 0x8b, 0x2e}, kPole{0xb4, 0x82, 0x46}, kSign{0x00, 0x8c, 0xff};
 
@@ -75,7 +76,7 @@ TEST(Plot, SameDocumentSameBytes) {
 TEST(Plot, RejectsABadSize) {
   PlotConfig cfg;
   cfg.size_px = 10;
-  EXPECT_THROW(plotPath(test::complexRaw(), test::scratchDir(), cfg), std::invalid_argument);
+  EXPECT_THROW(plotPath(test::complexRaw(), test::scratchDir(), cfg), gapf::InputError);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -115,7 +116,9 @@ void writeFileAtomically(const fs::path& path, std::string_view contents) {
 
 std::string readFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path.string() + ": " + std::strerror(errno));
+  // An input the user named: missing or unreadable is theirs to fix (exit 2). The text stays
+  // "cannot open <path>: <reason>", which callers prefix with what the file was.
+  if (!in) throw InputError("cannot open " + path.string() + ": " + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();

@@ -10,12 +10,12 @@ namespace gapf::detect {
 
 // Parses a Python dict literal {int: 'str', ...} (single- or double-quoted strings with Python
 // escapes; keys may also be quoted, so a JSON object works too) or a list literal ['a', 'b'].
-// Returns names indexed by class id; ids missing from a dict become "class<i>". Throws DetectError
+// Returns names indexed by class id; ids missing from a dict become "class<i>". Throws InputError
 // naming `source` and the character offset on malformed input.
 std::vector<std::string> parseNamesLiteral(std::string_view text, std::string_view source);
 
 // One name per line (line i = class i); trailing blank lines ignored, a blank line before the last
-// name is an error. Throws DetectError naming the file and line.
+// name is an error. Throws InputError naming the file and line.
 std::vector<std::string> readNamesFile(const std::filesystem::path& path);
 
 }  // namespace gapf::detect

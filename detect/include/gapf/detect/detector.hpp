@@ -66,7 +66,7 @@ struct DetectTiming {
 // mutex, so concurrent calls serialise on it. For parallel inference use one Detector per thread.
 class Detector {
  public:
-  // Loads the model (see onnx_model.hpp). Throws DetectError with a clear message for every model the
+  // Loads the model (see onnx_model.hpp). Throws InputError with a clear message for every model the
   // detector cannot use.
   explicit Detector(const std::filesystem::path& model_path, ClassMap class_map = {},
                     DetectorConfig config = {});
@@ -74,8 +74,9 @@ class Detector {
   Detector(Detector&&) noexcept;
   Detector& operator=(Detector&&) noexcept;
 
-  // Detections in a BGR (CV_8UC3) frame of any size, by descending score. Throws
-  // std::invalid_argument for an empty or non-8-bit-3-channel image.
+  // Detections in an 8-bit frame of any size, by descending score: BGR (3 channels), grey (1) or
+  // BGRA (4) -- the latter two converted to BGR first. Throws gapf::InputError for an empty
+  // image, a depth other than 8 bit or another channel count.
   std::vector<Detection> detect(const cv::Mat& bgr) const;
   std::vector<Detection> detect(const cv::Mat& bgr, DetectTiming* timing) const;
 

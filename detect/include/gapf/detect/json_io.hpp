@@ -14,7 +14,7 @@ namespace gapf::detect {
 // Class-map file (detect/README.md):
 //   {"format": "gapf.class-map/1", "model": "...", "notes": "...",
 //    "classes": {"<model class name>": "tree"|"pole"|"sign"|"building"|"discard", ...}}
-// Throws DetectError naming the source and the offending key / JSON position.
+// Throws InputError naming the source and the offending key / JSON position.
 ClassMap parseClassMapJson(std::string_view text, std::string_view source);
 ClassMap loadClassMap(const std::filesystem::path& path);
 

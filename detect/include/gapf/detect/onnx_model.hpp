@@ -49,7 +49,7 @@ struct PreparedModel {
 // few others seen in exports). Anything else OpenCV rejects is reported with OpenCV's own message.
 const std::vector<std::string>& unsupportedOperators();
 
-// Reads, checks and (if it has the stock decode head) cuts the model. Throws DetectError for a missing
+// Reads, checks and (if it has the stock decode head) cuts the model. Throws InputError for a missing
 // or unreadable file, a file that is not ONNX, dynamic / non-3-channel / not-multiple-of-32 input
 // dims, a model task other than "detect", and unsupported operators in the part that will run.
 // input_size_override (W x H, multiples of 32; empty = the model's own) rewrites the input dims of

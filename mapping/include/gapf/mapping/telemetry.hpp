@@ -64,7 +64,8 @@ struct FixedPose {
 
 struct ResolveConfig {
   // Where the telemetry has no heading: take the direction of flight (course over ground from the
-  // ENU track), falling back to AttitudeDefaults::heading_deg while hovering.
+  // ENU track), falling back to default_heading_deg while hovering (MappingConfig copies its
+  // AttitudeDefaults::heading_deg here; a default-constructed ResolveConfig keeps north).
   bool heading_from_track = true;
   double track_min_displacement_m = 1.0;  // course needs at least this horizontal displacement
   double default_heading_deg = 0.0;

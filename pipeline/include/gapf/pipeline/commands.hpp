@@ -10,6 +10,8 @@
 //   3  unexpected internal error
 //   4  an output could not be written because of the device (disk full, quota, I/O error)
 //   130 / 143  gapf run stopped by SIGINT / SIGTERM (the current sequence abandoned; rerun resumes)
+#include "gapf/common/input_error.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <stdexcept>
@@ -17,11 +19,7 @@
 
 namespace gapf::pipeline {
 
-// Thrown for anything the user can fix; main() prints the message and exits with 2.
-class UserError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+// Anything the user can fix throws gapf::InputError; main() alone turns exceptions into exit codes.
 
 struct CommandContext {
   int exit_code = 0;

@@ -3,6 +3,7 @@
 // GeoJSON, KML, CSV), the self-contained HTML 3D viewer, PNG plots and overlay videos.
 // Every input is a path document ("gapf.path" v1, planning/README.md); every output is written
 // atomically. Formats and choices: pipeline/README-export.md.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/frames.hpp"
 #include "gapf/planning/obstacle.hpp"
 
@@ -65,14 +66,14 @@ struct PathDocument {
   nlohmann::json json;  // the whole document (the viewer embeds it)
 };
 
-// Throws std::invalid_argument naming the file and the JSON field for anything malformed.
+// Throws InputError naming the file and the JSON field for anything malformed.
 PathDocument parsePathDocument(const nlohmann::json& j, const std::string& source);
 PathDocument loadPathDocument(const std::filesystem::path& file);
 // Takes `raw`'s waypoints as `doc`'s raw_path (document and JSON): `raw` is the same scenario
-// planned with post-processing off. Throws std::invalid_argument if they start or end apart.
+// planned with post-processing off. Throws InputError if they start or end apart.
 void attachRawPath(PathDocument& doc, const PathDocument& raw);
 
-// "lat,lon,alt" (degrees, degrees, metres). Throws std::invalid_argument with the reason.
+// "lat,lon,alt" (degrees, degrees, metres). Throws InputError with the reason.
 GeoPoint parseGeoPoint(std::string_view text, std::string_view what = "--home");
 
 // ---------------------------------------------------------------------------------------------
@@ -146,7 +147,7 @@ struct Mission {
   std::size_t rejected_shortcuts = 0;
 };
 
-// Throws std::invalid_argument if the document has no home and none is given, or no waypoints.
+// Throws InputError if the document has no home and none is given, or no waypoints.
 Mission buildMission(const PathDocument& doc, const ExportConfig& config);
 
 std::string renderQgcPlan(const Mission& mission, const ExportConfig& config);
@@ -171,7 +172,7 @@ ExportSummary exportPath(const PathDocument& doc, ExportFormat format, const Exp
 
 // Several formats at once (gapf run --export plan,kml,...): writes <dir>/<stem><extension> for
 // each name in `formats` ("plan", "wpl", "geojson", "kml", "csv", "html"). Every name is checked
-// before anything is written; an unknown one throws std::invalid_argument naming it.
+// before anything is written; an unknown one throws InputError naming it.
 std::vector<ExportSummary> exportFormats(const PathDocument& doc, const std::vector<std::string>& formats,
                                          const ExportConfig& config, const std::filesystem::path& dir,
                                          const std::string& stem = "path");

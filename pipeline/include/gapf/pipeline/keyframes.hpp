@@ -7,6 +7,7 @@
 // (intersection over union) of the two flat-ground footprints has fallen below min_overlap. The
 // first frame with a pose is always one. A keyframe that cannot be used (unreadable) is not the
 // reference: the next frame is judged against the last keyframe that was detected.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/camera.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
@@ -35,7 +36,7 @@ struct KeyframeConfig {
 };
 
 // "auto", "all", "step:K", or "auto:B,T,O" (thresholds: metres, degrees, overlap in (0, 1]).
-// Throws std::invalid_argument naming the option and the expected forms.
+// Throws InputError naming the option and the expected forms.
 KeyframeConfig parseKeyframes(const std::string& text);
 std::string keyframeRuleName(const KeyframeConfig& cfg);  // "auto", "all" or "step:K"
 

@@ -1,5 +1,6 @@
 #pragma once
 // The mission file of `gapf run --mission` (README "Commands"): start, goal and an optional home.
+#include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/run.hpp"
 
 #include <optional>
@@ -12,7 +13,7 @@ struct MissionFile {
   std::optional<mapping::HomePoint> home;
 };
 
-// Throws UserError naming the file and the field (range checks included).
+// Throws InputError naming the file and the field (range checks included).
 MissionFile loadMissionFile(const std::string& file);
 
 }  // namespace gapf::pipeline

@@ -3,6 +3,7 @@
 // Per sequence it writes OUT/<sequence>/map.bt, obstacles.json and, last, path.json, all into a
 // staging folder renamed into place at the end (batch_safety.hpp); a sequence whose path.json
 // has status "exact" is complete (the resume rule, sequenceComplete).
+#include "gapf/common/input_error.hpp"
 #include "gapf/detect/detector.hpp"
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/pipeline/coverage.hpp"
@@ -33,7 +34,7 @@ struct SequenceInput {
 // --input is a video file (one sequence), a folder of images or with a frames/ folder (one
 // sequence), or a folder of such folders and videos (a batch, sorted by name). Beside the frames
 // it looks for poses.jsonl, poses.csv, then *.srt / *.SRT (a video's own <stem>.srt first), and
-// camera.json. Throws UserError when nothing usable is found.
+// camera.json. Throws InputError when nothing usable is found.
 std::vector<SequenceInput> discoverSequences(const std::filesystem::path& input);
 
 // A start or goal point: ENU in W, or WGS84 (altitude relative to home).
@@ -103,7 +104,7 @@ bool sequenceComplete(const std::filesystem::path& out_dir);
 
 class Progress;  // run.cpp
 
-// Runs one sequence and writes its outputs atomically. Throws UserError for a sequence that cannot
+// Runs one sequence and writes its outputs atomically. Throws InputError for a sequence that cannot
 // run at all (no readable frame, no telemetry for any frame, no camera).
 SequenceReport processSequence(const SequenceInput& input, const detect::Detector& detector,
                                const RunConfig& cfg, const std::filesystem::path& out_dir,

@@ -3,6 +3,7 @@
 // path.json as track.csv and track.geojson, and `gapf telemetry` (a pose file or SRT alone, as
 // CSV, GeoJSON or KML). Also the telemetry facts path.json records ("telemetry": dialect, blocks
 // skipped, altitude reference, angle sources).
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/geo.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
@@ -46,7 +47,7 @@ std::vector<TrackRow> rowsOfTrack(const mapping::TelemetryTrack& track);
 std::string trackCsv(const std::vector<TrackRow>& rows, const std::optional<mapping::GeoFrame>& geo);
 // GeoJSON FeatureCollection: a LineString of the camera positions, then one Point per frame with
 // the row's fields as properties; coordinates [lon, lat, U] (U: height above W's ground).
-// Needs a geodetic W (throws std::invalid_argument otherwise).
+// Needs a geodetic W (throws InputError otherwise).
 nlohmann::json trackGeoJson(const std::vector<TrackRow>& rows, const std::optional<mapping::GeoFrame>& geo);
 // KML 2.2: the same, altitudes relativeToGround (U).
 std::string trackKml(const std::vector<TrackRow>& rows, const std::optional<mapping::GeoFrame>& geo);

@@ -46,7 +46,7 @@ void writeFileAtomicallyVia(const std::filesystem::path& path,
 // Creates `dir` and its parents; throws OutputError naming the directory and the OS reason.
 void createDirectories(const std::filesystem::path& dir);
 
-// Reads a whole file; throws std::runtime_error naming the path if it cannot.
+// Reads a whole file; throws gapf::InputError naming the path if it cannot.
 std::string readFile(const std::filesystem::path& path);
 
 }  // namespace gapf

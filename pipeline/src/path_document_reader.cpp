@@ -1,5 +1,6 @@
 // The JSON adapter of the exporters: a path document ("gapf.path" v1) in. No other export file
 // parses JSON input.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "gapf/planning/json_adapter.hpp"
@@ -14,7 +15,7 @@ namespace {
 using nlohmann::json;
 
 [[noreturn]] void fail(const std::string& source, const std::string& field, const std::string& why) {
-  throw std::invalid_argument(source + ": " + field + ": " + why);
+  throw InputError(source + ": " + field + ": " + why);
 }
 
 double number(const json& j, const std::string& key, const std::string& where, const std::string& source) {
@@ -107,7 +108,7 @@ PathObstacle obstacle(const json& j, size_t index, const std::string& source) {
   }
   try {
     planning::validate(o);
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {  // planning's obstacle checks
     fail(source, "obstacles[" + std::to_string(index) + "]", e.what());
   }
   // Older documents may lack it; Eq. 7 with the default threat configuration then.
@@ -178,21 +179,21 @@ PathDocument parsePathDocument(const json& j, const std::string& source) {
 }
 
 PathDocument loadPathDocument(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw std::invalid_argument(file.string() + ": no such path file");
+  if (!std::filesystem::exists(file)) throw InputError(file.string() + ": no such path file");
   json j;
   try {
     j = json::parse(readFile(file));
   } catch (const json::parse_error& e) {
-    throw std::invalid_argument(file.string() + ": not valid JSON: " + e.what());
+    throw InputError(file.string() + ": not valid JSON: " + e.what());
   }
   return parsePathDocument(j, file.string());
 }
 
 void attachRawPath(PathDocument& doc, const PathDocument& raw) {
-  if (raw.waypoints.empty()) throw std::invalid_argument(raw.source + ": waypoints: the path has no waypoints");
+  if (raw.waypoints.empty()) throw InputError(raw.source + ": waypoints: the path has no waypoints");
   if (!doc.waypoints.empty() && ((raw.waypoints.front().p_W - doc.waypoints.front().p_W).norm() > 1e-6 ||
                                  (raw.waypoints.back().p_W - doc.waypoints.back().p_W).norm() > 1e-6))
-    throw std::invalid_argument(raw.source + ": its path does not start and end where " + doc.source + "'s does");
+    throw InputError(raw.source + ": its path does not start and end where " + doc.source + "'s does");
   doc.raw_path = raw.waypoints;
   doc.json["raw_path"] = raw.json.at("waypoints");
 }
@@ -203,20 +204,20 @@ GeoPoint parseGeoPoint(std::string_view text, std::string_view what) {
   for (int i = 0; i < 3; ++i) {
     const size_t end = i < 2 ? text.find(',', pos) : text.size();
     if (end == std::string_view::npos)
-      throw std::invalid_argument(std::string(what) + ": '" + std::string(text) + "' is not lat,lon,alt");
+      throw InputError(std::string(what) + ": '" + std::string(text) + "' is not lat,lon,alt");
     std::string_view field = text.substr(pos, end - pos);
     while (!field.empty() && field.front() == ' ') field.remove_prefix(1);
     while (!field.empty() && field.back() == ' ') field.remove_suffix(1);
     if (!field.empty() && field.front() == '+') field.remove_prefix(1);
     const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), v[i]);
     if (ec != std::errc() || ptr != field.data() + field.size() || field.empty() || !std::isfinite(v[i]))
-      throw std::invalid_argument(std::string(what) + ": '" + std::string(text) + "' is not lat,lon,alt (bad number '" +
+      throw InputError(std::string(what) + ": '" + std::string(text) + "' is not lat,lon,alt (bad number '" +
                                   std::string(field) + "')");
     pos = end + 1;
   }
-  if (std::abs(v[0]) > 90.0) throw std::invalid_argument(std::string(what) + ": latitude must be in [-90, 90]");
-  if (std::abs(v[1]) > 180.0) throw std::invalid_argument(std::string(what) + ": longitude must be in [-180, 180]");
-  if (std::abs(v[2]) > 1e6) throw std::invalid_argument(std::string(what) + ": altitude must be in [-1e6, 1e6] m");
+  if (std::abs(v[0]) > 90.0) throw InputError(std::string(what) + ": latitude must be in [-90, 90]");
+  if (std::abs(v[1]) > 180.0) throw InputError(std::string(what) + ": longitude must be in [-180, 180]");
+  if (std::abs(v[2]) > 1e6) throw InputError(std::string(what) + ": altitude must be in [-1e6, 1e6] m");
   return {v[0], v[1], v[2]};
 }
 

@@ -2,6 +2,7 @@
 // the horizontal start->goal direction vs up). Obstacles are coloured by class with their threat
 // zones (the obstacle grown by rho_i, Eq. 7), the RRT tree, the global (IRRT) path, the final
 // path and the sub-goal escapes of G-APF.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/export.hpp"
@@ -446,7 +447,7 @@ void writePng(const std::filesystem::path& file, const cv::Mat& img) {
 
 PlotFiles plotPath(const PathDocument& doc, const std::filesystem::path& out_dir, const PlotConfig& config,
                    const std::string& stem) {
-  if (config.size_px < 100 || config.size_px > 8000) throw std::invalid_argument("plot size must be in [100, 8000] pixels");
+  if (config.size_px < 100 || config.size_px > 8000) throw InputError("plot size must be in [100, 8000] pixels");
   std::string base = stem.empty() ? doc.name : stem;
   if (base.empty()) base = "path";
   PlotFiles files{out_dir / (base + "-top.png"), out_dir / (base + "-side.png")};
