@@ -3,7 +3,10 @@ file(GLOB GAPF_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 add_library(gapf_pipeline ${GAPF_PIPELINE_SOURCES})
 add_library(gapf::pipeline ALIAS gapf_pipeline)
 target_include_directories(gapf_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(gapf_pipeline PUBLIC gapf::planning gapf::detect gapf::mapping CLI11::CLI11 PRIVATE gapf::viewer_assets ${OpenCV_LIBS} ${GeographicLib_LIBRARIES} gapf::warnings)
+# The version, from the top-level project(... VERSION ...): gapf/pipeline/version.hpp.
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/gapf/pipeline/version.hpp @ONLY)
+target_include_directories(gapf_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+target_link_libraries(gapf_pipeline PUBLIC gapf::planning gapf::detect gapf::mapping CLI11::CLI11 PRIVATE gapf::viewer_assets ${OpenCV_LIBS} gapf::warnings)
 
 add_executable(gapf main.cpp)
 target_link_libraries(gapf PRIVATE gapf::pipeline gapf::warnings)

@@ -4,6 +4,7 @@
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
+#include "gapf/pipeline/version.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -14,7 +15,7 @@ int main(int argc, char** argv) {
   using namespace gapf::pipeline;
   CLI::App app{"gapf: aerial frames to a safe UAV flight path (G-APF: APF-guided RRT + improved APF)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "gapf 0.1.0");
+  app.set_version_flag("--version", kGenerator);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")->capture_default_str();
   app.parse_complete_callback([&] { gapf::log::setLevel(gapf::log::parseLevel(log_level)); });

@@ -27,15 +27,22 @@ GeoFrame::GeoFrame(double lat0, double lon0, std::optional<double> ground_abs_al
   // The origin sits at height 0: relative altitudes are heights above it.
   impl_ = std::make_unique<Impl>(Impl{GeographicLib::LocalCartesian(lat0, lon0, 0.0)});
 }
+GeoFrame GeoFrame::atEllipsoidalHeight(double lat0, double lon0, double h0) {
+  GeoFrame f(lat0, lon0, h0);
+  f.origin_h_ = h0;
+  f.impl_ = std::make_unique<Impl>(Impl{GeographicLib::LocalCartesian(lat0, lon0, h0)});
+  return f;
+}
 GeoFrame::~GeoFrame() = default;
 GeoFrame::GeoFrame(const GeoFrame& o)
-    : lat0_(o.lat0_), lon0_(o.lon0_), ground_abs_alt_(o.ground_abs_alt_),
+    : lat0_(o.lat0_), lon0_(o.lon0_), ground_abs_alt_(o.ground_abs_alt_), origin_h_(o.origin_h_),
       impl_(std::make_unique<Impl>(*o.impl_)) {}
 GeoFrame& GeoFrame::operator=(const GeoFrame& o) {
   if (this != &o) {
     lat0_ = o.lat0_;
     lon0_ = o.lon0_;
     ground_abs_alt_ = o.ground_abs_alt_;
+    origin_h_ = o.origin_h_;
     impl_ = std::make_unique<Impl>(*o.impl_);
   }
   return *this;
@@ -52,13 +59,14 @@ Vec3 GeoFrame::toEnu(const Geodetic& g) const {
     h -= *ground_abs_alt_;
   }
   double x, y, z;
-  impl_->lc.Forward(g.lat_deg, g.lon_deg, h, x, y, z);
+  impl_->lc.Forward(g.lat_deg, g.lon_deg, origin_h_ != 0.0 ? h + origin_h_ : h, x, y, z);
   return {x, y, z};
 }
 
 Geodetic GeoFrame::toGeodetic(const Vec3& p_W) const {
   Geodetic g;
   impl_->lc.Reverse(p_W.x(), p_W.y(), p_W.z(), g.lat_deg, g.lon_deg, g.alt_m);
+  g.alt_m -= origin_h_;
   g.alt_ref = AltitudeRef::RelativeToHome;
   return g;
 }

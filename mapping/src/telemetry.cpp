@@ -73,6 +73,10 @@ TelemetryTrack::TelemetryTrack(std::string source, std::vector<FramePose> poses,
                                     " s is not after the previous entry's");
     }
   }
+  for (std::size_t i = 0; i < poses_.size(); ++i) {
+    if (!poses_[i].frame.empty()) by_frame_.emplace(baseName(poses_[i].frame), i);  // keeps the first
+    by_index_.emplace(poses_[i].index, i);
+  }
 }
 
 TelemetryTrack TelemetryTrack::fixed(const FixedPose& f) {
@@ -101,10 +105,9 @@ std::optional<FramePose> TelemetryTrack::findFrame(std::string_view name) const 
     p.frame = std::string(name);
     return p;
   }
-  const std::string want = baseName(name);
-  for (const auto& p : poses_)
-    if (!p.frame.empty() && baseName(p.frame) == want) return p;
-  return std::nullopt;
+  const auto it = by_frame_.find(baseName(name));
+  if (it == by_frame_.end()) return std::nullopt;
+  return poses_[it->second];
 }
 
 std::optional<FramePose> TelemetryTrack::findIndex(int index) const {
@@ -113,8 +116,7 @@ std::optional<FramePose> TelemetryTrack::findIndex(int index) const {
     p.index = index;
     return p;
   }
-  for (const auto& p : poses_)
-    if (p.index == index) return p;
+  if (const auto it = by_index_.find(index); it != by_index_.end()) return poses_[it->second];
   // A skipped SRT block between two good ones: interpolated (in time when it has one).
   const auto skipped = std::find_if(info.skipped.begin(), info.skipped.end(),
                                     [&](const SkippedBlock& b) { return b.number == index; });
@@ -260,9 +262,8 @@ Transform cameraPoseOf(const FramePose& pose) {
   return cameraPose(*pose.p_W, pose.heading_deg, pose.pitch_deg, pose.roll_deg);
 }
 
-namespace {
-std::vector<double> numberList(std::string_view text, std::string_view what, std::size_t lo, std::size_t hi,
-                               const char* form) {
+std::vector<double> parseNumberList(std::string_view text, std::string_view what, std::size_t lo, std::size_t hi,
+                                    std::string_view form) {
   std::vector<double> v;
   std::size_t start = 0;
   while (true) {
@@ -270,42 +271,56 @@ std::vector<double> numberList(std::string_view text, std::string_view what, std
     const std::string_view part = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     auto x = detail::parseDouble(part);
     if (!x)
-      throw InputError(std::string(what) + ": \"" + std::string(detail::trim(part)) +
-                                  "\" is not a number (expected " + form + ")");
+      throw InputError("\"" + std::string(detail::trim(part)) + "\" is not a number (expected " + std::string(form) + ")",
+                       {std::string(what), 0, ""});
+    if (!(std::abs(*x) <= 1e6))
+      throw InputError("\"" + std::string(detail::trim(part)) + "\" is out of range (|value| <= 1e6)", {std::string(what), 0, ""});
     v.push_back(*x);
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
   if (v.size() < lo || v.size() > hi)
-    throw InputError(std::string(what) + ": expected " + form + ", got " + std::to_string(v.size()) + " numbers");
+    throw InputError("expected " + std::string(form) + ", got " + std::to_string(v.size()) + " numbers", {std::string(what), 0, ""});
   return v;
 }
-}  // namespace
 
 FixedPose parseFixedPose(std::string_view text, std::string_view what) {
-  const auto v = numberList(text, what, 3, 4, "ALT,PITCH,HEADING[,ROLL]");
+  const auto v = parseNumberList(text, what, 1, 4, "ALT[,PITCH[,HEADING[,ROLL]]]");
   FixedPose f;
   f.altitude_m = v[0];
-  f.pitch_deg = v[1];
-  f.heading_deg = v[2];
+  if (v.size() > 1) f.pitch_deg = v[1];
+  if (v.size() > 2) f.heading_deg = v[2];
   if (v.size() > 3) f.roll_deg = v[3];
+  if (std::abs(f.heading_deg) > 360.0) throw InputError("heading must be in [-360, 360] degrees", {std::string(what), 0, ""});
   try {
     (void)TelemetryTrack::fixed(f);  // validates
   } catch (const InputError& e) {
-    throw InputError(std::string(what) + ": " + e.what());
+    throw InputError(e.what(), {std::string(what), 0, ""});
   }
   return f;
 }
 
 HomePoint parseHomePoint(std::string_view text, std::string_view what) {
-  const auto v = numberList(text, what, 2, 3, "LAT,LON[,ALT]");
+  const auto v = parseNumberList(text, what, 2, 3, "LAT,LON[,ALT]");
   if (std::abs(v[0]) > 90.0 || std::abs(v[1]) > 180.0)
-    throw InputError(std::string(what) + ": latitude/longitude out of range");
+    throw InputError("latitude/longitude out of range", {std::string(what), 0, ""});
   HomePoint h;
   h.lat_deg = v[0];
   h.lon_deg = v[1];
   if (v.size() > 2) h.ground_abs_alt_m = v[2];
   return h;
+}
+
+Geodetic parseGeodetic(std::string_view text, std::string_view what) {
+  const auto v = parseNumberList(text, what, 3, 3, "LAT,LON,ALT");
+  if (std::abs(v[0]) > 90.0 || std::abs(v[1]) > 180.0)
+    throw InputError("latitude must be in [-90, 90] and longitude in [-180, 180]", {std::string(what), 0, ""});
+  return {v[0], v[1], v[2], AltitudeRef::RelativeToHome};
+}
+
+Vec3 parseEnu(std::string_view text, std::string_view what) {
+  const auto v = parseNumberList(text, what, 3, 3, "E,N,U");
+  return {v[0], v[1], v[2]};
 }
 
 }  // namespace gapf::mapping

@@ -6,6 +6,7 @@
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
+#include "path_document.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -38,21 +39,10 @@ int runPlan(const PlanOptions& opt) {
   if (result.status == planning::PlanStatus::InvalidStart || result.status == planning::PlanStatus::InvalidGoal)
     throw InputError(opt.scenario + ": " + result.message);
 
-  nlohmann::json doc = {{"format", planning::kPathFormat},
-                        {"version", planning::kPathVersion},
-                        {"generator", "gapf 0.1.0"},
-                        {"scenario", {{"name", scenario.name}, {"file", opt.scenario}}},
-                        {"planner", {{"name", planner->name()}, {"parameters", planning::plannerConfigJson(planner->name(), scenario.planners)}}},
-                        {"seed", scenario.seed},
-                        {"safety_radius_m", scenario.safety_radius},
-                        {"start", {{"enu", planning::toJson(scenario.start_W)}}},
-                        {"goal", {{"enu", planning::toJson(scenario.goal_W)}}},
-                        {"straight_line_m", (scenario.goal_W - scenario.start_W).norm()}};
-  doc.update(planning::planResultJson(result, opt.tree));
-  if (!opt.timings) {
-    doc["statistics"].erase("stage_seconds");
-    doc["statistics"].erase("total_seconds");
-  }
+  nlohmann::json doc = pathDocument({planner->name(), &scenario.planners, scenario.seed, scenario.safety_radius,
+                                      {{"enu", planning::toJson(scenario.start_W)}}, {{"enu", planning::toJson(scenario.goal_W)}},
+                                      (scenario.goal_W - scenario.start_W).norm(), &result, opt.tree, opt.timings});
+  doc["scenario"] = {{"name", scenario.name}, {"file", opt.scenario}};
   if (const auto* prim = dynamic_cast<const planning::PrimitiveWorld*>(world.get())) {
     nlohmann::json obstacles = nlohmann::json::array();
     for (size_t i = 0; i < prim->obstacles().size(); ++i)

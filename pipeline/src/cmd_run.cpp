@@ -19,38 +19,9 @@
 namespace gapf::pipeline {
 namespace {
 
-std::vector<double> numbers(const std::string& text, const std::string& option, size_t min_count, size_t max_count) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    try {
-      size_t used = 0;
-      const double v = std::stod(item, &used);
-      if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument("");
-      out.push_back(v);
-    } catch (const std::exception&) {
-      throw InputError(option + ": '" + item + "' is not a number (expected " + std::to_string(min_count) + " comma-separated numbers)");
-    }
-    if (std::abs(out.back()) > kMaxMetres)
-      throw InputError(option + ": '" + item + "' is out of range (|value| <= " + std::to_string(static_cast<long>(kMaxMetres)) + ")");
-  }
-  if (out.size() < min_count || out.size() > max_count)
-    throw InputError(option + ": expected " + (min_count == max_count ? std::to_string(min_count) : std::to_string(min_count) + " to " + std::to_string(max_count)) +
-                    " comma-separated numbers, got '" + text + "'");
-  return out;
-}
-
-Endpoint parseEnu(const std::string& text, const std::string& option) {
-  const auto v = numbers(text, option, 3, 3);
-  return {Vec3(v[0], v[1], v[2]), std::nullopt};
-}
-
-Endpoint parseGeo(const std::string& text, const std::string& option) {
-  const auto v = numbers(text, option, 3, 3);
-  if (std::abs(v[0]) > 90 || std::abs(v[1]) > 180) throw InputError(option + ": latitude must be in [-90, 90] and longitude in [-180, 180]");
-  return {std::nullopt, mapping::Geodetic{v[0], v[1], v[2], mapping::AltitudeRef::RelativeToHome}};
-}
+// --start/--goal (E,N,U) and --start-geo/--goal-geo (LAT,LON,ALT): mapping's parsers.
+Endpoint parseEnu(const std::string& text, const std::string& option) { return {mapping::parseEnu(text, option), std::nullopt}; }
+Endpoint parseGeo(const std::string& text, const std::string& option) { return {std::nullopt, mapping::parseGeodetic(text, option)}; }
 
 // Range checks shared by the options and the mission file (`what` names the option or field).
 void checkLatLon(double lat, double lon, const std::string& what) {
@@ -173,17 +144,11 @@ int runCommand(const RunOptions& o) {
     }
   }
   if (!o.pose.empty()) {
-    const auto v = numbers(o.pose, "--pose", 1, 3);
-    mapping::FixedPose p;
-    if (v.size() > 1 && std::abs(v[1]) > 90.0) throw InputError("--pose: pitch must be in [-90, 90] degrees");
-    if (v.size() > 2 && std::abs(v[2]) > 360.0) throw InputError("--pose: heading must be in [-360, 360] degrees");
-    p.altitude_m = v[0];
-    if (v.size() > 1) p.pitch_deg = v[1];
-    if (v.size() > 2) p.heading_deg = v[2];
+    const mapping::FixedPose p = mapping::parseFixedPose(o.pose, "--pose");
     if (o.telemetry.empty()) {
       cfg.fixed_pose = p;
     } else {  // beside telemetry, --pose gives the angles the file lacks (its ALT is unused)
-      cfg.attitude = mapping::AttitudeDefaults{p.heading_deg, p.pitch_deg, 0.0, true};
+      cfg.attitude = mapping::AttitudeDefaults{p.heading_deg, p.pitch_deg, p.roll_deg, true};
     }
   }
   if (o.altitude) {
@@ -192,9 +157,7 @@ int runCommand(const RunOptions& o) {
     cfg.altitude_m = o.altitude;
   }
   if (!o.home.empty()) {
-    const auto v = numbers(o.home, "--home", 2, 3);
-    checkLatLon(v[0], v[1], "--home");
-    cfg.home = mapping::HomePoint{v[0], v[1], v.size() > 2 ? std::optional<double>(v[2]) : std::nullopt};
+    cfg.home = mapping::parseHomePoint(o.home, "--home");
   }
   if (!o.mission.empty()) {
     std::optional<mapping::HomePoint> mission_home;
@@ -261,7 +224,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--out", o->out, "Output folder: OUT/<sequence>/{path.json, obstacles.json, map.bt}")->capture_default_str();
   sub->add_option("--class-map", o->class_map, "Class map JSON (model class -> tree|pole|sign|building|discard)");
   sub->add_option("--telemetry", o->telemetry, "Pose file (.jsonl/.csv) or DJI .srt (default: found beside the frames)");
-  sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING]] (m, deg, deg); with --telemetry: the angles it lacks");
+  sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING[,ROLL]]] (m, deg, deg, deg); with --telemetry: the angles it lacks");
   sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every frame (SRT telemetry without altitudes)");
   sub->add_option("--camera", o->camera, "Camera intrinsics JSON (default: camera.json beside the frames)");
   sub->add_option("--hfov", o->hfov, "Horizontal field of view [deg], when there is no camera file")

@@ -15,26 +15,6 @@ struct TelemetryOptions {
   std::optional<double> altitude;
 };
 
-std::vector<double> numberList(const std::string& text, const std::string& option, std::size_t lo, std::size_t hi) {
-  std::vector<double> v;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(part, &used));
-      if (used != part.size()) throw InputError(part);
-    } catch (const std::exception&) {
-      throw InputError(option + ": '" + part + "' is not a number");
-    }
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  if (v.size() < lo || v.size() > hi) throw InputError(option + ": expected " + std::to_string(lo) + " to " + std::to_string(hi) + " numbers");
-  return v;
-}
-
 int telemetryCommand(const TelemetryOptions& o) {
   std::string format = o.format;
   if (format.empty()) {
@@ -48,12 +28,8 @@ int telemetryCommand(const TelemetryOptions& o) {
   settings.altitude_m = o.altitude;
   if (o.altitude && !(*o.altitude >= 0.0)) throw InputError("--altitude must be a height above the ground >= 0 m");
   if (!o.pose.empty()) {
-    const auto v = numberList(o.pose, "--pose", 2, 3);  // ALT,PITCH[,HEADING]: ALT unused here
-    mapping::AttitudeDefaults a;
-    a.pitch_deg = v[1];
-    if (v.size() > 2) a.heading_deg = v[2];
-    a.given = true;
-    settings.attitude = a;
+    const mapping::FixedPose p = mapping::parseFixedPose(o.pose, "--pose");  // ALT unused here
+    settings.attitude = mapping::AttitudeDefaults{p.heading_deg, p.pitch_deg, p.roll_deg, true};
   }
   std::optional<mapping::HomePoint> home;
   if (!o.home.empty()) home = mapping::parseHomePoint(o.home, "--home");
@@ -86,7 +62,7 @@ void addTelemetryCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--format", o->format, "csv|geojson|kml (default: from --out's extension, else csv)");
   sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");
   sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every block (SRT without altitudes)");
-  sub->add_option("--pose", o->pose, "ALT,PITCH[,HEADING]: the angles the telemetry lacks (ALT unused)");
+  sub->add_option("--pose", o->pose, "ALT[,PITCH[,HEADING[,ROLL]]]: the angles the telemetry lacks (ALT unused)");
   sub->callback([o, &ctx] { ctx.exit_code = telemetryCommand(*o); });
 }
 

@@ -2,6 +2,7 @@
 // parses JSON input.
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/mapping/telemetry.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "gapf/planning/json_adapter.hpp"
 
@@ -199,22 +200,7 @@ void attachRawPath(PathDocument& doc, const PathDocument& raw) {
 }
 
 GeoPoint parseGeoPoint(std::string_view text, std::string_view what) {
-  double v[3] = {0.0, 0.0, 0.0};
-  size_t pos = 0;
-  for (int i = 0; i < 3; ++i) {
-    const size_t end = i < 2 ? text.find(',', pos) : text.size();
-    if (end == std::string_view::npos)
-      throw InputError(std::string(what) + ": '" + std::string(text) + "' is not lat,lon,alt");
-    std::string_view field = text.substr(pos, end - pos);
-    while (!field.empty() && field.front() == ' ') field.remove_prefix(1);
-    while (!field.empty() && field.back() == ' ') field.remove_suffix(1);
-    if (!field.empty() && field.front() == '+') field.remove_prefix(1);
-    const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), v[i]);
-    if (ec != std::errc() || ptr != field.data() + field.size() || field.empty() || !std::isfinite(v[i]))
-      throw InputError(std::string(what) + ": '" + std::string(text) + "' is not lat,lon,alt (bad number '" +
-                                  std::string(field) + "')");
-    pos = end + 1;
-  }
+  const std::vector<double> v = mapping::parseNumberList(text, what, 3, 3, "lat,lon,alt");
   if (std::abs(v[0]) > 90.0) throw InputError(std::string(what) + ": latitude must be in [-90, 90]");
   if (std::abs(v[1]) > 180.0) throw InputError(std::string(what) + ": longitude must be in [-180, 180]");
   if (std::abs(v[2]) > 1e6) throw InputError(std::string(what) + ": altitude must be in [-1e6, 1e6] m");

@@ -15,6 +15,7 @@
 #include "gapf/pipeline/track.hpp"
 #include "text_format.hpp"
 #include "image_read.hpp"
+#include "path_document.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
@@ -432,10 +433,9 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   report.status = std::string(planning::toString(result.status));
 
   const detect::ModelInfo& model = detector.info();
-  json doc = {{"format", planning::kPathFormat},
-              {"version", planning::kPathVersion},
-              {"generator", "gapf 0.1.0"},
-              {"sequence",
+  json doc = pathDocument({planner->name(), &cfg.planners, cfg.seed, cfg.safety_radius, endpointJson(start, geo),
+                           endpointJson(goal, geo), (goal - start).norm(), &result, false, cfg.timings});
+  doc.update(json{{"sequence",
                {{"name", in.name},
                 {"input", (in.video.empty() ? in.frames_dir : in.video).string()},
                 {"frames_total", report.frames_total},
@@ -453,9 +453,6 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
                 {"iou_threshold", cfg.detector.iou_threshold}}},
               {"camera", cameraJson(*camera)},
               {"telemetry", {{"source", telemetry_source.empty() ? std::string("fixed pose") : telemetry_source.string()}}},
-              {"planner", {{"name", planner->name()}, {"parameters", planning::plannerConfigJson(planner->name(), cfg.planners)}}},
-              {"seed", cfg.seed},
-              {"safety_radius_m", cfg.safety_radius},
               {"map_margin_m", margin},
               {"uncertainty",
                {{"gps_sigma_m", cfg.fusion.uncertainty.pose.gps_sigma_m},
@@ -464,16 +461,12 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
                 {"k_sigma", cfg.inflation.k_sigma},
                 {"top_upper_bound", cfg.inflation.use_top_bound},
                 {"reduced", static_cast<int>(std::count_if(inflated.inflation.begin(), inflated.inflation.end(), [](const auto& f) { return f.reduced; }))}}},
-              {"bounds", {{"min", planning::toJson(bounds.min)}, {"max", planning::toJson(bounds.max)}}},
-              {"start", endpointJson(start, geo)},
-              {"goal", endpointJson(goal, geo)},
-              {"straight_line_m", (goal - start).norm()}};
+              {"bounds", {{"min", planning::toJson(bounds.min)}, {"max", planning::toJson(bounds.max)}}}});
   doc["telemetry"].update(telemetryJson(track, cfg.home, track_rows));
   if (geo) {
     doc["home"] = {{"lat", geo->originLat()}, {"lon", geo->originLon()}};
     if (geo->groundAbsoluteAltitude()) doc["home"]["alt"] = *geo->groundAbsoluteAltitude();
   }
-  doc.update(planning::planResultJson(result));
   {  // README "Coverage": a path over ground no used frame observed is not a success.
     std::vector<Vec3> path_W;
     for (const auto& w : result.path) path_W.push_back(w.p_W);
@@ -486,9 +479,6 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
     const double total = report.detect_s + report.mapping_s + report.planning_s;
     doc["timing"] = {{"detect_s", report.detect_s}, {"mapping_s", report.mapping_s}, {"planning_s", report.planning_s},
                      {"frames_per_second", total > 0 ? report.frames_used / total : 0.0}};
-  } else {
-    doc["statistics"].erase("stage_seconds");
-    doc["statistics"].erase("total_seconds");
   }
   // Exports beside path.json (gapf export's formats), then path.json last: its presence marks
   // the sequence complete.

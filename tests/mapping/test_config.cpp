@@ -1,4 +1,5 @@
 // The mapping config's JSON form: defaults, every section, errors naming the key.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/config.hpp"
 
 #include "error_of.hpp"
@@ -10,7 +11,7 @@
 using namespace gapf;
 using namespace gapf::mapping;
 
-using gapf::testing::errorOf;
+std::string errorOf(const std::function<void()>& f) { return gapf::testing::errorOf<gapf::InputError>(f); }
 
 TEST(MappingConfig, EmptyObjectGivesTheDefaults) {
   const auto c = parseMappingConfig("{}", "m.json");

@@ -1,4 +1,5 @@
 // Pose files (JSON lines, CSV) and the fixed pose: good files load, every error names the line.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
@@ -14,7 +15,7 @@ using namespace gapf::mapping;
 
 namespace {
 
-using gapf::testing::errorOf;
+std::string errorOf(const std::function<void()>& f) { return gapf::testing::errorOf<gapf::InputError>(f); }
 
 std::string jsonlError(const std::string& text) { return errorOf([&] { parsePoseFile(text, "poses.jsonl", false); }); }
 std::string csvError(const std::string& text) { return errorOf([&] { parsePoseFile(text, "poses.csv", true); }); }
@@ -191,7 +192,11 @@ TEST(CommandLine, FixedPoseAndHomePoint) {
   EXPECT_DOUBLE_EQ(f.pitch_deg, -60);
   EXPECT_DOUBLE_EQ(f.heading_deg, 135);
   EXPECT_DOUBLE_EQ(parseFixedPose("40, -60, 135, 2").roll_deg, 2);
-  EXPECT_NE(errorOf([] { parseFixedPose("40,-60"); }).find("--pose: expected ALT,PITCH,HEADING"), std::string::npos);
+  EXPECT_DOUBLE_EQ(parseFixedPose("40,-60").pitch_deg, -60);  // ALT[,PITCH[,HEADING[,ROLL]]]
+  EXPECT_DOUBLE_EQ(parseFixedPose("40").pitch_deg, FixedPose{}.pitch_deg);
+  EXPECT_NE(errorOf([] { parseFixedPose("40,-60,0,0,1"); }).find("--pose: expected ALT[,PITCH"), std::string::npos);
+  EXPECT_NE(errorOf([] { parseFixedPose("40,-60,400"); }).find("--pose: heading"), std::string::npos);
+  EXPECT_NE(errorOf([] { parseFixedPose("2e6"); }).find("out of range"), std::string::npos);
   EXPECT_NE(errorOf([] { parseFixedPose("40,down,0"); }).find("\"down\" is not a number"), std::string::npos);
   EXPECT_NE(errorOf([] { parseFixedPose("40,-100,0"); }).find("pitch"), std::string::npos);
   const auto h = parseHomePoint("47.397742,8.545594,488.0");

@@ -1,6 +1,7 @@
 // DJI SRT dialects and damage, on hand-made files: the Matrice 300 order, N/A gaps interpolated,
 // encodings, the Mavic 2 style without timecodes, the exit-2 rules (no position, no altitude),
 // altitude references and angle sources.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "error_of.hpp"
@@ -11,7 +12,7 @@
 
 using namespace gapf;
 using namespace gapf::mapping;
-using gapf::testing::errorOf;
+std::string errorOf(const std::function<void()>& f) { return gapf::testing::errorOf<gapf::InputError>(f); }
 
 namespace {
 

@@ -4,6 +4,7 @@
 // reads them. Where the peer is wrong (it fills N/A and cut-off positions in from the previous
 // packet), the packets it marks as not read from the file are left out: those blocks must be
 // skipped by gapf (mapping/README.md "Telemetry: the reference reader").
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "error_of.hpp"
@@ -58,13 +59,13 @@ TEST(SrtOracle, EveryVendoredSampleAgreesWithThePeer) {
     SCOPED_TRACE(name);
     const std::string result = exp.at("peer_result");
     if (result == "error") {  // empty files (or a lone block number): the peer refuses them too
-      const auto e = gapf::testing::errorOf([&] { loadSrt(srt); });
+      const auto e = gapf::testing::errorOf<gapf::InputError>([&] { loadSrt(srt); });
       EXPECT_NE(e.find(name + ":1: "), std::string::npos) << e;
       EXPECT_TRUE(e.find("empty SRT file") != std::string::npos || e.find("no block has a GPS position") != std::string::npos) << e;
       continue;
     }
     if (result == "no GPS") {  // the peer returns packets without any position
-      const auto e = gapf::testing::errorOf([&] { loadSrt(srt); });
+      const auto e = gapf::testing::errorOf<gapf::InputError>([&] { loadSrt(srt); });
       EXPECT_NE(e.find(name + ":"), std::string::npos) << e;
       EXPECT_NE(e.find("GPS position"), std::string::npos) << e;
       continue;
@@ -80,7 +81,7 @@ TEST(SrtOracle, EveryVendoredSampleAgreesWithThePeer) {
     SrtConfig cfg;
     if (!peer_has_alt) {
       // No altitude in the file: gapf refuses it naming "altitude" unless --altitude is given.
-      const auto e = gapf::testing::errorOf([&] { loadSrt(srt); });
+      const auto e = gapf::testing::errorOf<gapf::InputError>([&] { loadSrt(srt); });
       EXPECT_NE(e.find("altitude"), std::string::npos) << e;
       EXPECT_NE(e.find(name + ":"), std::string::npos) << e;
       cfg.altitude_m = 42.0;

@@ -14,7 +14,7 @@
 
 namespace gapf::mapping {
 
-// Throws std::invalid_argument naming the file and the field on any error.
+// Throws gapf::InputError naming the file and the field on any error.
 CameraIntrinsics loadCameraFile(const std::filesystem::path& path);
 // Same, from the file's text; `source` names it in messages.
 CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source);

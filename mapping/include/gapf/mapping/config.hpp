@@ -25,7 +25,7 @@ struct MappingConfig {
   double octomap_resolution_m = 0.2;
 };
 
-// Throws std::invalid_argument naming the field for out-of-range values.
+// Throws gapf::InputError naming the field for out-of-range values.
 void validate(const MappingConfig& c);
 
 MappingConfig parseMappingConfig(std::string_view text, std::string_view source);

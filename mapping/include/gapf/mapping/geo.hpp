@@ -32,8 +32,13 @@ struct HomePoint {
 
 class GeoFrame {
  public:
-  // Throws std::invalid_argument for lat/lon out of range or non-finite values.
+  // Throws gapf::InputError for lat/lon out of range or non-finite values.
   GeoFrame(double lat0_deg, double lon0_deg, std::optional<double> ground_abs_alt_m = std::nullopt);
+  // The exporters' frame (gapf export, mission files): W's z = 0 at the ellipsoidal height h0 of
+  // the home point, so that toGeodetic's alt_m is the height above it (QGC frame 3,
+  // GLOBAL_RELATIVE_ALT); absolute altitudes are taken as ellipsoidal heights. It differs from
+  // the ground frame above by the earth's curvature (about d^2 / 2R: 0.08 mm at 1 km).
+  static GeoFrame atEllipsoidalHeight(double lat0_deg, double lon0_deg, double h0_m);
   ~GeoFrame();
   GeoFrame(const GeoFrame&);
   GeoFrame& operator=(const GeoFrame&);
@@ -42,7 +47,7 @@ class GeoFrame {
   double originLon() const { return lon0_; }
   std::optional<double> groundAbsoluteAltitude() const { return ground_abs_alt_; }
 
-  // Throws std::invalid_argument for an absolute altitude when the ground's absolute altitude is
+  // Throws gapf::InputError for an absolute altitude when the ground's absolute altitude is
   // unknown (give a home point with its altitude).
   Vec3 toEnu(const Geodetic& g) const;
   // Inverse: alt_m relative to W's ground (AltitudeRef::RelativeToHome).
@@ -54,6 +59,7 @@ class GeoFrame {
   struct Impl;
   double lat0_, lon0_;
   std::optional<double> ground_abs_alt_;
+  double origin_h_ = 0.0;  // ellipsoidal height of W's origin (LocalCartesian's)
   std::unique_ptr<Impl> impl_;
 };
 

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 namespace gapf::mapping {
@@ -71,10 +72,21 @@ struct ResolveConfig {
   double default_heading_deg = 0.0;
 };
 
-// Command-line forms: "ALT,PITCH,HEADING[,ROLL]" (metres, degrees) and "LAT,LON[,ALT]" (degrees;
-// ALT = the absolute altitude of the ground at home). Throw std::invalid_argument naming `what`.
+// The command line's values, parsed here alone (gapf run, telemetry and export use these). All
+// throw gapf::InputError naming `what` (the option or field).
+// lo..hi comma-separated finite numbers, each |v| <= 1e6 (beyond 1000 km is a typing error);
+// `form` names the expected form in the message.
+std::vector<double> parseNumberList(std::string_view text, std::string_view what, std::size_t lo, std::size_t hi,
+                                    std::string_view form);
+// "ALT[,PITCH[,HEADING[,ROLL]]]" (metres, degrees; the rest from FixedPose's defaults): altitude
+// > 0, pitch in [-90, 90], heading in [-360, 360].
 FixedPose parseFixedPose(std::string_view text, std::string_view what = "--pose");
+// "LAT,LON[,ALT]" (degrees; ALT = the absolute altitude of the ground at home).
 HomePoint parseHomePoint(std::string_view text, std::string_view what = "--home");
+// "LAT,LON,ALT" (degrees, metres relative to home).
+Geodetic parseGeodetic(std::string_view text, std::string_view what);
+// "E,N,U" (metres in W).
+Vec3 parseEnu(std::string_view text, std::string_view what);
 
 // An SRT block the reader could not use (N/A or 0,0 position, no altitude, cut off).
 struct SkippedBlock {
@@ -130,7 +142,7 @@ class TelemetryTrack {
 
   // Fills p_W of every pose from its geodetic position (`geo` may be empty for purely ENU
   // telemetry) and, if configured, the heading of poses without one from the direction of flight.
-  // Throws std::invalid_argument (naming the source and line) for a pose it cannot place.
+  // Throws gapf::InputError (naming the source and line) for a pose it cannot place.
   void resolve(const std::optional<GeoFrame>& geo, const ResolveConfig& cfg = {});
 
  private:
@@ -138,6 +150,10 @@ class TelemetryTrack {
   std::vector<FramePose> poses_;
   bool has_time_ = false;
   bool fixed_ = false;
+  // Lookups by frame file name and by index, built once in the constructor (names and indices
+  // never change after it): the first pose with that key, as a linear search in file order found.
+  std::unordered_map<std::string, std::size_t> by_frame_;
+  std::unordered_map<int, std::size_t> by_index_;
 };
 
 // The origin of W for a track: the given home point; else the telemetry's own HOME; else the
@@ -152,7 +168,7 @@ std::optional<GeoFrame> geoFrameFor(const TelemetryTrack& track, const std::opti
 // without it, "first block taken as on the ground" (geoFrameFor warns then).
 std::string groundReference(const TelemetryTrack& track, const std::optional<HomePoint>& home);
 
-// T_W_C of a resolved pose (throws std::invalid_argument if p_W is missing).
+// T_W_C of a resolved pose (throws std::logic_error if p_W is missing: resolve() first).
 Transform cameraPoseOf(const FramePose& pose);
 
 // ---- pose files -------------------------------------------------------------------------------
@@ -174,7 +190,7 @@ TelemetryTrack parsePoseFile(std::string_view text, std::string_view source, boo
 // altitude references). Blocks without a usable position (N/A, n/a, 0,0), without an altitude
 // while others have one, or cut off at the end of the file are skipped with one warning and
 // listed in TelemetryTrack::info.skipped; frames on them are interpolated (findIndex, atTime).
-// Every error is std::invalid_argument starting "file:line: ".
+// Every error is gapf::InputError starting "file:line: ".
 struct SrtConfig {
   AttitudeDefaults defaults;
   // An incomplete last block (file cut off) is skipped like any bad block; false: it is an error.

@@ -77,7 +77,7 @@ void attachRawPath(PathDocument& doc, const PathDocument& raw);
 GeoPoint parseGeoPoint(std::string_view text, std::string_view what = "--home");
 
 // ---------------------------------------------------------------------------------------------
-// Geodesy: W (local ENU at the home point) -> WGS84, through GeographicLib::LocalCartesian.
+// Geodesy: W (local ENU at the home point) -> WGS84, through mapping::GeoFrame::atEllipsoidalHeight.
 
 struct GeoWaypoint {
   double lat = 0.0, lon = 0.0;
