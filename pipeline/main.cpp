@@ -17,7 +17,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", kGenerator);
   std::string log_level = "info";
-  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.parse_complete_callback([&] { gapf::log::setLevel(gapf::log::parseLevel(log_level)); });
 
   CommandContext ctx;
@@ -32,6 +34,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (app.get_subcommands().empty() && dynamic_cast<const CLI::RequiredError*>(&e)) {
+      std::cerr << app.help();  // `gapf` alone: the usage, and exit 2
+      return 2;
+    }
     return app.exit(e) == 0 ? 0 : 2;
   } catch (const Interrupted& e) {
     return 128 + e.signal();  // gapf run logged where it stopped: 130 (SIGINT) / 143 (SIGTERM)

@@ -2,6 +2,7 @@
 
 #include "gapf/common/log.hpp"
 #include "gapf/planning/voxel_world.hpp"
+#include "octomap_chatter.hpp"
 
 #include <stdexcept>
 
@@ -59,7 +60,10 @@ void writeObstacleMap(const std::vector<planning::Obstacle>& obstacles, const pl
   cfg.eager_distance_field = false;  // only saved here: no distance queries, no field
   cfg.validate();
   const auto world = planning::VoxelWorld::fromObstacles(obstacles, bounds, cfg);
-  world.saveBt(bt);
+  {
+    const detail::OctomapChatter chatter;  // OctoMap's " done." goes to the debug log
+    world.saveBt(bt);
+  }
   log::info("map: {} obstacles -> {} occupied voxels at {} m in {}", obstacles.size(),
             world.occupiedVoxelCount(), resolution_m, bt.string());
 }

@@ -103,6 +103,8 @@ struct RunOptions {
 };
 
 int runCommand(const RunOptions& o) {
+  // --quiet: no progress, no summary and no info logs (warnings and errors stay).
+  if (o.quiet && log::level() < log::Level::Warn) log::setLevel(log::Level::Warn);
   RunConfig cfg;
   cfg.model = o.model;
   cfg.class_map = o.class_map;
@@ -259,7 +261,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
                   "step:K (default auto)");
   sub->add_option("--shard", o->shard, "k/n: process only the sequences of shard k of n (Slurm/Kubernetes array jobs)");
   sub->add_option("--export", o->exports, "Also write OUT/<sequence>/path.<ext> in these formats: plan,wpl,geojson,kml,csv,html");
-  sub->add_flag("--quiet", o->quiet, "No progress and no summary");
+  sub->add_flag("--quiet", o->quiet, "No progress, no summary and no info logs (warnings and errors only)");
   sub->add_flag("--allow-unobserved", o->allow_unobserved,
                 "Accept a path over ground no frame observed, or a sequence with most frames skipped (README \"Coverage\")");
   sub->add_flag("--force", o->force, "Rerun sequences whose outputs are complete");
