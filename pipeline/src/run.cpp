@@ -1,5 +1,6 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/run.hpp"
+#include "gapf/pipeline/run_steps.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
@@ -165,19 +166,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-mapping::TelemetryTrack loadTrack(const SequenceInput& in, const RunConfig& cfg, fs::path& source) {
-  if (cfg.fixed_pose) {
-    source = "";
-    return mapping::TelemetryTrack::fixed(*cfg.fixed_pose);
-  }
-  source = !cfg.telemetry.empty() ? cfg.telemetry : in.telemetry;
-  if (source.empty())
-    throw InputError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames); "
-                    "give --telemetry FILE or a fixed pose with --pose ALT,PITCH,HEADING");
-  if (!fs::is_regular_file(source)) throw InputError(source.string() + ": no such telemetry file");
-  return loadTelemetryFile(source, TelemetrySettings{cfg.altitude_m, cfg.attitude});
-}
-
 CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const cv::Size& frame_size) {
   const fs::path file = !cfg.camera.empty() ? cfg.camera : in.camera;
   CameraIntrinsics k;
@@ -192,29 +180,6 @@ CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const
     throw InputError("sequence '" + in.name + "': the camera file is for " + std::to_string(k.width) + "x" + std::to_string(k.height) +
                     " frames but the frames are " + std::to_string(frame_size.width) + "x" + std::to_string(frame_size.height));
   return k;
-}
-
-Vec3 resolveEndpoint(const Endpoint& e, const std::optional<mapping::GeoFrame>& geo, const char* what) {
-  if (e.enu) return *e.enu;
-  if (e.wgs84) {
-    if (!geo) throw InputError(std::string(what) + " is given in WGS84 but the telemetry has no geodetic positions and no --home was given");
-    return geo->toEnu(*e.wgs84);
-  }
-  throw InputError(std::string("no ") + what + " point: give --" + what + " E,N,U, --" + what + "-geo LAT,LON,ALT or a --mission file");
-}
-
-json cameraJson(const CameraIntrinsics& k) {
-  return {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
-          {"distortion", k.distortion}};
-}
-
-json endpointJson(const Vec3& p_W, const std::optional<mapping::GeoFrame>& geo) {
-  json j = {{"enu", planning::toJson(p_W)}};
-  if (geo) {
-    const mapping::Geodetic g = geo->toGeodetic(p_W);
-    j["wgs84"] = {{"lat", g.lat_deg}, {"lon", g.lon_deg}, {"alt", g.alt_m}, {"alt_ref", "home"}};
-  }
-  return j;
 }
 
 // The frames of a sequence, read one at a time (images in name order, or a video's frames).
@@ -273,41 +238,30 @@ class FrameSource {
 
 }  // namespace
 
-SequenceReport processSequence(const SequenceInput& in, const detect::Detector& detector, const RunConfig& cfg,
-                               const fs::path& out_dir, Progress* progress) {
-  SequenceReport report;
-  report.name = in.name;
-  // Temporary files of an earlier run that was killed before its renames: never outputs, remove.
-  if (fs::is_directory(out_dir))
-    for (const auto& e : fs::directory_iterator(out_dir)) {
-      const std::string f = e.path().filename().string();
-      if (!f.empty() && f[0] == '.' && f.find(".tmp.") != std::string::npos) fs::remove(e.path());
-    }
-
-  fs::path telemetry_source;
-  mapping::TelemetryTrack track = loadTrack(in, cfg, telemetry_source);
-  const std::optional<mapping::GeoFrame> geo = cfg.fixed_pose ? (cfg.home ? std::optional<mapping::GeoFrame>(mapping::GeoFrame(cfg.home->lat_deg, cfg.home->lon_deg, cfg.home->ground_abs_alt_m)) : std::nullopt)
-                                                              : mapping::geoFrameFor(track, cfg.home);
-  if (!cfg.fixed_pose) track.resolve(geo);
-
+// Step detectAndLift (run_steps.hpp): here beside the frame reader and the progress line.
+FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detector, const RunConfig& cfg,
+                         const SequencePoses& poses, SequenceReport& report, Progress* progress) {
   FrameSource frames(in);
   report.frames_total = frames.total();
   const double fps = cfg.video_fps > 0 ? cfg.video_fps : frames.fps();
+  const mapping::TelemetryTrack& track = poses.track;
+  const fs::path& telemetry_source = poses.source;
   const bool by_name = !frames.isVideo() && std::any_of(track.poses().begin(), track.poses().end(), [](const auto& p) { return !p.frame.empty(); });
   const bool srt = isSrt(telemetry_source);
 
-  json skipped = json::array();
+  FrameStage out(cfg.lift.ground_z, cfg.lift.max_range_m, cfg.coverage);
+  json& skipped = out.skipped;
   auto skip = [&](const std::string& frame, const std::string& why) {
     ++report.frames_skipped;
     skipped.push_back({{"frame", frame}, {"reason", why}});
     log::warn("{}: frame {} skipped: {}", in.name, frame, why);
   };
 
-  std::optional<mapping::ObstacleMapper> mapper;
-  std::optional<CameraIntrinsics> camera;
-  std::vector<Vec3> camera_positions;
-  std::vector<TrackRow> track_rows;  // track.csv / track.geojson
-  GroundCoverage coverage(cfg.lift.ground_z, cfg.lift.max_range_m, cfg.coverage);
+  std::optional<mapping::ObstacleMapper>& mapper = out.mapper;
+  std::optional<CameraIntrinsics>& camera = out.camera;
+  std::vector<Vec3>& camera_positions = out.camera_positions;
+  std::vector<TrackRow>& track_rows = out.track_rows;  // track.csv / track.geojson
+  GroundCoverage& coverage = out.coverage;
   mapping::FusionConfig fusion = cfg.fusion;
   fusion.threat = cfg.threat;
   auto poseOf = [&](int i) -> std::optional<mapping::FramePose> {
@@ -387,110 +341,34 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   if (report.frames_used == 0)
     throw InputError("sequence '" + in.name + "': no usable frame (" + std::to_string(report.frames_skipped) + " skipped" +
                     (skipped.empty() ? std::string() : ", first: " + skipped.front()["reason"].get<std::string>()) + ")");
+  out.keyframes = keys.toJson();
+  return out;
+}
 
-  // Fused obstacles, the map and the plan.
+// One sequence, as the named steps of run_steps.hpp.
+SequenceReport processSequence(const SequenceInput& in, const detect::Detector& detector, const RunConfig& cfg,
+                               const fs::path& out_dir, Progress* progress) {
+  SequenceReport report;
+  report.name = in.name;
+  removeStaleTemporaries(out_dir);
+  const SequencePoses poses = loadSequencePoses(in, cfg);
+  const FrameStage frames = detectAndLift(in, detector, cfg, poses, report, progress);
+
   auto t0 = Clock::now();
   if (progress) progress->stage("mapping");
-  const std::vector<mapping::FusedObstacle> fused = mapper->obstacles();
-  const std::vector<planning::Obstacle> obstacles = mapping::planningObstacles(fused);
-  report.obstacles = static_cast<int>(obstacles.size());
-  const Vec3 start = resolveEndpoint(cfg.start, geo, "start");
-  const Vec3 goal = resolveEndpoint(cfg.goal, geo, "goal");
-  std::vector<Vec3> points = camera_positions;
-  // Planning volume (README.md): cameras widen it horizontally only. Their altitude does not raise
-  // the ceiling, max(obstacle tops, start, goal) + bounds_margin_m; the floor is the ground.
-  for (Vec3& p : points) p.z() = cfg.lift.ground_z;
-  points.push_back(start);
-  points.push_back(goal);
-  // Planning keeps safety radius + k sigma from each estimate and its top's upper bound (mapping
-  // README "Uncertainty"); start and goal stay free (inflation reduced there, flagged).
-  const mapping::InflatedMap inflated = mapping::inflateForPlanning(fused, cfg.inflation, {start, goal}, cfg.safety_radius + cfg.map_margin_m);
-  for (std::size_t i = 0; i < fused.size(); ++i)
-    if (inflated.inflation[i].reduced)
-      log::warn("sequence '{}': obstacle {} is inflated by k = {:.2f} instead of {} sigma: the start or goal lies near it",
-                in.name, fused[i].obstacle.id, inflated.inflation[i].k, cfg.inflation.k_sigma);
-  const planning::Aabb bounds = mapping::mapBounds(inflated.obstacles, points, cfg.bounds_margin_m, cfg.lift.ground_z);
-  mapping::writeObstacleMap(obstacles, bounds, out_dir / "map.bt", cfg.map_resolution_m, cfg.threat);
-  const json obstacle_list = mapping::fusedObstaclesJson(fused, geo, &inflated.inflation);
-  writeFileAtomically(out_dir / "obstacles.json",
-                      json{{"format", "gapf.obstacles"}, {"version", 1}, {"sequence", in.name}, {"obstacles", obstacle_list}}.dump(2) + "\n");
+  const SequenceMap map = buildSequenceMap(in, cfg, poses, frames);
+  report.obstacles = static_cast<int>(map.obstacles.size());
+  writeMapFiles(in, cfg, map, out_dir);
   report.mapping_s += since(t0);
 
   t0 = Clock::now();
   if (progress) progress->stage("planning");
-  const planning::PrimitiveWorld world(bounds, inflated.obstacles, cfg.threat);
-  auto planner = planning::makePlanner(cfg.planner, cfg.planners);
-  double margin = cfg.map_margin_m;
-  if (margin > 0.0 && !(world.isFree(start, cfg.safety_radius + margin) && world.isFree(goal, cfg.safety_radius + margin))) {
-    log::warn("sequence '{}': the start or goal lies within the map margin ({} m) of a mapped obstacle: "
-              "planning with the safety radius alone", in.name, margin);
-    margin = 0.0;
-  }
-  const planning::PlanningProblem problem{&world, start, goal, cfg.safety_radius + margin, cfg.seed};
-  const planning::PlanResult result = planner->solve(problem, cfg.stop.make().withCancelFlag(interruptFlag()));
+  const SequencePlan plan = planSequence(cfg, map, in.name);
   report.planning_s = since(t0);
   throwIfInterrupted();  // a plan cut short by a signal is not a result
-  report.status = std::string(planning::toString(result.status));
 
-  const detect::ModelInfo& model = detector.info();
-  json doc = pathDocument({planner->name(), &cfg.planners, cfg.seed, cfg.safety_radius, endpointJson(start, geo),
-                           endpointJson(goal, geo), (goal - start).norm(), &result, false, cfg.timings});
-  doc.update(json{{"sequence",
-               {{"name", in.name},
-                {"input", (in.video.empty() ? in.frames_dir : in.video).string()},
-                {"frames_total", report.frames_total},
-                {"frames_used", report.frames_used},
-                {"frames_skipped", report.frames_skipped},
-                {"skipped", skipped},
-                {"frame_step", cfg.frame_step},
-                {"keyframes", keys.toJson()}}},
-              {"model",
-               {{"file", model.path.string()},
-                {"input_size", {model.input_size.width, model.input_size.height}},
-                {"classes", model.class_names},
-                {"class_map", cfg.class_map.empty() ? std::string("by name") : cfg.class_map.string()},
-                {"conf_threshold", cfg.detector.conf_threshold},
-                {"iou_threshold", cfg.detector.iou_threshold}}},
-              {"camera", cameraJson(*camera)},
-              {"telemetry", {{"source", telemetry_source.empty() ? std::string("fixed pose") : telemetry_source.string()}}},
-              {"map_margin_m", margin},
-              {"uncertainty",
-               {{"gps_sigma_m", cfg.fusion.uncertainty.pose.gps_sigma_m},
-                {"heading_sigma_deg", cfg.fusion.uncertainty.pose.heading_sigma_deg},
-                {"altitude_sigma_m", cfg.fusion.uncertainty.pose.altitude_sigma_m},
-                {"k_sigma", cfg.inflation.k_sigma},
-                {"top_upper_bound", cfg.inflation.use_top_bound},
-                {"reduced", static_cast<int>(std::count_if(inflated.inflation.begin(), inflated.inflation.end(), [](const auto& f) { return f.reduced; }))}}},
-              {"bounds", {{"min", planning::toJson(bounds.min)}, {"max", planning::toJson(bounds.max)}}}});
-  doc["telemetry"].update(telemetryJson(track, cfg.home, track_rows));
-  if (geo) {
-    doc["home"] = {{"lat", geo->originLat()}, {"lon", geo->originLon()}};
-    if (geo->groundAbsoluteAltitude()) doc["home"]["alt"] = *geo->groundAbsoluteAltitude();
-  }
-  {  // README "Coverage": a path over ground no used frame observed is not a success.
-    std::vector<Vec3> path_W;
-    for (const auto& w : result.path) path_W.push_back(w.p_W);
-    report.status = applyCoverage(doc, coverage, path_W, start, goal, report.frames_used, report.frames_skipped, cfg.coverage,
-                                  cfg.allow_unobserved);
-    if (report.status != planning::toString(result.status)) log::warn("sequence '{}': {}", in.name, doc["message"].get<std::string>());
-  }
-  doc["obstacles"] = obstacle_list;
-  if (cfg.timings) {
-    const double total = report.detect_s + report.mapping_s + report.planning_s;
-    doc["timing"] = {{"detect_s", report.detect_s}, {"mapping_s", report.mapping_s}, {"planning_s", report.planning_s},
-                     {"frames_per_second", total > 0 ? report.frames_used / total : 0.0}};
-  }
-  // Exports beside path.json (gapf export's formats), then path.json last: its presence marks
-  // the sequence complete.
-  if (!cfg.exports.empty()) {
-    const PathDocument exported = parsePathDocument(doc, (out_dir / "path.json").string());
-    for (const std::string& name : cfg.exports) {
-      const auto format = parseExportFormat(name);
-      exportPath(exported, *format, ExportConfig{}, out_dir / ("path" + std::string(defaultExtension(*format))));
-    }
-  }
-  writeTrackFiles(out_dir, track_rows, geo);
-  writeFileAtomically(out_dir / "path.json", doc.dump(2) + "\n");
+  const json doc = sequenceDocument(in, detector.info(), cfg, poses, frames, map, plan, report);
+  writeSequenceOutputs(doc, cfg, frames, poses, out_dir);
   if (progress) progress->done();
   return report;
 }

@@ -1,0 +1,199 @@
+// The steps of one `gapf run` sequence after the frame loop (run_steps.hpp); the frame loop,
+// detectAndLift, is in run.cpp beside the frame reader.
+#include "gapf/pipeline/run_steps.hpp"
+
+#include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
+#include "gapf/common/log.hpp"
+#include "gapf/mapping/json_adapter.hpp"
+#include "gapf/pipeline/batch_safety.hpp"
+#include "gapf/pipeline/export.hpp"
+#include "gapf/planning/json_adapter.hpp"
+#include "gapf/planning/planners.hpp"
+#include "path_document.hpp"
+
+#include <algorithm>
+
+namespace gapf::pipeline {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+Vec3 resolveEndpoint(const Endpoint& e, const std::optional<mapping::GeoFrame>& geo, const char* what) {
+  if (e.enu) return *e.enu;
+  if (e.wgs84) {
+    if (!geo) throw InputError(std::string(what) + " is given in WGS84 but the telemetry has no geodetic positions and no --home was given");
+    return geo->toEnu(*e.wgs84);
+  }
+  throw InputError(std::string("no ") + what + " point: give --" + what + " E,N,U, --" + what + "-geo LAT,LON,ALT or a --mission file");
+}
+
+json cameraJson(const CameraIntrinsics& k) {
+  return {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+          {"distortion", k.distortion}};
+}
+
+json endpointJson(const Vec3& p_W, const std::optional<mapping::GeoFrame>& geo) {
+  json j = {{"enu", planning::toJson(p_W)}};
+  if (geo) {
+    const mapping::Geodetic g = geo->toGeodetic(p_W);
+    j["wgs84"] = {{"lat", g.lat_deg}, {"lon", g.lon_deg}, {"alt", g.alt_m}, {"alt_ref", "home"}};
+  }
+  return j;
+}
+
+}  // namespace
+
+void removeStaleTemporaries(const fs::path& out_dir) {
+  if (!fs::is_directory(out_dir)) return;
+  for (const auto& e : fs::directory_iterator(out_dir)) {
+    const std::string f = e.path().filename().string();
+    if (!f.empty() && f[0] == '.' && f.find(".tmp.") != std::string::npos) fs::remove(e.path());
+  }
+}
+
+SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg) {
+  SequencePoses s;
+  if (cfg.fixed_pose) {
+    s.track = mapping::TelemetryTrack::fixed(*cfg.fixed_pose);
+    if (cfg.home) s.geo = mapping::GeoFrame(cfg.home->lat_deg, cfg.home->lon_deg, cfg.home->ground_abs_alt_m);
+    return s;
+  }
+  s.source = !cfg.telemetry.empty() ? cfg.telemetry : in.telemetry;
+  if (s.source.empty())
+    throw InputError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames); "
+                     "give --telemetry FILE or a fixed pose with --pose ALT,PITCH,HEADING");
+  if (!fs::is_regular_file(s.source)) throw InputError(s.source.string() + ": no such telemetry file");
+  s.track = loadTelemetryFile(s.source, TelemetrySettings{cfg.altitude_m, cfg.attitude});
+  s.geo = mapping::geoFrameFor(s.track, cfg.home);
+  s.track.resolve(s.geo);
+  return s;
+}
+
+SequenceMap buildSequenceMap(const SequenceInput& in, const RunConfig& cfg, const SequencePoses& poses,
+                             const FrameStage& frames) {
+  SequenceMap m;
+  m.fused = frames.mapper->obstacles();
+  m.obstacles = mapping::planningObstacles(m.fused);
+  m.start = resolveEndpoint(cfg.start, poses.geo, "start");
+  m.goal = resolveEndpoint(cfg.goal, poses.geo, "goal");
+  std::vector<Vec3> points = frames.camera_positions;
+  // Planning volume (README.md): cameras widen it horizontally only. Their altitude does not raise
+  // the ceiling, max(obstacle tops, start, goal) + bounds_margin_m; the floor is the ground.
+  for (Vec3& p : points) p.z() = cfg.lift.ground_z;
+  points.push_back(m.start);
+  points.push_back(m.goal);
+  // Planning keeps safety radius + k sigma from each estimate and its top's upper bound (mapping
+  // README "Uncertainty"); start and goal stay free (inflation reduced there, flagged).
+  m.inflated = mapping::inflateForPlanning(m.fused, cfg.inflation, {m.start, m.goal}, cfg.safety_radius + cfg.map_margin_m);
+  for (std::size_t i = 0; i < m.fused.size(); ++i)
+    if (m.inflated.inflation[i].reduced)
+      log::warn("sequence '{}': obstacle {} is inflated by k = {:.2f} instead of {} sigma: the start or goal lies near it",
+                in.name, m.fused[i].obstacle.id, m.inflated.inflation[i].k, cfg.inflation.k_sigma);
+  m.bounds = mapping::mapBounds(m.inflated.obstacles, points, cfg.bounds_margin_m, cfg.lift.ground_z);
+  m.obstacle_list = mapping::fusedObstaclesJson(m.fused, poses.geo, &m.inflated.inflation);
+  return m;
+}
+
+void writeMapFiles(const SequenceInput& in, const RunConfig& cfg, const SequenceMap& map, const fs::path& out_dir) {
+  mapping::writeObstacleMap(map.obstacles, map.bounds, out_dir / "map.bt", cfg.map_resolution_m, cfg.threat);
+  writeFileAtomically(out_dir / "obstacles.json",
+                      json{{"format", "gapf.obstacles"}, {"version", 1}, {"sequence", in.name}, {"obstacles", map.obstacle_list}}.dump(2) + "\n");
+}
+
+double planningMargin(const planning::PrimitiveWorld& world, const Vec3& start, const Vec3& goal, double safety_radius,
+                      double map_margin_m, const std::string& sequence) {
+  if (map_margin_m > 0.0 && !(world.isFree(start, safety_radius + map_margin_m) && world.isFree(goal, safety_radius + map_margin_m))) {
+    log::warn("sequence '{}': the start or goal lies within the map margin ({} m) of a mapped obstacle: "
+              "planning with the safety radius alone", sequence, map_margin_m);
+    return 0.0;
+  }
+  return map_margin_m;
+}
+
+SequencePlan planSequence(const RunConfig& cfg, const SequenceMap& map, const std::string& sequence) {
+  const planning::PrimitiveWorld world(map.bounds, map.inflated.obstacles, cfg.threat);
+  auto planner = planning::makePlanner(cfg.planner, cfg.planners);
+  SequencePlan plan;
+  plan.planner = planner->name();
+  plan.margin_m = planningMargin(world, map.start, map.goal, cfg.safety_radius, cfg.map_margin_m, sequence);
+  const planning::PlanningProblem problem{&world, map.start, map.goal, cfg.safety_radius + plan.margin_m, cfg.seed};
+  plan.result = planner->solve(problem, cfg.stop.make().withCancelFlag(interruptFlag()));
+  return plan;
+}
+
+json sequenceDocument(const SequenceInput& in, const detect::ModelInfo& model, const RunConfig& cfg, const SequencePoses& poses,
+                      const FrameStage& frames, const SequenceMap& map, const SequencePlan& plan, SequenceReport& report) {
+  const auto& geo = poses.geo;
+  const auto& inflated = map.inflated;
+  const auto& result = plan.result;
+  const Vec3& start = map.start;
+  const Vec3& goal = map.goal;
+  report.status = std::string(planning::toString(result.status));
+  json doc = pathDocument({plan.planner, &cfg.planners, cfg.seed, cfg.safety_radius, endpointJson(start, geo),
+                           endpointJson(goal, geo), (goal - start).norm(), &result, false, cfg.timings});
+  doc.update(json{{"sequence",
+               {{"name", in.name},
+                {"input", (in.video.empty() ? in.frames_dir : in.video).string()},
+                {"frames_total", report.frames_total},
+                {"frames_used", report.frames_used},
+                {"frames_skipped", report.frames_skipped},
+                {"skipped", frames.skipped},
+                {"frame_step", cfg.frame_step},
+                {"keyframes", frames.keyframes}}},
+              {"model",
+               {{"file", model.path.string()},
+                {"input_size", {model.input_size.width, model.input_size.height}},
+                {"classes", model.class_names},
+                {"class_map", cfg.class_map.empty() ? std::string("by name") : cfg.class_map.string()},
+                {"conf_threshold", cfg.detector.conf_threshold},
+                {"iou_threshold", cfg.detector.iou_threshold}}},
+              {"camera", cameraJson(*frames.camera)},
+              {"telemetry", {{"source", poses.source.empty() ? std::string("fixed pose") : poses.source.string()}}},
+              {"map_margin_m", plan.margin_m},
+              {"uncertainty",
+               {{"gps_sigma_m", cfg.fusion.uncertainty.pose.gps_sigma_m},
+                {"heading_sigma_deg", cfg.fusion.uncertainty.pose.heading_sigma_deg},
+                {"altitude_sigma_m", cfg.fusion.uncertainty.pose.altitude_sigma_m},
+                {"k_sigma", cfg.inflation.k_sigma},
+                {"top_upper_bound", cfg.inflation.use_top_bound},
+                {"reduced", static_cast<int>(std::count_if(inflated.inflation.begin(), inflated.inflation.end(), [](const auto& f) { return f.reduced; }))}}},
+              {"bounds", {{"min", planning::toJson(map.bounds.min)}, {"max", planning::toJson(map.bounds.max)}}}});
+  doc["telemetry"].update(telemetryJson(poses.track, cfg.home, frames.track_rows));
+  if (geo) {
+    doc["home"] = {{"lat", geo->originLat()}, {"lon", geo->originLon()}};
+    if (geo->groundAbsoluteAltitude()) doc["home"]["alt"] = *geo->groundAbsoluteAltitude();
+  }
+  {  // README "Coverage": a path over ground no used frame observed is not a success.
+    std::vector<Vec3> path_W;
+    for (const auto& w : result.path) path_W.push_back(w.p_W);
+    report.status = applyCoverage(doc, frames.coverage, path_W, start, goal, report.frames_used, report.frames_skipped, cfg.coverage,
+                                  cfg.allow_unobserved);
+    if (report.status != planning::toString(result.status)) log::warn("sequence '{}': {}", in.name, doc["message"].get<std::string>());
+  }
+  doc["obstacles"] = map.obstacle_list;
+  if (cfg.timings) {
+    const double total = report.detect_s + report.mapping_s + report.planning_s;
+    doc["timing"] = {{"detect_s", report.detect_s}, {"mapping_s", report.mapping_s}, {"planning_s", report.planning_s},
+                     {"frames_per_second", total > 0 ? report.frames_used / total : 0.0}};
+  }
+  return doc;
+}
+
+void writeSequenceOutputs(const json& doc, const RunConfig& cfg, const FrameStage& frames, const SequencePoses& poses,
+                          const fs::path& out_dir) {
+  // Exports beside path.json (gapf export's formats), then path.json last: its presence marks
+  // the sequence complete.
+  if (!cfg.exports.empty()) {
+    const PathDocument exported = parsePathDocument(doc, (out_dir / "path.json").string());
+    for (const std::string& name : cfg.exports) {
+      const auto format = parseExportFormat(name);
+      exportPath(exported, *format, ExportConfig{}, out_dir / ("path" + std::string(defaultExtension(*format))));
+    }
+  }
+  writeTrackFiles(out_dir, frames.track_rows, poses.geo);
+  writeFileAtomically(out_dir / "path.json", doc.dump(2) + "\n");
+}
+
+}  // namespace gapf::pipeline
