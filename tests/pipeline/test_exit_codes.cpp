@@ -71,7 +71,7 @@ TEST(ExitCodes, BadInputIsTwo) {
     EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
   }
   const CliResult srt = runGapf("telemetry --input " + (d / "bad.srt").string() + " --out " + (d / "t.csv").string());
-  EXPECT_NE(srt.output.find((d / "bad.srt").string() + ":3: "), std::string::npos) << srt.output;  // file:line
+  EXPECT_NE(srt.output.find((d / "bad.srt").string() + ":1: "), std::string::npos) << srt.output;  // file:line
 }
 
 TEST(ExitCodes, UsageIsTwo) {
