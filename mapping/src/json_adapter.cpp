@@ -121,7 +121,7 @@ CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source)
   }
   try {
     k.validate();
-  } catch (const InputError& e) {
+  } catch (const std::exception& e) {  // common's intrinsics checks
     fail(where, e.what());
   }
   return k;
@@ -269,9 +269,12 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
     const json& s = j.at("srt");
     const std::string w = where + ": srt";
     if (!s.is_object()) fail(w, "must be an object");
-    rejectUnknown(s, {"allow_truncated_last_block", "skip_no_fix"}, w);
+    rejectUnknown(s, {"allow_truncated_last_block", "skip_no_fix", "skip_bad_blocks", "altitude_m"}, w);
     read(s, "allow_truncated_last_block", c.srt.allow_truncated_last_block, w);
     read(s, "skip_no_fix", c.srt.skip_no_fix, w);
+    read(s, "skip_bad_blocks", c.srt.skip_bad_blocks, w);
+    c.srt.altitude_m = optNumber(s, "altitude_m", w);
+    if (c.srt.altitude_m && !(*c.srt.altitude_m >= 0.0)) fail(w, "\"altitude_m\" must be a height above the ground >= 0 m");
   }
   if (j.contains("resolve")) {
     const json& r = j.at("resolve");

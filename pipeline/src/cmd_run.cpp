@@ -2,6 +2,7 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
+#include "gapf/mapping/config.hpp"
 #include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
@@ -100,12 +101,27 @@ struct RunOptions {
   double k_sigma = mapping::InflationConfig{}.k_sigma;
   bool quiet = false, force = false, timings = true;
   bool allow_unobserved = false;
+  std::string config;                                // --config: a mapping configuration
+  bool gps_sigma_given = false, heading_sigma_given = false;  // over the configuration's
 };
+
+// --config F: mapping's settings (mapping/include/gapf/mapping/config.hpp, read by its JSON
+// adapter). The command line's options, where given, win over it.
+void applyMappingConfig(const mapping::MappingConfig& m, RunConfig& cfg) {
+  cfg.lift = m.lift;
+  cfg.fusion = m.fusion;
+  cfg.threat = m.fusion.threat;  // rho0, tau_floor of Eq. 7: the map's and the planner's
+  cfg.srt = m.srt;
+  cfg.resolve = m.resolve;
+  cfg.map_resolution_m = m.octomap_resolution_m;
+}
 
 int runCommand(const RunOptions& o) {
   // --quiet: no progress, no summary and no info logs (warnings and errors stay).
   if (o.quiet && log::level() < log::Level::Warn) log::setLevel(log::Level::Warn);
   RunConfig cfg;
+  checkFileOption(o.config, "--config");
+  if (!o.config.empty()) applyMappingConfig(mapping::loadMappingConfig(o.config), cfg);
   cfg.model = o.model;
   cfg.class_map = o.class_map;
   cfg.telemetry = o.telemetry;
@@ -132,8 +148,8 @@ int runCommand(const RunOptions& o) {
   if (!(o.gps_sigma >= 0.0)) throw InputError("--gps-sigma must be >= 0");
   if (!(o.heading_sigma >= 0.0)) throw InputError("--heading-sigma must be >= 0");
   if (!(o.k_sigma >= 0.0)) throw InputError("--k-sigma must be >= 0");
-  cfg.fusion.uncertainty.pose.gps_sigma_m = o.gps_sigma;
-  cfg.fusion.uncertainty.pose.heading_sigma_deg = o.heading_sigma;
+  if (o.config.empty() || o.gps_sigma_given) cfg.fusion.uncertainty.pose.gps_sigma_m = o.gps_sigma;
+  if (o.config.empty() || o.heading_sigma_given) cfg.fusion.uncertainty.pose.heading_sigma_deg = o.heading_sigma;
   cfg.inflation.k_sigma = o.k_sigma;
   cfg.timings = o.timings;
   cfg.allow_unobserved = o.allow_unobserved;
@@ -247,9 +263,11 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--map-margin", o->map_margin,
                   "Extra distance [m] the path keeps from mapped obstacles, on top of their uncertainty")
       ->capture_default_str()->check(finiteIn(0.0, 1000.0));
-  sub->add_option("--gps-sigma", o->gps_sigma, "Horizontal GPS error of the telemetry, 1 sigma per axis [m] (default: consumer DJI)")
+  sub->add_option("--config", o->config,
+                  "Mapping configuration JSON (lift, fusion, srt, attitude, resolve, octomap; README \"Mapping configuration\")");
+  auto* gps_sigma = sub->add_option("--gps-sigma", o->gps_sigma, "Horizontal GPS error of the telemetry, 1 sigma per axis [m] (default: consumer DJI)")
       ->capture_default_str()->check(finiteIn(0.0, 1000.0));
-  sub->add_option("--heading-sigma", o->heading_sigma, "Camera heading error of the telemetry, 1 sigma [deg] (default: consumer DJI)")
+  auto* heading_sigma = sub->add_option("--heading-sigma", o->heading_sigma, "Camera heading error of the telemetry, 1 sigma [deg] (default: consumer DJI)")
       ->capture_default_str()->check(finiteIn(0.0, 180.0));
   sub->add_option("--k-sigma", o->k_sigma, "The path keeps safety radius + k sigma from each obstacle's estimate")
       ->capture_default_str()->check(finiteIn(0.0, 100.0));
@@ -266,7 +284,11 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
                 "Accept a path over ground no frame observed, or a sequence with most frames skipped (README \"Coverage\")");
   sub->add_flag("--force", o->force, "Rerun sequences whose outputs are complete");
   sub->add_flag("!--no-timings", o->timings, "Leave seconds out of path.json, so that reruns are byte-identical");
-  sub->callback([o, &ctx] { ctx.exit_code = runCommand(*o); });
+  sub->callback([o, &ctx, gps_sigma, heading_sigma] {
+    o->gps_sigma_given = gps_sigma->count() > 0;
+    o->heading_sigma_given = heading_sigma->count() > 0;
+    ctx.exit_code = runCommand(*o);
+  });
 }
 
 }  // namespace gapf::pipeline

@@ -65,9 +65,9 @@ SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg) {
     throw InputError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames); "
                      "give --telemetry FILE or a fixed pose with --pose ALT,PITCH,HEADING");
   if (!fs::is_regular_file(s.source)) throw InputError(s.source.string() + ": no such telemetry file");
-  s.track = loadTelemetryFile(s.source, TelemetrySettings{cfg.altitude_m, cfg.attitude});
+  s.track = loadTelemetryFile(s.source, TelemetrySettings{cfg.altitude_m, cfg.attitude, cfg.srt});
   s.geo = mapping::geoFrameFor(s.track, cfg.home);
-  s.track.resolve(s.geo);
+  s.track.resolve(s.geo, cfg.resolve);
   return s;
 }
 

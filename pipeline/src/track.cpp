@@ -43,13 +43,13 @@ const Vec3& enu(const TrackRow& r) {
 mapping::TelemetryTrack loadTelemetryFile(const fs::path& file, const TelemetrySettings& s) {
   if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such telemetry file");
   if (text::lower(file.extension().string()) == ".srt") {
-    mapping::SrtConfig cfg;
-    cfg.altitude_m = s.altitude_m;
+    mapping::SrtConfig cfg = s.srt;
+    if (s.altitude_m) cfg.altitude_m = s.altitude_m;
     if (s.attitude) cfg.defaults = *s.attitude;
     return mapping::loadSrt(file, cfg);
   }
   if (s.altitude_m) throw InputError("--altitude applies to DJI SRT telemetry; " + file.string() + " is a pose file");
-  return mapping::loadPoseFile(file, s.attitude.value_or(mapping::AttitudeDefaults{}));
+  return mapping::loadPoseFile(file, s.attitude.value_or(s.srt.defaults));
 }
 
 json telemetryJson(const mapping::TelemetryTrack& track, const std::optional<mapping::HomePoint>& home,

@@ -1,6 +1,7 @@
 // Obstacle uncertainty (mapping/README.md, "Uncertainty"): the position covariance from the
 // pose-noise model and the spread of the views, the height interval, and the inflation the
 // planner uses.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/config.hpp"
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/mapping/json_adapter.hpp"
@@ -194,7 +195,7 @@ TEST(Uncertainty, TheMappingConfigCarriesThePoseNoiseModel) {
   try {
     parseMappingConfig(R"({"fusion": {"gps_sigma_m": -1}})", "mapping.json");
     FAIL() << "a negative sigma was accepted";
-  } catch (const std::invalid_argument& e) {
+  } catch (const gapf::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fusion.gps_sigma_m"), std::string::npos) << e.what();
   }
   EXPECT_THROW(ObstacleFuser(noiseOnly(-1.0, 0.0)), std::invalid_argument);

@@ -3,10 +3,12 @@
 //   {"lift": {...LiftConfig fields..., "default_height_m": {"tree": 8, ...}},
 //    "fusion": {...FusionConfig fields..., "rho0": 1, "tau_floor": 0.05},
 //    "attitude": {"heading_deg": 0, "pitch_deg": -90, "roll_deg": 0},
-//    "srt": {"allow_truncated_last_block": true, "skip_no_fix": true},
+//    "srt": {"allow_truncated_last_block": true, "skip_no_fix": true, "skip_bad_blocks": true,
+//            "altitude_m": 30},
 //    "resolve": {"heading_from_track": true, "track_min_displacement_m": 1},
 //    "octomap": {"resolution_m": 0.2}}
-// Every key optional; unknown keys are errors naming the file and the key.
+// Every key optional; unknown keys are errors naming the file and the key. `gapf run --config F`
+// loads it (README "Mapping configuration").
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/mapping/lifting.hpp"
 #include "gapf/mapping/telemetry.hpp"

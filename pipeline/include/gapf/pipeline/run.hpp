@@ -56,6 +56,8 @@ struct RunConfig {
   double video_fps = 0.0;  // 0 = the video's own rate (maps video frames to SRT time)
   std::optional<double> altitude_m;                   // --altitude: SRT height above ground, every frame
   std::optional<mapping::AttitudeDefaults> attitude;  // --pose beside --telemetry: the angles it lacks
+  mapping::SrtConfig srt{};            // --config's "srt" and "attitude" (the defaults' angles)
+  mapping::ResolveConfig resolve{};    // --config's "resolve": headings from the direction of flight
 
   Endpoint start, goal;
 

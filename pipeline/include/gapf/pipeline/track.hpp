@@ -26,6 +26,9 @@ struct TrackRow {
 struct TelemetrySettings {
   std::optional<double> altitude_m;                   // --altitude: height above ground for every frame (SRT)
   std::optional<mapping::AttitudeDefaults> attitude;  // --pose beside telemetry: the angles it lacks
+  // The rest of the SRT reader's settings and the default angles (gapf run --config's "srt" and
+  // "attitude"); altitude_m and attitude above win over its altitude_m and defaults.
+  mapping::SrtConfig srt{};
 };
 
 // A pose file (.jsonl/.json/.csv) or DJI SRT (.srt), by extension.
