@@ -6,6 +6,7 @@
 #include "gapf/mapping/json_adapter.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "pose_record.hpp"
+#include "text_util.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 
@@ -21,7 +22,13 @@ using nlohmann::json;
 
 namespace {
 
+// `where` is "file:line" (a pose file's JSON line: the error carries both), or a file with a
+// field path ("m.json: lift"), kept as the message's prefix.
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
+  const std::size_t colon = where.rfind(':');
+  if (colon != std::string::npos && colon + 1 < where.size() &&
+      where.find_first_not_of("0123456789", colon + 1) == std::string::npos)
+    throw detail::inputErrorAt(where, what);
   throw InputError(where + ": " + what);
 }
 

@@ -17,7 +17,7 @@ namespace {
 using detail::PoseRecord;
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw InputError(where + ": " + what);
+  throw detail::inputErrorAt(where, what);
 }
 
 std::vector<std::string> splitCsv(std::string_view line) {

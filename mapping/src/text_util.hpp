@@ -1,5 +1,7 @@
 #pragma once
 // Small text helpers shared by the telemetry readers. Private to gapf::mapping.
+#include "gapf/common/input_error.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -8,6 +10,16 @@
 #include <vector>
 
 namespace gapf::mapping::detail {
+
+// The readers name a place as "file:line" (text files) or "file": the error carries the file and
+// the line apart, and its message stays "<where>: <what>".
+inline InputError inputErrorAt(const std::string& where, const std::string& what) {
+  const std::size_t colon = where.rfind(':');
+  if (colon != std::string::npos && colon + 1 < where.size() &&
+      where.find_first_not_of("0123456789", colon + 1) == std::string::npos && where.size() - colon <= 10)
+    return InputError(what, {where.substr(0, colon), std::stoi(where.substr(colon + 1)), ""});
+  return InputError(what, {where, 0, ""});
+}
 
 inline std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);

@@ -37,3 +37,18 @@ TEST(MappingConfigSrt, SkipBadBlocksFalseMakesABrokenBlockFatal) {
     EXPECT_EQ(e.line(), 7);  // the line with the broken latitude
   }
 }
+
+// Pose files' errors carry the file and the line apart (CSV and JSON lines), the message as before.
+TEST(MappingConfigSrt, PoseFileErrorsCarryTheLine) {
+  for (const auto& [text, csv] : {std::pair<std::string, bool>{"frame,t,x,y,z\na.png,0,1,2,3\nb.png,1,1,x,3\n", true},
+                                  {"{\"frame\": \"a.png\", \"enu\": [1, 2, 3]}\n{\"frame\": \"b.png\"}\n", false}}) {
+    try {
+      parsePoseFile(text, "poses", csv);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const gapf::InputError& e) {
+      EXPECT_EQ(e.file(), "poses");
+      EXPECT_EQ(e.line(), csv ? 3 : 2);
+      EXPECT_EQ(std::string(e.what()).rfind("poses:" + std::to_string(csv ? 3 : 2) + ": ", 0), 0u) << e.what();
+    }
+  }
+}
