@@ -2,7 +2,9 @@
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
+#include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
+#include "gapf/pipeline/version.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -13,9 +15,11 @@ int main(int argc, char** argv) {
   using namespace gapf::pipeline;
   CLI::App app{"gapf: aerial frames to a safe UAV flight path (G-APF: APF-guided RRT + improved APF)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "gapf 0.1.0");
+  app.set_version_flag("--version", kGenerator);
   std::string log_level = "info";
-  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.parse_complete_callback([&] { gapf::log::setLevel(gapf::log::parseLevel(log_level)); });
 
   CommandContext ctx;
@@ -26,22 +30,23 @@ int main(int argc, char** argv) {
   addRunCommand(app, ctx);
   addTelemetryCommand(app, ctx);
 
+  // The one place where exceptions become exit codes (README "Exit codes"); subcommands throw.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (app.get_subcommands().empty() && dynamic_cast<const CLI::RequiredError*>(&e)) {
+      std::cerr << app.help();  // `gapf` alone: the usage, and exit 2
+      return 2;
+    }
     return app.exit(e) == 0 ? 0 : 2;
-  } catch (const gapf::OutputError& e) {
-    std::cerr << "gapf: error: " << e.what() << "\n";
-    return e.usage() ? 2 : 4;  // README "Exit codes": 4 = an output could not be written (disk full, I/O)
-  } catch (const UserError& e) {
-    std::cerr << "gapf: error: " << e.what() << "\n";
-    return 2;
+  } catch (const Interrupted& e) {
+    return 128 + e.signal();  // gapf run logged where it stopped: 130 (SIGINT) / 143 (SIGTERM)
   } catch (const gapf::InputError& e) {
     std::cerr << "gapf: error: " << e.what() << "\n";
     return 2;
-  } catch (const std::invalid_argument& e) {
+  } catch (const gapf::OutputError& e) {
     std::cerr << "gapf: error: " << e.what() << "\n";
-    return 2;
+    return e.usage() ? 2 : 4;  // 4 = an output could not be written (disk full, I/O)
   } catch (const std::exception& e) {
     std::cerr << "gapf: internal error: " << e.what() << "\n";
     return 3;

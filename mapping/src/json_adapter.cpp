@@ -1,10 +1,12 @@
 // The mapping module's one JSON adapter: camera files, pose-file JSON lines, mapping config.
 // Algorithms never see JSON.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/config.hpp"
 #include "gapf/mapping/json_adapter.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "pose_record.hpp"
+#include "text_util.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 
@@ -20,8 +22,14 @@ using nlohmann::json;
 
 namespace {
 
+// `where` is "file:line" (a pose file's JSON line: the error carries both), or a file with a
+// field path ("m.json: lift"), kept as the message's prefix.
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw std::invalid_argument(where + ": " + what);
+  const std::size_t colon = where.rfind(':');
+  if (colon != std::string::npos && colon + 1 < where.size() &&
+      where.find_first_not_of("0123456789", colon + 1) == std::string::npos)
+    throw detail::inputErrorAt(where, what);
+  throw InputError(where + ": " + what);
 }
 
 double number(const json& j, const char* key, const std::string& where) {
@@ -120,7 +128,7 @@ CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source)
   }
   try {
     k.validate();
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {  // common's intrinsics checks
     fail(where, e.what());
   }
   return k;
@@ -130,8 +138,8 @@ CameraIntrinsics loadCameraFile(const std::filesystem::path& path) {
   std::string text;
   try {
     text = readFile(path);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string("camera file: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string("camera file: ") + e.what());
   }
   return parseCameraJson(text, path.string());
 }
@@ -268,9 +276,12 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
     const json& s = j.at("srt");
     const std::string w = where + ": srt";
     if (!s.is_object()) fail(w, "must be an object");
-    rejectUnknown(s, {"allow_truncated_last_block", "skip_no_fix"}, w);
+    rejectUnknown(s, {"allow_truncated_last_block", "skip_no_fix", "skip_bad_blocks", "altitude_m"}, w);
     read(s, "allow_truncated_last_block", c.srt.allow_truncated_last_block, w);
     read(s, "skip_no_fix", c.srt.skip_no_fix, w);
+    read(s, "skip_bad_blocks", c.srt.skip_bad_blocks, w);
+    c.srt.altitude_m = optNumber(s, "altitude_m", w);
+    if (c.srt.altitude_m && !(*c.srt.altitude_m >= 0.0)) fail(w, "\"altitude_m\" must be a height above the ground >= 0 m");
   }
   if (j.contains("resolve")) {
     const json& r = j.at("resolve");
@@ -296,8 +307,8 @@ MappingConfig loadMappingConfig(const std::filesystem::path& path) {
   std::string text;
   try {
     text = readFile(path);
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(std::string("mapping config: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(std::string("mapping config: ") + e.what());
   }
   return parseMappingConfig(text, path.string());
 }
@@ -333,7 +344,7 @@ json fusedObstacleJson(const FusedObstacle& f, const std::optional<GeoFrame>& ge
 json fusedObstaclesJson(const std::vector<FusedObstacle>& fused, const std::optional<GeoFrame>& geo,
                         const std::vector<Inflation>* inflation) {
   if (inflation && inflation->size() != fused.size())
-    throw std::invalid_argument("fusedObstaclesJson: one inflation per obstacle expected");
+    throw InputError("fusedObstaclesJson: one inflation per obstacle expected");
   json a = json::array();
   for (std::size_t i = 0; i < fused.size(); ++i)
     a.push_back(fusedObstacleJson(fused[i], geo, inflation ? &(*inflation)[i] : nullptr));

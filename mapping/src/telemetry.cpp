@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
 
 #include "gapf/common/log.hpp"
@@ -67,20 +68,24 @@ TelemetryTrack::TelemetryTrack(std::string source, std::vector<FramePose> poses,
   if (has_time_) {
     for (std::size_t i = 1; i < poses_.size(); ++i) {
       if (!(poses_[i].t > poses_[i - 1].t))
-        throw std::invalid_argument(source_ + ":" + std::to_string(poses_[i].source_line) +
+        throw InputError(source_ + ":" + std::to_string(poses_[i].source_line) +
                                     ": time " + std::to_string(poses_[i].t) +
                                     " s is not after the previous entry's");
     }
+  }
+  for (std::size_t i = 0; i < poses_.size(); ++i) {
+    if (!poses_[i].frame.empty()) by_frame_.emplace(baseName(poses_[i].frame), i);  // keeps the first
+    by_index_.emplace(poses_[i].index, i);
   }
 }
 
 TelemetryTrack TelemetryTrack::fixed(const FixedPose& f) {
   if (!std::isfinite(f.altitude_m) || !(f.altitude_m > 0.0))
-    throw std::invalid_argument("fixed pose: altitude must be a positive number of metres");
+    throw InputError("fixed pose: altitude must be a positive number of metres");
   if (!std::isfinite(f.pitch_deg) || f.pitch_deg < -90.0 || f.pitch_deg > 90.0)
-    throw std::invalid_argument("fixed pose: pitch must be in [-90, 90] degrees");
+    throw InputError("fixed pose: pitch must be in [-90, 90] degrees");
   if (!std::isfinite(f.heading_deg) || !std::isfinite(f.roll_deg))
-    throw std::invalid_argument("fixed pose: heading and roll must be finite");
+    throw InputError("fixed pose: heading and roll must be finite");
   FramePose p;
   p.index = 0;
   p.p_W = Vec3(0.0, 0.0, f.altitude_m);
@@ -100,10 +105,9 @@ std::optional<FramePose> TelemetryTrack::findFrame(std::string_view name) const 
     p.frame = std::string(name);
     return p;
   }
-  const std::string want = baseName(name);
-  for (const auto& p : poses_)
-    if (!p.frame.empty() && baseName(p.frame) == want) return p;
-  return std::nullopt;
+  const auto it = by_frame_.find(baseName(name));
+  if (it == by_frame_.end()) return std::nullopt;
+  return poses_[it->second];
 }
 
 std::optional<FramePose> TelemetryTrack::findIndex(int index) const {
@@ -112,8 +116,7 @@ std::optional<FramePose> TelemetryTrack::findIndex(int index) const {
     p.index = index;
     return p;
   }
-  for (const auto& p : poses_)
-    if (p.index == index) return p;
+  if (const auto it = by_index_.find(index); it != by_index_.end()) return poses_[it->second];
   // A skipped SRT block between two good ones: interpolated (in time when it has one).
   const auto skipped = std::find_if(info.skipped.begin(), info.skipped.end(),
                                     [&](const SkippedBlock& b) { return b.number == index; });
@@ -158,7 +161,7 @@ std::optional<FramePose> TelemetryTrack::atTime(double t, double tolerance_s) co
 }
 
 std::optional<FramePose> TelemetryTrack::forVideoFrame(int i, double fps, double tolerance_s) const {
-  if (!(fps > 0.0)) throw std::invalid_argument("video frame rate must be positive");
+  if (!(fps > 0.0)) throw InputError("video frame rate must be positive");
   auto p = atTime(i / fps, tolerance_s);
   if (p) p->index = i;
   return p;
@@ -166,14 +169,14 @@ std::optional<FramePose> TelemetryTrack::forVideoFrame(int i, double fps, double
 
 FramePose TelemetryTrack::frame(std::string_view name) const {
   if (auto p = findFrame(name)) return *p;
-  throw std::invalid_argument(source_ + ": no pose for frame \"" + std::string(name) + "\"");
+  throw InputError(source_ + ": no pose for frame \"" + std::string(name) + "\"");
 }
 
 FramePose TelemetryTrack::videoFrame(int i, double fps) const {
   if (!has_time_ && !fixed_)
-    throw std::invalid_argument(source_ + ": has no times, so video frames cannot be matched to it");
+    throw InputError(source_ + ": has no times, so video frames cannot be matched to it");
   if (auto p = forVideoFrame(i, fps)) return *p;
-  throw std::invalid_argument(source_ + ": no pose for video frame " + std::to_string(i) + " (t = " +
+  throw InputError(source_ + ": no pose for video frame " + std::to_string(i) + " (t = " +
                               std::to_string(i / fps) + " s is outside the telemetry's time span)");
 }
 
@@ -181,14 +184,14 @@ void TelemetryTrack::resolve(const std::optional<GeoFrame>& geo, const ResolveCo
   for (auto& p : poses_) {
     if (p.p_W) continue;
     if (!p.geodetic)
-      throw std::invalid_argument(source_ + ":" + std::to_string(p.source_line) + ": pose has no position");
+      throw InputError(source_ + ":" + std::to_string(p.source_line) + ": pose has no position");
     if (!geo)
-      throw std::invalid_argument(source_ + ":" + std::to_string(p.source_line) +
+      throw InputError(source_ + ":" + std::to_string(p.source_line) +
                                   ": geodetic position but no geodetic origin for W");
     try {
       p.p_W = geo->toEnu(*p.geodetic);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(source_ + ":" + std::to_string(p.source_line) + ": " + e.what());
+    } catch (const InputError& e) {
+      throw InputError(source_ + ":" + std::to_string(p.source_line) + ": " + e.what());
     }
   }
   if (!cfg.heading_from_track || fixed_) return;
@@ -254,14 +257,13 @@ std::string groundReference(const TelemetryTrack& track, const std::optional<Hom
 
 Transform cameraPoseOf(const FramePose& pose) {
   if (!pose.p_W)
-    throw std::invalid_argument("pose of frame " + (pose.frame.empty() ? std::to_string(pose.index) : pose.frame) +
+    throw std::logic_error("pose of frame " + (pose.frame.empty() ? std::to_string(pose.index) : pose.frame) +
                                 " has no ENU position (resolve the telemetry first)");
   return cameraPose(*pose.p_W, pose.heading_deg, pose.pitch_deg, pose.roll_deg);
 }
 
-namespace {
-std::vector<double> numberList(std::string_view text, std::string_view what, std::size_t lo, std::size_t hi,
-                               const char* form) {
+std::vector<double> parseNumberList(std::string_view text, std::string_view what, std::size_t lo, std::size_t hi,
+                                    std::string_view form) {
   std::vector<double> v;
   std::size_t start = 0;
   while (true) {
@@ -269,42 +271,56 @@ std::vector<double> numberList(std::string_view text, std::string_view what, std
     const std::string_view part = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     auto x = detail::parseDouble(part);
     if (!x)
-      throw std::invalid_argument(std::string(what) + ": \"" + std::string(detail::trim(part)) +
-                                  "\" is not a number (expected " + form + ")");
+      throw InputError("\"" + std::string(detail::trim(part)) + "\" is not a number (expected " + std::string(form) + ")",
+                       {std::string(what), 0, ""});
+    if (!(std::abs(*x) <= 1e6))
+      throw InputError("\"" + std::string(detail::trim(part)) + "\" is out of range (|value| <= 1e6)", {std::string(what), 0, ""});
     v.push_back(*x);
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
   if (v.size() < lo || v.size() > hi)
-    throw std::invalid_argument(std::string(what) + ": expected " + form + ", got " + std::to_string(v.size()) + " numbers");
+    throw InputError("expected " + std::string(form) + ", got " + std::to_string(v.size()) + " numbers", {std::string(what), 0, ""});
   return v;
 }
-}  // namespace
 
 FixedPose parseFixedPose(std::string_view text, std::string_view what) {
-  const auto v = numberList(text, what, 3, 4, "ALT,PITCH,HEADING[,ROLL]");
+  const auto v = parseNumberList(text, what, 1, 4, "ALT[,PITCH[,HEADING[,ROLL]]]");
   FixedPose f;
   f.altitude_m = v[0];
-  f.pitch_deg = v[1];
-  f.heading_deg = v[2];
+  if (v.size() > 1) f.pitch_deg = v[1];
+  if (v.size() > 2) f.heading_deg = v[2];
   if (v.size() > 3) f.roll_deg = v[3];
+  if (std::abs(f.heading_deg) > 360.0) throw InputError("heading must be in [-360, 360] degrees", {std::string(what), 0, ""});
   try {
     (void)TelemetryTrack::fixed(f);  // validates
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string(what) + ": " + e.what());
+  } catch (const InputError& e) {
+    throw InputError(e.what(), {std::string(what), 0, ""});
   }
   return f;
 }
 
 HomePoint parseHomePoint(std::string_view text, std::string_view what) {
-  const auto v = numberList(text, what, 2, 3, "LAT,LON[,ALT]");
+  const auto v = parseNumberList(text, what, 2, 3, "LAT,LON[,ALT]");
   if (std::abs(v[0]) > 90.0 || std::abs(v[1]) > 180.0)
-    throw std::invalid_argument(std::string(what) + ": latitude/longitude out of range");
+    throw InputError("latitude/longitude out of range", {std::string(what), 0, ""});
   HomePoint h;
   h.lat_deg = v[0];
   h.lon_deg = v[1];
   if (v.size() > 2) h.ground_abs_alt_m = v[2];
   return h;
+}
+
+Geodetic parseGeodetic(std::string_view text, std::string_view what) {
+  const auto v = parseNumberList(text, what, 3, 3, "LAT,LON,ALT");
+  if (std::abs(v[0]) > 90.0 || std::abs(v[1]) > 180.0)
+    throw InputError("latitude must be in [-90, 90] and longitude in [-180, 180]", {std::string(what), 0, ""});
+  return {v[0], v[1], v[2], AltitudeRef::RelativeToHome};
+}
+
+Vec3 parseEnu(std::string_view text, std::string_view what) {
+  const auto v = parseNumberList(text, what, 3, 3, "E,N,U");
+  return {v[0], v[1], v[2]};
 }
 
 }  // namespace gapf::mapping

@@ -1,10 +1,12 @@
 // gapf plan: one scenario world -> one path.json.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
+#include "path_document.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -35,23 +37,12 @@ int runPlan(const PlanOptions& opt) {
   const planning::PlanResult result = planner->solve(scenario.problem(*world), scenario.stop.make());
 
   if (result.status == planning::PlanStatus::InvalidStart || result.status == planning::PlanStatus::InvalidGoal)
-    throw UserError(opt.scenario + ": " + result.message);
+    throw InputError(opt.scenario + ": " + result.message);
 
-  nlohmann::json doc = {{"format", planning::kPathFormat},
-                        {"version", planning::kPathVersion},
-                        {"generator", "gapf 0.1.0"},
-                        {"scenario", {{"name", scenario.name}, {"file", opt.scenario}}},
-                        {"planner", {{"name", planner->name()}, {"parameters", planning::plannerConfigJson(planner->name(), scenario.planners)}}},
-                        {"seed", scenario.seed},
-                        {"safety_radius_m", scenario.safety_radius},
-                        {"start", {{"enu", planning::toJson(scenario.start_W)}}},
-                        {"goal", {{"enu", planning::toJson(scenario.goal_W)}}},
-                        {"straight_line_m", (scenario.goal_W - scenario.start_W).norm()}};
-  doc.update(planning::planResultJson(result, opt.tree));
-  if (!opt.timings) {
-    doc["statistics"].erase("stage_seconds");
-    doc["statistics"].erase("total_seconds");
-  }
+  nlohmann::json doc = pathDocument({planner->name(), &scenario.planners, scenario.seed, scenario.safety_radius,
+                                      {{"enu", planning::toJson(scenario.start_W)}}, {{"enu", planning::toJson(scenario.goal_W)}},
+                                      (scenario.goal_W - scenario.start_W).norm(), &result, opt.tree, opt.timings});
+  doc["scenario"] = {{"name", scenario.name}, {"file", opt.scenario}};
   if (const auto* prim = dynamic_cast<const planning::PrimitiveWorld*>(world.get())) {
     nlohmann::json obstacles = nlohmann::json::array();
     for (size_t i = 0; i < prim->obstacles().size(); ++i)

@@ -1,5 +1,6 @@
 // gapf telemetry: parse a pose file or DJI SRT alone and write its camera track (CSV, GeoJSON or
 // KML), so that users can check the telemetry before they trust a map.
+#include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/track.hpp"
@@ -14,26 +15,6 @@ struct TelemetryOptions {
   std::optional<double> altitude;
 };
 
-std::vector<double> numberList(const std::string& text, const std::string& option, std::size_t lo, std::size_t hi) {
-  std::vector<double> v;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    try {
-      std::size_t used = 0;
-      v.push_back(std::stod(part, &used));
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw UserError(option + ": '" + part + "' is not a number");
-    }
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  if (v.size() < lo || v.size() > hi) throw UserError(option + ": expected " + std::to_string(lo) + " to " + std::to_string(hi) + " numbers");
-  return v;
-}
-
 int telemetryCommand(const TelemetryOptions& o) {
   std::string format = o.format;
   if (format.empty()) {
@@ -42,17 +23,13 @@ int telemetryCommand(const TelemetryOptions& o) {
     if (format != "geojson" && format != "kml" && format != "json") format = "csv";
     if (format == "json") format = "geojson";
   }
-  if (format != "csv" && format != "geojson" && format != "kml") throw UserError("--format must be csv, geojson or kml, got '" + format + "'");
+  if (format != "csv" && format != "geojson" && format != "kml") throw InputError("--format must be csv, geojson or kml, got '" + format + "'");
   TelemetrySettings settings;
   settings.altitude_m = o.altitude;
-  if (o.altitude && !(*o.altitude >= 0.0)) throw UserError("--altitude must be a height above the ground >= 0 m");
+  if (o.altitude && !(*o.altitude >= 0.0)) throw InputError("--altitude must be a height above the ground >= 0 m");
   if (!o.pose.empty()) {
-    const auto v = numberList(o.pose, "--pose", 2, 3);  // ALT,PITCH[,HEADING]: ALT unused here
-    mapping::AttitudeDefaults a;
-    a.pitch_deg = v[1];
-    if (v.size() > 2) a.heading_deg = v[2];
-    a.given = true;
-    settings.attitude = a;
+    const mapping::FixedPose p = mapping::parseFixedPose(o.pose, "--pose");  // ALT unused here
+    settings.attitude = mapping::AttitudeDefaults{p.heading_deg, p.pitch_deg, p.roll_deg, true};
   }
   std::optional<mapping::HomePoint> home;
   if (!o.home.empty()) home = mapping::parseHomePoint(o.home, "--home");
@@ -85,7 +62,7 @@ void addTelemetryCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--format", o->format, "csv|geojson|kml (default: from --out's extension, else csv)");
   sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");
   sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every block (SRT without altitudes)");
-  sub->add_option("--pose", o->pose, "ALT,PITCH[,HEADING]: the angles the telemetry lacks (ALT unused)");
+  sub->add_option("--pose", o->pose, "ALT[,PITCH[,HEADING[,ROLL]]]: the angles the telemetry lacks (ALT unused)");
   sub->callback([o, &ctx] { ctx.exit_code = telemetryCommand(*o); });
 }
 
