@@ -2,6 +2,7 @@
 // OpenCV 4.6, and its boxes against an independent reference decode of the same tensor.
 // GAPF_DETECT_MODEL=<path.onnx> runs the same checks on another stock-layout export.
 #include "gapf/detect/detector.hpp"
+#include "gapf/scene/synthetic_frame.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -23,28 +24,14 @@ fs::path modelPath() {
   return fs::path(GAPF_SOURCE_DIR) / "models" / "gapf-yolov8n.onnx";
 }
 
-#define REQUIRE_MODEL()                                                                      \
-  if (!fs::exists(modelPath()))                                                              \
-  GTEST_SKIP() << "bundled model " << modelPath()                                            \
-               << " not present yet (models/ trains and exports it); nothing to test"
+// The model is part of the repository: its absence is a broken checkout, not a reason to skip.
+class BundledModel : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_TRUE(fs::exists(modelPath())) << "bundled model " << modelPath() << " is missing"; }
+};
 
-// A seeded synthetic aerial-looking frame: textured ground, boxes, discs, thin bars.
-cv::Mat syntheticFrame(cv::Size size, std::uint64_t seed) {
-  cv::RNG rng(seed);
-  cv::Mat f(size, CV_8UC3);
-  rng.fill(f, cv::RNG::NORMAL, cv::Scalar(70, 110, 80), cv::Scalar(18, 18, 18));
-  for (int k = 0; k < 8; ++k) {
-    const cv::Point p(rng.uniform(0, size.width), rng.uniform(0, size.height));
-    cv::rectangle(f, p, p + cv::Point(rng.uniform(40, 160), rng.uniform(40, 160)),
-                  cv::Scalar(rng.uniform(90, 200), rng.uniform(90, 200), rng.uniform(90, 200)), cv::FILLED);
-    cv::circle(f, {rng.uniform(0, size.width), rng.uniform(0, size.height)}, rng.uniform(15, 60),
-               cv::Scalar(30, rng.uniform(90, 150), 40), cv::FILLED);
-    const int x = rng.uniform(0, size.width);
-    cv::line(f, {x, rng.uniform(0, size.height)}, {x + rng.uniform(-5, 5), rng.uniform(0, size.height)},
-             cv::Scalar(50, 50, 50), 4);
-  }
-  return f;
-}
+// Seeded synthetic frames in gapf::scene's default style (with pole bars).
+using gapf::scene::syntheticFrame;
 
 struct RefDet {
   double x1, y1, x2, y2, score;
@@ -131,8 +118,7 @@ double thresholdForCount(const cv::Mat& raw, int nc, int count) {
 
 }  // namespace
 
-TEST(BundledModel, LoadsThroughThePublicApiOnOpenCv46) {
-  REQUIRE_MODEL();
+TEST_F(BundledModel, LoadsThroughThePublicApiOnOpenCv46) {
   Detector d(modelPath());
   const auto& info = d.info();
   EXPECT_TRUE(info.cut) << "a stock export has the decode head, which must be cut for OpenCV 4.6";
@@ -153,8 +139,7 @@ TEST(BundledModel, LoadsThroughThePublicApiOnOpenCv46) {
   }
 }
 
-TEST(BundledModel, BoxesEqualAnIndependentReferenceDecode) {
-  REQUIRE_MODEL();
+TEST_F(BundledModel, BoxesEqualAnIndependentReferenceDecode) {
   for (std::uint64_t seed : {11u, 12u, 13u}) {
     const cv::Size frame_size = seed == 12 ? cv::Size(720, 1280) : cv::Size(1280, 720);
     const cv::Mat frame = syntheticFrame(frame_size, seed);

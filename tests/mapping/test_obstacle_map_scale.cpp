@@ -6,6 +6,7 @@
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "gapf/planning/voxel_world.hpp"
+#include "gapf/scene/scatter_world.hpp"
 
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
@@ -26,48 +27,6 @@ namespace {
 
 double uniform(std::mt19937_64& rng, double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
 
-// Trees (crowns), poles, signs and buildings scattered over the box.
-std::vector<gp::Obstacle> kilometreWorld(int count, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::vector<gp::Obstacle> out;
-  for (int i = 0; i < count; ++i) {
-    gp::Obstacle o;
-    o.id = "K" + std::to_string(i);
-    o.confidence = uniform(rng, 0.5, 0.99);
-    const double x = uniform(rng, 20, 980), y = uniform(rng, 20, 980);
-    switch (i % 4) {
-      case 0:
-        o.shape = gp::Shape::Sphere;
-        o.cls = ObstacleClass::Tree;
-        o.radius = uniform(rng, 1.5, 4.0);
-        o.p_W = Vec3(x, y, uniform(rng, 5.0, 14.0));
-        break;
-      case 1:
-        o.shape = gp::Shape::Column;
-        o.cls = ObstacleClass::Pole;
-        o.radius = uniform(rng, 0.15, 0.35);
-        o.height = uniform(rng, 6.0, 14.0);
-        o.p_W = Vec3(x, y, 0.0);
-        break;
-      case 2:
-        o.shape = gp::Shape::Column;
-        o.cls = ObstacleClass::Sign;
-        o.radius = uniform(rng, 0.4, 0.8);
-        o.height = uniform(rng, 2.0, 4.0);
-        o.p_W = Vec3(x, y, 0.0);
-        break;
-      default: {
-        o.shape = gp::Shape::Box;
-        o.cls = ObstacleClass::Building;
-        o.half_extents = Vec3(uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 12.0));
-        o.p_W = Vec3(x, y, o.half_extents.z());
-      }
-    }
-    out.push_back(o);
-  }
-  return out;
-}
-
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -77,7 +36,7 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
   const double res = 0.2, radius = 0.3;
   const gp::Aabb box{Vec3(0, 0, 0), Vec3(1000, 1000, 120)};
-  const std::vector<gp::Obstacle> obstacles = kilometreWorld(200, 2026);
+  const std::vector<gp::Obstacle> obstacles = scene::scatterWorld(200, 1000.0, 2026, "K");
   const fs::path dir = fs::path(::testing::TempDir()) / "gapf_map_scale";
   fs::remove_all(dir);
   const fs::path bt = dir / "map.bt";

@@ -9,8 +9,7 @@
 #include <algorithm>
 
 #include "gapf_cli.hpp"
-#include "independent_checker.hpp"
-#include "scene_truth.hpp"
+#include "sample_run.hpp"
 
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/fusion.hpp"
@@ -42,7 +41,7 @@ using gapf::testing::slurp;
 namespace {
 
 const fs::path kModel320 = fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n-320.onnx";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
+using gapf::testing::kMission;
 const std::string kRender = std::string(GAPF_BINARY_DIR) + "/tools/scene/gapf-render";
 
 mapping::FramePose poseAt(const Vec3& p_W, double heading_deg = 45.0, double pitch_deg = -70.0) {
@@ -274,19 +273,6 @@ TEST(KeyframeVideo, GrabbedVideoGivesTheSameObstaclesAsItsFramesAsImages) {
 
 namespace {
 
-// Ids of the ground-truth objects with a box in at least one frame: those in the camera's view.
-std::set<std::string> objectsInView(const fs::path& seq) {
-  std::set<std::string> ids;
-  std::ifstream in(seq / "gt_boxes.jsonl");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const json frame = json::parse(line);
-    for (const auto& b : frame.at("boxes")) ids.insert(b.at("id").get<std::string>());
-  }
-  return ids;
-}
-
 struct Figures {
   int frames_total = 0, detected = 0, found = 0, in_view = 0;
   double wall_s = 0, recall = 0, median_error_m = 1e9, clearance_m = -1;
@@ -315,44 +301,14 @@ Figures runAndScore(const fs::path& seq, const fs::path& out, const std::string&
   f.detected = path["sequence"]["frames_used"];
   f.status = path["status"];
   const auto truth = gapf::testing::sceneGroundTruth(seq);
-  const auto in_view = objectsInView(seq);
-  f.in_view = static_cast<int>(in_view.size());
   const json fused = json::parse(slurp(seq_out / "obstacles.json")).at("obstacles");
-  std::vector<bool> used(fused.size(), false);
-  std::vector<double> errors;
-  for (const std::string& id : in_view) {
-    const planning::Obstacle& gt = truth.at(id);
-    double best = 1e9;
-    int best_i = -1;
-    for (size_t i = 0; i < fused.size(); ++i) {
-      if (used[i] || fused[i]["class"] != std::string(toString(gt.cls))) continue;
-      const auto p = fused[i].contains("center") ? fused[i]["center"].get<std::vector<double>>() : fused[i]["base"].get<std::vector<double>>();
-      const double d = (Eigen::Vector2d(p[0], p[1]) - gt.p_W.head<2>()).norm();
-      if (d < best) {
-        best = d;
-        best_i = static_cast<int>(i);
-      }
-    }
-    const double gate = std::max(3.0, gt.shape == planning::Shape::Box ? gt.half_extents.head<2>().norm() : gt.radius);
-    if (best_i >= 0 && best <= gate) {
-      used[static_cast<size_t>(best_i)] = true;
-      ++f.found;
-      errors.push_back(best);
-    }
-  }
-  std::sort(errors.begin(), errors.end());
-  f.recall = in_view.empty() ? 0.0 : double(f.found) / double(in_view.size());
-  if (!errors.empty()) f.median_error_m = errors[errors.size() / 2];
-  std::vector<planning::Obstacle> world;
-  for (const auto& [id, o] : truth) world.push_back(o);
-  std::vector<planning::Waypoint> waypoints;
-  for (const auto& w : path["waypoints"]) {
-    const auto p = w["enu"].get<std::vector<double>>();
-    waypoints.push_back({Vec3(p[0], p[1], p[2]), planning::Stage::Iapf});
-  }
-  const auto b = path["bounds"];
-  const planning::Aabb bounds{Vec3(b["min"][0], b["min"][1], b["min"][2]), Vec3(b["max"][0], b["max"][1], b["max"][2])};
-  const auto check = gapf::testing::checkPath(world, bounds, waypoints, path["safety_radius_m"].get<double>());
+  const auto score = gapf::testing::scoreRecall(truth, gapf::testing::objectsInView(seq), fused, 3.0);
+  f.in_view = static_cast<int>(score.in_view);
+  f.found = score.found;
+  f.recall = score.recall;
+  f.median_error_m = score.median_error_m;
+  const auto waypoints = gapf::testing::waypointsOf(path);
+  const auto check = gapf::testing::checkAgainstTruth(truth, path);
   f.clearance_m = waypoints.empty() ? -1.0 : check.min_clearance;
   f.path_clear = !waypoints.empty() && check.ok;
   return f;

@@ -5,8 +5,7 @@
 // true world; peak RSS and frames per second (detect / mapping / planning) printed.
 // GAPF_REAL_SCALE_DIR may name an already rendered sample (while developing; CI renders it).
 #include "gapf_cli.hpp"
-#include "independent_checker.hpp"
-#include "scene_truth.hpp"
+#include "sample_run.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -28,8 +27,7 @@ using namespace gapf;
 
 namespace {
 
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+using gapf::testing::kModel;
 const std::string kRender = std::string(GAPF_BINARY_DIR) + "/tools/scene/gapf-render";
 const std::string kGapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
 
@@ -57,7 +55,6 @@ Measured runMeasured(const std::string& command, const fs::path& log) {
   return r;
 }
 
-Vec3 vec(const json& a) { return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); }
 
 }  // namespace
 
@@ -99,53 +96,16 @@ TEST(RealScaleSample, EndToEndAgainstItsTruth) {
 
   // Recall of the true obstacles in view (a ground-truth box in some frame), fused position error.
   const auto truth = gapf::testing::sceneGroundTruth(sample / "truth");
-  std::set<std::string> in_view;
-  {
-    std::ifstream in(sample / "truth/gt_boxes.jsonl");
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;
-      const json frame = json::parse(line);
-      for (const auto& b : frame.at("boxes")) in_view.insert(b.at("id").get<std::string>());
-    }
-  }
   const json& fused = path["obstacles"];
-  std::vector<bool> used(fused.size(), false);
-  std::vector<double> errors;
-  int found = 0;
-  for (const std::string& id : in_view) {
-    const planning::Obstacle& gt = truth.at(id);
-    double best = 1e9;
-    int best_i = -1;
-    for (std::size_t i = 0; i < fused.size(); ++i) {
-      if (used[i] || fused[i]["class"] != std::string(toString(gt.cls))) continue;
-      const Vec3 p = vec(fused[i].contains("center") ? fused[i]["center"] : fused[i]["base"]);
-      const double d = (p.head<2>() - gt.p_W.head<2>()).norm();
-      if (d < best) best = d, best_i = static_cast<int>(i);
-    }
-    // Matched within 4 m (the noise moves everything: 2 sigma of the pose error) or the object's size.
-    const double gate = std::max(4.0, gt.shape == planning::Shape::Box ? gt.half_extents.head<2>().norm() : gt.radius);
-    if (best_i >= 0 && best <= gate) {
-      used[static_cast<std::size_t>(best_i)] = true;
-      ++found;
-      errors.push_back(best);
-    }
-  }
-  std::sort(errors.begin(), errors.end());
-  const double recall = in_view.empty() ? 0.0 : double(found) / in_view.size();
-  const double median = errors.empty() ? 1e9 : errors[errors.size() / 2];
+  // Matched within 4 m (the noise moves everything: 2 sigma of the pose error) or the object's size.
+  const auto score = gapf::testing::scoreRecall(truth, gapf::testing::objectsInView(sample / "truth"), fused, 4.0);
   std::printf("[ figures  ] real-scale: %d of %zu objects in view found (recall %.2f), %zu fused obstacles, median position error %.2f m\n",
-              found, in_view.size(), recall, fused.size(), median);
-  EXPECT_GE(recall, 0.85);
-  EXPECT_LE(median, 2.0);
+              score.found, score.in_view, score.recall, fused.size(), score.median_error_m);
+  EXPECT_GE(score.recall, 0.85);
+  EXPECT_LE(score.median_error_m, 2.0);
 
   // The path against the true world, by the independent checker.
-  std::vector<planning::Obstacle> world;
-  for (const auto& [id, o] : truth) world.push_back(o);
-  std::vector<planning::Waypoint> waypoints;
-  for (const auto& w : path["waypoints"]) waypoints.push_back({vec(w["enu"]), planning::Stage::Iapf});
-  const planning::Aabb bounds{vec(path["bounds"]["min"]), vec(path["bounds"]["max"])};
-  const auto check = gapf::testing::checkPath(world, bounds, waypoints, path["safety_radius_m"].get<double>(), 0.05);
+  const auto check = gapf::testing::checkAgainstTruth(truth, path, 0.05);
   std::printf("[ figures  ] real-scale path: %s, %.1f m (straight %.1f m), clearance to the true world %.2f m\n",
               path["status"].get<std::string>().c_str(), path["length_m"].get<double>(), path["straight_line_m"].get<double>(),
               check.min_clearance);

@@ -3,8 +3,11 @@
 #include "gapf_cli.hpp"
 #include "independent_checker.hpp"
 #include "mini_schema.hpp"
+#include "quoted_figure.hpp"
+#include "sample_run.hpp"
 #include "scene_truth.hpp"
 
+#include "gapf/pipeline/export.hpp"
 #include "gapf/planning/obstacle.hpp"
 
 #include <gtest/gtest.h>
@@ -33,64 +36,23 @@ using namespace gapf;
 
 namespace {
 
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
-// The bundled model (GAPF_TEST_MODEL may point elsewhere while developing a new model).
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
 const std::string kGapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
 
 using gapf::testing::CliResult;
+using gapf::testing::kMission;
+using gapf::testing::kModel;
+using gapf::testing::kSample;
+using gapf::testing::readJson;
 using gapf::testing::runGapf;
 using gapf::testing::slurp;
 
-json readJson(const fs::path& p) { return json::parse(slurp(p)); }
-
-// Ids of the ground-truth objects with a box in at least one frame: the ones in the camera's view.
-std::set<std::string> objectsInView(const fs::path& seq) {
-  std::set<std::string> ids;
-  std::ifstream in(seq / "gt_boxes.jsonl");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const json frame = json::parse(line);  // named: a range-for over a temporary's member dangles
-    for (const auto& b : frame.at("boxes")) ids.insert(b.at("id").get<std::string>());
-  }
-  return ids;
-}
-
-Eigen::Vector2d footprint(const planning::Obstacle& o) { return o.p_W.head<2>(); }
-Eigen::Vector2d footprint(const json& o) {
-  const auto p = o.contains("center") ? o["center"].get<std::vector<double>>() : o["base"].get<std::vector<double>>();
-  return {p[0], p[1]};
-}
-
-class RunCli : public ::testing::Test {
+class RunCli : public gapf::testing::SampleRunTest {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(kModel)) << "the bundled model " << kModel << " is missing";
-    dir_ = fs::temp_directory_path() / ("gapf-run-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  RunCli() : SampleRunTest("gapf-run-") {}
 
   // A copy of frames [first, first + n) of the sample as its own sequence.
   fs::path cutSequence(const fs::path& batch, const std::string& name, int first, int n) {
-    const fs::path seq = batch / name;
-    fs::create_directories(seq / "frames");
-    fs::copy_file(kSample / "camera.json", seq / "camera.json");
-    std::ifstream poses(kSample / "poses.jsonl");
-    std::ofstream out(seq / "poses.jsonl");
-    std::string line;
-    for (int i = 0; std::getline(poses, line); ++i) {
-      if (i < first || i >= first + n) continue;
-      out << line << "\n";
-      const std::string frame = json::parse(line).at("frame");
-      fs::copy_file(kSample / "frames" / frame, seq / "frames" / frame);
-    }
-    return seq;
+    return gapf::testing::cutSample(batch / name, first, n);
   }
   fs::path makeBatch(const std::string& name) {
     const fs::path batch = dir_ / name;
@@ -112,7 +74,6 @@ class RunCli : public ::testing::Test {
       if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = slurp(e.path());
     return files;
   }
-  fs::path dir_;
 };
 
 }  // namespace
@@ -154,22 +115,14 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   std::printf("[ figures  ] sample: %.2f frames/s (detect %.2f s, mapping %.2f s, planning %.3f s)\n",
               path["timing"]["frames_per_second"].get<double>(), path["timing"]["detect_s"].get<double>(),
               path["timing"]["mapping_s"].get<double>(), path["timing"]["planning_s"].get<double>());
-  // The path keeps the safety radius from the obstacles it was planned against.
+  // The path keeps the safety radius from the obstacles it was planned against (read back by
+  // the path-document reader that gapf export and gapf view use).
   std::vector<planning::Obstacle> fused;
-  for (const auto& o : path["obstacles"]) {
-    planning::Obstacle p;
-    p.shape = o["shape"] == "sphere" ? planning::Shape::Sphere : o["shape"] == "column" ? planning::Shape::Column : planning::Shape::Box;
-    const auto c = (o.contains("center") ? o["center"] : o["base"]).get<std::vector<double>>();
-    p.p_W = Vec3(c[0], c[1], c[2]);
-    if (o.contains("r")) p.radius = o["r"];
-    if (o.contains("h")) p.height = o["h"];
-    if (o.contains("size")) p.half_extents = 0.5 * Vec3(o["size"][0], o["size"][1], o["size"][2]);
-    fused.push_back(p);
-  }
-  std::vector<planning::Waypoint> waypoints;
-  for (const auto& w : path["waypoints"]) waypoints.push_back({Vec3(w["enu"][0], w["enu"][1], w["enu"][2]), planning::Stage::Iapf});
-  const auto b = path["bounds"];
-  const planning::Aabb bounds{Vec3(b["min"][0], b["min"][1], b["min"][2]), Vec3(b["max"][0], b["max"][1], b["max"][2])};
+  for (const auto& o : pipeline::parsePathDocument(path, (seq_out / "path.json").string()).obstacles) fused.push_back(o.obstacle);
+  const std::vector<planning::Waypoint> waypoints = gapf::testing::waypointsOf(path);
+  const planning::Aabb bounds = gapf::testing::boundsOf(path);
+  // README.md ("gapf run") quotes the ceiling: the highest obstacle top's upper bound plus 5 m.
+  EXPECT_TRUE(gapf::testing::quotedFigure(bounds.max.z(), 28.0, 0.05, "README.md: the sample's planning ceiling [m]"));
   // ... plus the map margin, now 0 by default: each obstacle's uncertainty replaces it (issue 11),
   // recorded per obstacle and never negative.
   EXPECT_EQ(path["map_margin_m"].get<double>(), 0.0);
@@ -192,54 +145,23 @@ TEST_F(SampleRun, AgainstGroundTruthRecallPositionErrorAndClearance) {
   const json path = readJson(seq_out / "path.json");
   // Recall of the true obstacles in the camera's view, and the fused position error.
   const auto truth = gapf::testing::sceneGroundTruth(kSample);
-  const auto in_view = objectsInView(kSample);
   const json fused = readJson(seq_out / "obstacles.json").at("obstacles");
-  std::vector<bool> used(fused.size(), false);
-  std::vector<double> errors_m;
-  int found = 0;
-  for (const std::string& id : in_view) {
-    const planning::Obstacle& gt = truth.at(id);
-    double best = 1e9;
-    int best_i = -1;
-    for (size_t i = 0; i < fused.size(); ++i) {
-      if (used[i] || fused[i]["class"] != std::string(toString(gt.cls))) continue;
-      const double d = (footprint(fused[i]) - footprint(gt)).norm();
-      if (d < best) {
-        best = d;
-        best_i = static_cast<int>(i);
-      }
-    }
-    // Matched when the estimate's foot lies within 3 m (or the object's own size) of the truth.
-    const double gate = std::max(3.0, gt.shape == planning::Shape::Box ? gt.half_extents.head<2>().norm() : gt.radius);
-    if (best_i >= 0 && best <= gate) {
-      used[static_cast<size_t>(best_i)] = true;
-      ++found;
-      errors_m.push_back(best);
-    } else {
-      std::printf("[ figures  ] missed %s (%s)\n", id.c_str(), std::string(toString(gt.cls)).c_str());
-    }
-  }
-  std::sort(errors_m.begin(), errors_m.end());
-  const double recall = in_view.empty() ? 0.0 : double(found) / in_view.size();
-  const double median_error = errors_m.empty() ? 1e9 : errors_m[errors_m.size() / 2];
+  // Matched when the estimate's foot lies within 3 m (or the object's own size) of the truth.
+  const auto score = gapf::testing::scoreRecall(truth, gapf::testing::objectsInView(kSample), fused, 3.0);
+  for (const std::string& id : score.missed)
+    std::printf("[ figures  ] missed %s (%s)\n", id.c_str(), std::string(toString(truth.at(id).cls)).c_str());
   std::printf("[ figures  ] sample: %d of %zu objects in view found (recall %.2f), %zu fused obstacles, median position error %.2f m\n",
-              found, in_view.size(), recall, fused.size(), median_error);
-  EXPECT_GE(recall, 0.9);
-  EXPECT_LE(median_error, 1.0);
+              score.found, score.in_view, score.recall, fused.size(), score.median_error_m);
+  EXPECT_GE(score.recall, 0.9);
+  EXPECT_LE(score.median_error_m, 1.0);
 
   // The path against the ground-truth world, by the independent checker.
-  std::vector<planning::Obstacle> world;
-  for (const auto& [id, o] : truth) world.push_back(o);
-  std::vector<planning::Waypoint> waypoints;
-  for (const auto& w : path["waypoints"]) {
-    const auto p = w["enu"].get<std::vector<double>>();
-    waypoints.push_back({Vec3(p[0], p[1], p[2]), planning::Stage::Iapf});
-  }
-  const auto b = path["bounds"];
-  const planning::Aabb bounds{Vec3(b["min"][0], b["min"][1], b["min"][2]), Vec3(b["max"][0], b["max"][1], b["max"][2])};
-  const auto check = gapf::testing::checkPath(world, bounds, waypoints, path["safety_radius_m"].get<double>());
+  const auto check = gapf::testing::checkAgainstTruth(truth, path);
   std::printf("[ figures  ] sample path: %.2f m, clearance to the ground truth %.3f m\n", path["length_m"].get<double>(), check.min_clearance);
   EXPECT_TRUE(check.ok) << "clearance to the true obstacles " << check.min_clearance;
+  // The figures README.md ("Uncertainty instead of a flat map margin") quotes for this run.
+  EXPECT_TRUE(gapf::testing::quotedFigure(path["length_m"].get<double>(), 76.73, 0.05, "README.md: the sample's path length [m]"));
+  EXPECT_TRUE(gapf::testing::quotedFigure(check.min_clearance, 2.89, 0.05, "README.md: the sample path's clearance to the truth [m]"));
 }
 
 TEST_F(RunCli, ShardsTogetherEqualTheWholeBatch) {

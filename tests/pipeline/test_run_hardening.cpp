@@ -2,6 +2,7 @@
 // the resume rule, number checks, truncated frames and output failures (exit codes, OS reasons,
 // no leftovers). The SIGTERM-then-resume test sits beside the kill -9 one in test_run.cpp.
 #include "gapf_cli.hpp"
+#include "sample_run.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -27,13 +28,11 @@ using gapf::testing::slurp;
 
 namespace {
 
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+using gapf::testing::kMission;
+using gapf::testing::kModel;
+using gapf::testing::kSample;
+using gapf::testing::readJson;
 const fs::path kScenario = fs::path(GAPF_SOURCE_DIR) / "data/scenarios/paper-simple.json";
-
-json readJson(const fs::path& p) { return json::parse(slurp(p)); }
 
 // Files under `dir` whose name marks a temporary (atomic writes, staging folders).
 std::vector<std::string> leftovers(const fs::path& dir) {
@@ -44,39 +43,19 @@ std::vector<std::string> leftovers(const fs::path& dir) {
   return out;
 }
 
-class Hardening : public ::testing::Test {
+class Hardening : public gapf::testing::SampleRunTest {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(kModel)) << "the bundled model " << kModel << " is missing";
-    dir_ = fs::temp_directory_path() / ("gapf-hard-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Hardening() : SampleRunTest("gapf-hard-") {}
 
   // Frames [first, first + n_frames) of the sample with the poses of only the first n_poses of
   // them.
   fs::path cut(const std::string& name, int first, int n_frames, int n_poses) {
-    const fs::path seq = dir_ / "in" / name;
-    fs::create_directories(seq / "frames");
-    fs::copy_file(kSample / "camera.json", seq / "camera.json");
-    std::ifstream poses(kSample / "poses.jsonl");
-    std::ofstream out(seq / "poses.jsonl");
-    std::string line;
-    for (int i = 0; std::getline(poses, line); ++i) {
-      if (i < first || i >= first + n_frames) continue;
-      if (i < first + n_poses) out << line << "\n";
-      const std::string frame = json::parse(line).at("frame");
-      fs::copy_file(kSample / "frames" / frame, seq / "frames" / frame);
-    }
-    return seq;
+    return gapf::testing::cutSample(dir_ / "in" / name, first, n_frames, n_poses);
   }
   std::string args(const fs::path& input, const fs::path& out) const {
     return "run --input " + input.string() + " --model " + kModel.string() + " --mission " + kMission.string() + " --out " +
            out.string() + " --no-timings --quiet";
   }
-  fs::path dir_;
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 // converter is this test's): the fused obstacles agree within 1 cm with those from the original
 // SRT. Every 4th frame (10 of 40) keeps the 8 runs near a minute on 2 cores.
 #include "gapf_cli.hpp"
+#include "sample_run.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -19,10 +20,9 @@ using gapf::testing::slurp;
 
 namespace {
 
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+using gapf::testing::kMission;
+using gapf::testing::kModel;
+using gapf::testing::kSample;
 
 // One block of the sample's SRT, as text fields (so that every dialect carries the same digits).
 struct SampleBlock {
@@ -66,7 +66,7 @@ std::string writeSrt(const std::vector<SampleBlock>& blocks, const Dialect& d) {
   return s;
 }
 
-json readJson(const fs::path& p) { return json::parse(slurp(p)); }
+using gapf::testing::readJson;
 
 // Numbers within `tol`, everything else equal; "wgs84" (derived from the same ENU) is skipped.
 void expectSameObstacles(const json& a, const json& b, double tol, const std::string& what) {

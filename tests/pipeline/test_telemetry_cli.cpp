@@ -1,6 +1,7 @@
 // `gapf telemetry`: a pose file or DJI SRT alone to a camera track (CSV, GeoJSON, KML), and its
 // exit-2 messages (no position: "GPS position"; positions without altitude: "altitude").
 #include "gapf_cli.hpp"
+#include "sample_run.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -15,7 +16,7 @@ using gapf::testing::slurp;
 
 namespace {
 const fs::path kData = fs::path(GAPF_TEST_DATA_DIR) / "dji-srt-parser";
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
+using gapf::testing::kSample;
 
 class TelemetryCli : public ::testing::Test {
  protected:

@@ -6,7 +6,7 @@
 #include "gapf_cli.hpp"
 #include "independent_checker.hpp"
 #include "pose_noise.hpp"
-#include "scene_truth.hpp"
+#include "sample_run.hpp"
 
 #include "gapf/detect/detector.hpp"
 #include "gapf/mapping/camera_file.hpp"
@@ -35,16 +35,15 @@ using namespace gapf;
 
 namespace {
 
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+using gapf::testing::kMission;
+using gapf::testing::kModel;
+using gapf::testing::kSample;
 constexpr double kGpsSigma = 2.0, kHeadingSigma = 3.0;  // the noise
 constexpr double kTau = 30.0;                           // GNSS/compass errors drift over tens of seconds
 constexpr double kSafety = 0.3;
 constexpr int kSeeds = 20;
 
-Vec3 vec(const json& a) { return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); }
+const auto vec = gapf::testing::vec3Of;
 
 struct Plan {
   planning::PlanResult result;

@@ -8,6 +8,7 @@
 #include "gapf/common/log.hpp"
 #include "gapf/detect/detector.hpp"
 #include "gapf/detect/error.hpp"
+#include "gapf/scene/synthetic_frame.hpp"
 
 #include <CLI/CLI.hpp>
 #include <opencv2/core/utility.hpp>
@@ -25,20 +26,8 @@ using namespace gapf::detect;
 
 namespace {
 
-// A seeded aerial-looking frame (textured ground, roofs, tree discs, poles).
-cv::Mat syntheticFrame(cv::Size size, std::uint64_t seed) {
-  cv::RNG rng(seed);
-  cv::Mat f(size, CV_8UC3);
-  rng.fill(f, cv::RNG::NORMAL, cv::Scalar(70, 110, 80), cv::Scalar(18, 18, 18));
-  for (int k = 0; k < 12; ++k) {
-    const cv::Point p(rng.uniform(0, size.width), rng.uniform(0, size.height));
-    cv::rectangle(f, p, p + cv::Point(rng.uniform(60, 240), rng.uniform(60, 240)),
-                  cv::Scalar(rng.uniform(90, 200), rng.uniform(90, 200), rng.uniform(90, 200)), cv::FILLED);
-    cv::circle(f, {rng.uniform(0, size.width), rng.uniform(0, size.height)}, rng.uniform(20, 80),
-               cv::Scalar(30, rng.uniform(90, 150), 40), cv::FILLED);
-  }
-  return f;
-}
+// Larger shapes than the default and no bars (the frames these timings were measured on).
+const gapf::scene::SyntheticFrameStyle kTimingFrames{12, 60, 240, 20, 80, false};
 
 struct Stats {
   double mean = 0, median = 0, p90 = 0;
@@ -102,7 +91,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "gapf-bench-detect: --frame-size must be WxH, got %s\n", frame_size.c_str());
       return 2;
     }
-    for (int k = 0; k < 4; ++k) images.push_back(syntheticFrame({w, h}, seed + k));
+    for (int k = 0; k < 4; ++k) images.push_back(gapf::scene::syntheticFrame({w, h}, seed + k, kTimingFrames));
   }
 
   std::printf("gapf-bench-detect: OpenCV %s, %d thread(s), frame %dx%d, %d timed frames (+%d warm-up)\n",

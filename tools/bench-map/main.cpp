@@ -15,6 +15,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "gapf/planning/voxel_world.hpp"
+#include "gapf/scene/scatter_world.hpp"
 
 #include <CLI/CLI.hpp>
 #include <sys/resource.h>
@@ -22,7 +23,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -33,53 +33,11 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double uniform(std::mt19937_64& rng, double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 double peakRssMb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KB on Linux
-}
-
-// Trees (crowns), poles, signs and buildings scattered over the world (one quarter each).
-std::vector<gp::Obstacle> generateWorld(int count, double size, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::vector<gp::Obstacle> out;
-  for (int i = 0; i < count; ++i) {
-    gp::Obstacle o;
-    o.id = "B" + std::to_string(i);
-    o.confidence = uniform(rng, 0.5, 0.99);
-    const double x = uniform(rng, 20, size - 20), y = uniform(rng, 20, size - 20);
-    switch (i % 4) {
-      case 0:
-        o.shape = gp::Shape::Sphere;
-        o.cls = ObstacleClass::Tree;
-        o.radius = uniform(rng, 1.5, 4.0);
-        o.p_W = Vec3(x, y, uniform(rng, 5.0, 14.0));
-        break;
-      case 1:
-        o.shape = gp::Shape::Column;
-        o.cls = ObstacleClass::Pole;
-        o.radius = uniform(rng, 0.15, 0.35);
-        o.height = uniform(rng, 6.0, 14.0);
-        o.p_W = Vec3(x, y, 0.0);
-        break;
-      case 2:
-        o.shape = gp::Shape::Column;
-        o.cls = ObstacleClass::Sign;
-        o.radius = uniform(rng, 0.4, 0.8);
-        o.height = uniform(rng, 2.0, 4.0);
-        o.p_W = Vec3(x, y, 0.0);
-        break;
-      default:
-        o.shape = gp::Shape::Box;
-        o.cls = ObstacleClass::Building;
-        o.half_extents = Vec3(uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 12.0));
-        o.p_W = Vec3(x, y, o.half_extents.z());
-    }
-    out.push_back(o);
-  }
-  return out;
 }
 
 struct PlanFigures {
@@ -134,7 +92,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   log::setLevel(log::Level::Warn);
 
-  const std::vector<gp::Obstacle> world = generateWorld(count, size, seed);
+  const std::vector<gp::Obstacle> world = scene::scatterWorld(count, size, seed, "B");
   const double y_route = 0.5 * size, x0 = 0.5 * (size - route);
   const Vec3 start(x0, y_route, height), goal(x0 + route, y_route, height);
   const int frames = static_cast<int>(route / spacing) + 1;

@@ -6,7 +6,8 @@ add_library(gapf_scene
   src/render.cpp
   src/formats.cpp
   src/dataset.cpp
-  src/real_scale.cpp)
+  src/real_scale.cpp
+  src/scatter_world.cpp)
 add_library(gapf::scene ALIAS gapf_scene)
 target_include_directories(gapf_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(gapf_scene SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})

@@ -280,19 +280,7 @@ void writeSequence(const SequenceConfig& cfg) {
   writeFileAtomically(cfg.out / "poses.jsonl", poses);
   writeFileAtomically(cfg.out / "gt_boxes.jsonl", gt);
   writeFileAtomically(cfg.out / "telemetry.srt", srt);
-  json obstacles = json::array();
-  for (const auto& o : toObstacles(world)) {
-    json j = {{"id", o.id},
-              {"shape", std::string(planning::toString(o.shape))},
-              {"cls", std::string(toString(o.cls))},
-              {"confidence", o.confidence},
-              {"p", {o.p_W.x(), o.p_W.y(), o.p_W.z()}}};
-    if (o.shape == planning::Shape::Box) j["half_extents"] = {o.half_extents.x(), o.half_extents.y(), o.half_extents.z()};
-    else j["radius"] = o.radius;
-    if (o.shape == planning::Shape::Column) j["height"] = o.height;
-    obstacles.push_back(j);
-  }
-  writeFileAtomically(cfg.out / "obstacles.json", obstacles.dump(1) + "\n");
+  writeFileAtomically(cfg.out / "obstacles.json", truthObstaclesToJson(toObstacles(world)).dump(1) + "\n");
   log::info("sequence {}: {} frames, {} ground-truth boxes", cfg.out.string(), cfg.frames, boxes);
 }
 

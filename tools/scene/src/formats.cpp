@@ -33,6 +33,57 @@ json boxToJson(const GtBox& b) {
           {"visible_pixels", b.visible_pixels}};
 }
 
+json truthObstaclesToJson(const std::vector<planning::Obstacle>& obstacles) {
+  json out = json::array();
+  for (const auto& o : obstacles) {
+    json j = {{"id", o.id},
+              {"shape", std::string(planning::toString(o.shape))},
+              {"cls", std::string(toString(o.cls))},
+              {"confidence", o.confidence},
+              {"p", {o.p_W.x(), o.p_W.y(), o.p_W.z()}}};
+    if (o.shape == planning::Shape::Box) j["half_extents"] = {o.half_extents.x(), o.half_extents.y(), o.half_extents.z()};
+    else j["radius"] = o.radius;
+    if (o.shape == planning::Shape::Column) j["height"] = o.height;
+    out.push_back(j);
+  }
+  return out;
+}
+
+std::vector<planning::Obstacle> truthObstaclesFromJson(const json& j, const std::string& source) {
+  auto vec3 = [](const json& v) {
+    const auto xyz = v.get<std::vector<double>>();
+    if (xyz.size() != 3) throw std::invalid_argument("expected [x, y, z]");
+    return Vec3(xyz[0], xyz[1], xyz[2]);
+  };
+  std::vector<planning::Obstacle> out;
+  try {
+    for (const auto& e : j.is_array() ? j : j.at("obstacles")) {
+      planning::Obstacle o;
+      o.id = e.at("id").get<std::string>();
+      const std::string shape = e.at("shape").get<std::string>();
+      if (shape == "sphere") o.shape = planning::Shape::Sphere;
+      else if (shape == "column") o.shape = planning::Shape::Column;
+      else if (shape == "box") o.shape = planning::Shape::Box;
+      else throw std::invalid_argument(o.id + ".shape: '" + shape + "' is not one of sphere, column, box");
+      const std::string cls = e.at("cls").get<std::string>();
+      const auto parsed = parseObstacleClass(cls);
+      if (!parsed) throw std::invalid_argument(o.id + ".cls: '" + cls + "' is not an obstacle class");
+      o.cls = *parsed;
+      if (e.contains("confidence")) o.confidence = e["confidence"].get<double>();
+      o.p_W = vec3(e.at("p"));
+      if (e.contains("radius") && !e["radius"].is_null()) o.radius = e["radius"].get<double>();
+      if (e.contains("height") && !e["height"].is_null()) o.height = e["height"].get<double>();
+      if (e.contains("half_extents") && !e["half_extents"].is_null()) o.half_extents = vec3(e["half_extents"]);
+      out.push_back(o);
+    }
+  } catch (const json::exception& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  }
+  return out;
+}
+
 json cameraToJson(const CameraIntrinsics& K) {
   return {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx},
           {"cy", K.cy},       {"distortion", K.distortion}};
