@@ -5,6 +5,7 @@
 #include "gapf/common/camera.hpp"
 #include "gapf/mapping/lifting.hpp"
 #include "gapf/planning/obstacle.hpp"
+#include "obstacle_shapes.hpp"
 
 #include <cmath>
 #include <optional>
@@ -120,32 +121,13 @@ inline bool insideImage(const Detection2D& d, const CameraIntrinsics& k, double 
 }
 
 inline planning::Obstacle column(ObstacleClass cls, Vec3 base, double r, double h, double conf = 0.9) {
-  planning::Obstacle o;
-  o.shape = planning::Shape::Column;
-  o.cls = cls;
-  o.p_W = base;
-  o.radius = r;
-  o.height = h;
-  o.confidence = conf;
-  return o;
+  return gapf::testing::columnAt(cls, base, r, h, conf);
 }
 inline planning::Obstacle tree(Vec3 centre, double r, double conf = 0.9) {
-  planning::Obstacle o;
-  o.shape = planning::Shape::Sphere;
-  o.cls = ObstacleClass::Tree;
-  o.p_W = centre;
-  o.radius = r;
-  o.confidence = conf;
-  return o;
+  return gapf::testing::sphereAt(ObstacleClass::Tree, centre, r, conf);
 }
 inline planning::Obstacle building(Vec3 centre, Vec3 half, double conf = 0.9) {
-  planning::Obstacle o;
-  o.shape = planning::Shape::Box;
-  o.cls = ObstacleClass::Building;
-  o.p_W = centre;
-  o.half_extents = half;
-  o.confidence = conf;
-  return o;
+  return gapf::testing::boxAt(ObstacleClass::Building, centre, half, conf);
 }
 
 // Ground point under the object (the lifted foot), and its top height.

@@ -4,6 +4,7 @@
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/mapping/telemetry.hpp"
+#include "quoted_figure.hpp"
 #include "scene_truth.hpp"
 
 #include <gtest/gtest.h>
@@ -65,6 +66,7 @@ TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
   ASSERT_FALSE(m.in_view.empty());
   std::vector<bool> used(m.fused.size(), false);
   std::vector<double> errors;
+  double tree_top_low_max = 0.0, building_error = -1.0;  // the figures README.md quotes
   for (const std::string& id : m.in_view) {
     const planning::Obstacle& t = truth.at(id);
     const Eigen::Vector2d t_foot = t.p_W.head<2>();
@@ -89,9 +91,11 @@ TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
       // Within the true footprint (a partial view cannot give the centre).
       EXPECT_LE(std::abs(foot.x() - t_foot.x()), t.half_extents.x());
       EXPECT_LE(std::abs(foot.y() - t_foot.y()), t.half_extents.y());
+      building_error = best;
     } else {
       EXPECT_LE(best, t.cls == ObstacleClass::Tree ? 1.5 : 0.5);  // a crown's trunk is often hidden
       errors.push_back(best);
+      if (t.cls == ObstacleClass::Tree) tree_top_low_max = std::max(tree_top_low_max, t.bounds().max.z() - top);
     }
   }
   std::sort(errors.begin(), errors.end());
@@ -99,4 +103,14 @@ TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
   std::printf("[ figures  ] exact boxes: %zu objects in view, %zu fused, median error %.2f m (buildings aside)\n",
               m.in_view.size(), m.fused.size(), errors[errors.size() / 2]);
   EXPECT_LE(errors[errors.size() / 2], 0.5);
+  // README.md ("Uncertainty instead of a flat map margin") and mapping/README.md ("Check in CI")
+  // quote these figures of this test.
+  using gapf::testing::quotedFigure;
+  EXPECT_TRUE(quotedFigure(errors.front(), 0.02, 0.005, "README.md, mapping/README.md: the nearest foot [m]"));
+  EXPECT_TRUE(quotedFigure(errors.back(), 1.29, 0.01, "README.md (1.3), mapping/README.md: the farthest foot [m]"));
+  EXPECT_TRUE(quotedFigure(errors[errors.size() / 2], 0.17, 0.005, "mapping/README.md: the median foot error [m]"));
+  EXPECT_TRUE(quotedFigure(tree_top_low_max, 1.6, 0.05, "README.md, mapping/README.md: the lowest tree top, below the truth [m]"));
+  EXPECT_TRUE(quotedFigure(building_error, 1.85, 0.005, "mapping/README.md: B4 from its centre [m]"));
+  EXPECT_EQ(m.in_view.size(), 13u) << "mapping/README.md: 13 objects in view";
+  EXPECT_EQ(m.fused.size(), 13u) << "mapping/README.md: 13 fused obstacles";
 }

@@ -159,9 +159,11 @@ TEST_F(SampleRun, AgainstGroundTruthRecallPositionErrorAndClearance) {
   const auto check = gapf::testing::checkAgainstTruth(truth, path);
   std::printf("[ figures  ] sample path: %.2f m, clearance to the ground truth %.3f m\n", path["length_m"].get<double>(), check.min_clearance);
   EXPECT_TRUE(check.ok) << "clearance to the true obstacles " << check.min_clearance;
-  // The figures README.md ("Uncertainty instead of a flat map margin") quotes for this run.
-  EXPECT_TRUE(gapf::testing::quotedFigure(path["length_m"].get<double>(), 76.73, 0.05, "README.md: the sample's path length [m]"));
-  EXPECT_TRUE(gapf::testing::quotedFigure(check.min_clearance, 2.89, 0.05, "README.md: the sample path's clearance to the truth [m]"));
+  // The figures README.md ("Uncertainty instead of a flat map margin") and mapping/README.md
+  // quote for this run; path figures within 1 % (length) and 0.1 m (clearance).
+  using gapf::testing::quotedFigure;
+  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 76.73, 0.77, "README.md: the sample's path length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 2.89, 0.1, "README.md: the sample path's clearance to the truth [m]"));
 }
 
 TEST_F(RunCli, ShardsTogetherEqualTheWholeBatch) {

@@ -3,6 +3,8 @@
 #include "gapf/planning/movingai.hpp"
 #include "gapf/planning/voxel_world.hpp"
 #include "gapf/common/atomic_file.hpp"
+#include "voxel_brute.hpp"
+#include "obstacle_shapes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -27,29 +29,17 @@ using gapf::Vec3;
 namespace {
 
 const fs::path kMap = fs::path(GAPF_TEST_DATA_DIR) / "movingai" / "small.3dmap";
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using gapf::testing::bruteUnsigned;
+using gapf::testing::BruteRange;
+using gapf::testing::cubeDistance;
+using gapf::testing::freshDir;
+using gapf::testing::key;
+using gapf::testing::kInf;
+using gapf::testing::Key;
+using gapf::testing::uniformIn;
 
-using Key = std::tuple<int, int, int>;
-Key key(const Eigen::Vector3i& v) { return {v.x(), v.y(), v.z()}; }
-
-double cubeDistance(const Vec3& p, const Eigen::Vector3i& v, double res) {
-  double d2 = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    const double lo = v[a] * res, hi = (v[a] + 1) * res;
-    const double g = p[a] < lo ? lo - p[a] : (p[a] > hi ? p[a] - hi : 0.0);
-    d2 += g * g;
-  }
-  return std::sqrt(d2);
-}
-
-// Brute force: signed distance to the union of the voxel cubes. Outside: min over the voxels;
-// inside: minus the distance to the nearest cube that is not occupied.
-double bruteUnsigned(const Vec3& p, const std::set<Key>& occupied, double res) {
-  double out = kInf;
-  for (const auto& [x, y, z] : occupied) out = std::min(out, cubeDistance(p, Eigen::Vector3i(x, y, z), res));
-  return out;
-}
-
+// Brute force, signed: outside, the distance to the union of the voxel cubes; inside, minus the
+// distance to the nearest cube that is not occupied.
 double bruteSigned(const Vec3& p, const std::set<Key>& occupied, double res) {
   const double out = bruteUnsigned(p, occupied, res);
   if (out > 0.0) return out;
@@ -62,6 +52,13 @@ double bruteSigned(const Vec3& p, const std::set<Key>& occupied, double res) {
   return -in;
 }
 
+// The small MovingAI map with voxels of `res` metres.
+gp::VoxelWorld movingAiAt(double res) {
+  gp::VoxelWorldConfig cfg;
+  cfg.resolution = res;
+  return gp::VoxelWorld::fromMovingAi(kMap, cfg);
+}
+
 std::set<Key> listedVoxels(const gp::MovingAiMap& map) {
   std::set<Key> s;
   for (const auto& v : map.blocked) s.insert(key(v));
@@ -71,25 +68,10 @@ std::set<Key> listedVoxels(const gp::MovingAiMap& map) {
 // The SPEC's simple world (S1-S10).
 std::vector<gp::Obstacle> simpleWorld() {
   auto sphere = [](const char* id, double x, double y, double z, double r, double conf) {
-    gp::Obstacle o;
-    o.id = id;
-    o.shape = gp::Shape::Sphere;
-    o.cls = ObstacleClass::Tree;
-    o.p_W = Vec3(x, y, z);
-    o.radius = r;
-    o.confidence = conf;
-    return o;
+    return gapf::testing::sphereAt(ObstacleClass::Tree, Vec3(x, y, z), r, conf, id);
   };
   auto column = [](const char* id, ObstacleClass c, double x, double y, double r, double h, double conf) {
-    gp::Obstacle o;
-    o.id = id;
-    o.shape = gp::Shape::Column;
-    o.cls = c;
-    o.p_W = Vec3(x, y, 0.0);
-    o.radius = r;
-    o.height = h;
-    o.confidence = conf;
-    return o;
+    return gapf::testing::columnAt(c, Vec3(x, y, 0.0), r, h, conf, id);
   };
   return {sphere("S1", 3, 3, 2, 1.0, 0.9),
           column("S2", ObstacleClass::Building, 5.5, 4.5, 1.2, 8, 0.95),
@@ -110,19 +92,6 @@ double primitiveClearance(const std::vector<gp::Obstacle>& obs, const Vec3& p) {
   return d;
 }
 
-Vec3 uniformIn(std::mt19937_64& rng, const gp::Aabb& box) {
-  Vec3 p;
-  for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(box.min[a], box.max[a])(rng);
-  return p;
-}
-
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
 }  // namespace
 
 TEST(VoxelWorld, CollisionsEqualTheVoxelList) {
@@ -130,9 +99,7 @@ TEST(VoxelWorld, CollisionsEqualTheVoxelList) {
   const std::set<Key> listed = listedVoxels(map);
   for (const double res : {1.0, 0.5}) {
     SCOPED_TRACE(res);
-    gp::VoxelWorldConfig cfg;
-    cfg.resolution = res;
-    const gp::VoxelWorld w = gp::VoxelWorld::fromMovingAi(kMap, cfg);
+    const gp::VoxelWorld w = movingAiAt(res);
     EXPECT_EQ(w.bounds().min, Vec3::Zero());
     EXPECT_EQ(w.bounds().max, Vec3(8, 6, 5) * res);
     EXPECT_EQ(w.occupiedVoxelCount(), listed.size());
@@ -275,15 +242,7 @@ TEST(VoxelWorld, RandomMapMatchesBruteForce) {
     for (int trial = 0; trial < 1500; ++trial) {
       const Vec3 p = uniformIn(rng, bounds);
       const double brute = bruteUnsigned(p, occ, res);
-      const double c = w.clearance(p);
-      if (brute > w.horizon()) {
-        EXPECT_EQ(c, kInf);
-        ++far;
-      } else if (brute > 0.0) {
-        EXPECT_NEAR(c, brute, 1e-9) << p.transpose();
-      } else {
-        EXPECT_LE(c, 0.0);
-      }
+      far += gapf::testing::expectClearanceAsBrute(w, p, brute) == BruteRange::Far ? 1 : 0;
       const double r = std::uniform_real_distribution<double>(0.0, 3.0 * res)(rng);
       EXPECT_EQ(w.isFree(p, r), brute > r) << p.transpose() << " r " << r;
       const Vec3 centre = gp::voxelCentre(gp::voxelIndexOf(p, res), res);
@@ -324,9 +283,7 @@ TEST(VoxelWorld, SegmentsAreConservativeAndTight) {
   const std::set<Key> listed = listedVoxels(map);
   for (const double res : {1.0, 0.5}) {
     SCOPED_TRACE(res);
-    gp::VoxelWorldConfig cfg;
-    cfg.resolution = res;
-    const gp::VoxelWorld w = gp::VoxelWorld::fromMovingAi(kMap, cfg);
+    const gp::VoxelWorld w = movingAiAt(res);
     std::mt19937_64 rng(11);
     int free_count = 0, blocked_count = 0;
     for (int trial = 0; trial < 400; ++trial) {

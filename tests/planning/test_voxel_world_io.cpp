@@ -3,6 +3,7 @@
 // rejects a brick line that the tree does not back.
 #include "gapf/planning/voxel_world.hpp"
 #include "gapf/common/atomic_file.hpp"
+#include "obstacle_shapes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -28,35 +29,14 @@ fs::path freshDir(const std::string& name) {
   return dir;
 }
 
-gp::Obstacle box(const char* id, ObstacleClass c, const Vec3& centre, const Vec3& half, double conf) {
-  gp::Obstacle o;
-  o.id = id;
-  o.shape = gp::Shape::Box;
-  o.cls = c;
-  o.p_W = centre;
-  o.half_extents = half;
-  o.confidence = conf;
-  return o;
-}
-
-gp::Obstacle column(const char* id, ObstacleClass c, const Vec3& base, double r, double h, double conf) {
-  gp::Obstacle o;
-  o.id = id;
-  o.shape = gp::Shape::Column;
-  o.cls = c;
-  o.p_W = base;
-  o.radius = r;
-  o.height = h;
-  o.confidence = conf;
-  return o;
-}
-
 // Two solid buildings (one the default entry), a pole and a tree column that overlap it.
 std::vector<gp::Obstacle> world() {
-  return {box("B1", ObstacleClass::Building, Vec3(10, 10, 6), Vec3(8, 8, 6), 0.9),
-          box("B2", ObstacleClass::Building, Vec3(30, 12, 4), Vec3(5, 6, 4), 0.7),
-          column("P1", ObstacleClass::Pole, Vec3(22, 25, 0), 0.3, 10, 0.8),
-          column("T1", ObstacleClass::Tree, Vec3(17, 10, 0), 2.5, 14, 0.6)};
+  using gapf::testing::boxAt;
+  using gapf::testing::columnAt;
+  return {boxAt(ObstacleClass::Building, Vec3(10, 10, 6), Vec3(8, 8, 6), 0.9, "B1"),
+          boxAt(ObstacleClass::Building, Vec3(30, 12, 4), Vec3(5, 6, 4), 0.7, "B2"),
+          columnAt(ObstacleClass::Pole, Vec3(22, 25, 0), 0.3, 10, 0.8, "P1"),
+          columnAt(ObstacleClass::Tree, Vec3(17, 10, 0), 2.5, 14, 0.6, "T1")};
 }
 
 void expectSameVoxels(const gp::VoxelWorld& a, const gp::VoxelWorld& b) {
@@ -68,6 +48,15 @@ void expectSameVoxels(const gp::VoxelWorld& a, const gp::VoxelWorld& b) {
     EXPECT_EQ(x->cls, y->cls) << v.transpose();
     EXPECT_DOUBLE_EQ(x->confidence, y->confidence) << v.transpose();
   }
+}
+
+// world() at 0.5 m in a 40 x 30 x 16 m box, saved as `bt` (with its sidecar).
+gp::VoxelWorld savedHalfMetreWorld(const fs::path& bt) {
+  gp::VoxelWorldConfig cfg;
+  cfg.resolution = 0.5;
+  auto w = gp::VoxelWorld::fromObstacles(world(), gp::Aabb{Vec3(0, 0, 0), Vec3(40, 30, 16)}, cfg);
+  w.saveBt(bt);
+  return w;
 }
 
 }  // namespace
@@ -98,11 +87,7 @@ TEST(VoxelWorldIo, SidecarVersion2RoundTripsAndStaysSmall) {
 
 TEST(VoxelWorldIo, ReadsVersion1Sidecars) {
   const fs::path dir = freshDir("gapf_voxel_io_v1");
-  gp::VoxelWorldConfig cfg;
-  cfg.resolution = 0.5;
-  const gp::Aabb bounds{Vec3(0, 0, 0), Vec3(40, 30, 16)};
-  const auto w = gp::VoxelWorld::fromObstacles(world(), bounds, cfg);
-  w.saveBt(dir / "w.bt");
+  const auto w = savedHalfMetreWorld(dir / "w.bt");
   // A version 1 sidecar as written before issue 11: one line per voxel off the default.
   std::map<std::pair<int, double>, int> palette;
   std::vector<std::pair<ObstacleClass, double>> entries;
@@ -133,11 +118,7 @@ TEST(VoxelWorldIo, ReadsVersion1Sidecars) {
 
 TEST(VoxelWorldIo, BrickLineTheTreeDoesNotBackIsAnError) {
   const fs::path dir = freshDir("gapf_voxel_io_stale");
-  gp::VoxelWorldConfig cfg;
-  cfg.resolution = 0.5;
-  const gp::Aabb bounds{Vec3(0, 0, 0), Vec3(40, 30, 16)};
-  const auto w = gp::VoxelWorld::fromObstacles(world(), bounds, cfg);
-  w.saveBt(dir / "w.bt");
+  const auto w = savedHalfMetreWorld(dir / "w.bt");
   std::string text = gapf::readFile(gp::VoxelWorld::sidecarPath(dir / "w.bt"));
   const auto at = text.find("bricks ");
   ASSERT_NE(at, std::string::npos);

@@ -2,6 +2,7 @@
 // cells) answers exactly as brute force over the voxel list, and as the single field, on a small
 // world forced to tile (VoxelWorldConfig::single_field_cells = 0).
 #include "gapf/planning/voxel_world.hpp"
+#include "voxel_brute.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,29 +19,11 @@ using gapf::Vec3;
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-using Key = std::tuple<int, int, int>;
-
-double bruteUnsigned(const Vec3& p, const std::set<Key>& occ, double res) {
-  double best = kInf;
-  for (const auto& [x, y, z] : occ) {
-    double d2 = 0.0;
-    const int v[3] = {x, y, z};
-    for (int a = 0; a < 3; ++a) {
-      const double lo = v[a] * res, hi = (v[a] + 1) * res;
-      const double g = p[a] < lo ? lo - p[a] : (p[a] > hi ? p[a] - hi : 0.0);
-      d2 += g * g;
-    }
-    best = std::min(best, std::sqrt(d2));
-  }
-  return best;
-}
-
-Vec3 uniformIn(std::mt19937_64& rng, const gp::Aabb& box) {
-  Vec3 p;
-  for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(box.min[a], box.max[a])(rng);
-  return p;
-}
+using gapf::testing::bruteUnsigned;
+using gapf::testing::BruteRange;
+using gapf::testing::kInf;
+using gapf::testing::Key;
+using gapf::testing::uniformIn;
 
 // Scattered voxels and solid blocks (some of them whole, aligned bricks) over 100 x 90 x 40.
 std::set<Key> randomVoxels(std::mt19937_64& rng) {
@@ -86,15 +69,9 @@ TEST(VoxelWorldTiles, TiledFieldMatchesBruteForceAndTheSingleField) {
       const Vec3 p = uniformIn(q, bounds);
       const double brute = bruteUnsigned(p, occ, res);
       const double c = w.clearance(p);
-      if (brute > w.horizon()) {
-        EXPECT_EQ(c, kInf);
-        ++far;
-      } else if (brute > 0.0) {
-        EXPECT_NEAR(c, brute, 1e-9) << p.transpose();
-        ++near;
-      } else {
-        EXPECT_LE(c, 0.0);
-      }
+      const BruteRange range = gapf::testing::expectClearanceAsBrute(w, p, brute);
+      far += range == BruteRange::Far ? 1 : 0;
+      near += range == BruteRange::Near ? 1 : 0;
       EXPECT_EQ(c, single.clearance(p)) << p.transpose();
       const double r = std::uniform_real_distribution<double>(0.0, 3.0)(q);
       EXPECT_EQ(w.isFree(p, r), brute > r) << p.transpose() << " r " << r;

@@ -108,12 +108,42 @@ Part convexFromLastPlanes(Scene& s, int n) {
   return p;
 }
 
+// An obstacle's Obj: class, id and texture seed (the look's first draw).
+Obj obstacleObj(ObstacleClass cls, const std::string& id, LookRng& lr) {
+  Obj o;
+  o.cls = static_cast<int>(cls);
+  o.id = &id;
+  o.tex = lr.u32();
+  return o;
+}
+Part sphere(const Vec3& c, double r, std::uint8_t mat) {
+  Part p;
+  p.kind = Part::Sphere;
+  p.c = c;
+  p.r = r;
+  p.mat = mat;
+  return p;
+}
+// A vertical cylinder standing on `base`, up to z1.
+Part cylinder(const Vec3& base, double r, double z1, std::uint8_t mat) {
+  Part p;
+  p.kind = Part::Cylinder;
+  p.c = base;
+  p.r = r;
+  p.z0 = base.z();
+  p.z1 = z1;
+  p.mat = mat;
+  return p;
+}
+// World bounds of something standing on `base` within radius r of its axis, up to z_top.
+void standingBounds(Obj& o, const Vec3& base, double r, double z_top) {
+  o.lo = Vec3(base.x() - r, base.y() - r, base.z());
+  o.hi = Vec3(base.x() + r, base.y() + r, z_top);
+}
+
 void addTree(Scene& s, const Tree& t) {
   LookRng lr(t.look);
-  Obj o;
-  o.cls = static_cast<int>(ObstacleClass::Tree);
-  o.id = &t.id;
-  o.tex = lr.u32();
+  Obj o = obstacleObj(ObstacleClass::Tree, t.id, lr);
   const cv::Vec3f greens[] = {rgb(0.20, 0.36, 0.12), rgb(0.26, 0.40, 0.15), rgb(0.16, 0.30, 0.14),
                               rgb(0.30, 0.42, 0.18), rgb(0.22, 0.33, 0.10), rgb(0.34, 0.38, 0.16)};
   o.col[0] = lr.jitter(greens[lr.pick(6)], 0.15);
@@ -122,22 +152,10 @@ void addTree(Scene& s, const Tree& t) {
   beginObj(s, o);
   const Vec3 c = t.canopyCentre();
   const double R = t.canopy_radius;
-  Part trunk;
-  trunk.kind = Part::Cylinder;
-  trunk.c = t.base_W;
-  trunk.r = t.trunk_radius;
-  trunk.z0 = t.base_W.z();
-  trunk.z1 = c.z();
-  trunk.mat = kTrunk;
-  s.parts.push_back(trunk);
+  s.parts.push_back(cylinder(t.base_W, t.trunk_radius, c.z(), kTrunk));
   // Canopy lobes, all inside the bounding sphere (c, R): a central lobe and a ring of lobes that
   // touch the bounding sphere horizontally, so the canopy outline from above is about R.
-  Part core;
-  core.kind = Part::Sphere;
-  core.c = c + Vec3(0, 0, 0.1 * R);
-  core.r = 0.72 * R;
-  core.mat = kCanopy;
-  s.parts.push_back(core);
+  s.parts.push_back(sphere(c + Vec3(0, 0, 0.1 * R), 0.72 * R, kCanopy));
   const int n = 5 + lr.pick(3);
   const double phase = lr.uni(0, 2 * M_PI);
   for (int i = 0; i < n; ++i) {
@@ -145,12 +163,7 @@ void addTree(Scene& s, const Tree& t) {
     const double a = phase + 2 * M_PI * (i + lr.uni(-0.25, 0.25)) / n;
     const double dz = lr.uni(-0.25, 0.2) * (R - rl);
     const double rad = std::sqrt(std::max(0.0, (R - rl) * (R - rl) - dz * dz));
-    Part lobe;
-    lobe.kind = Part::Sphere;
-    lobe.c = c + Vec3(rad * std::cos(a), rad * std::sin(a), dz);
-    lobe.r = rl;
-    lobe.mat = kCanopy;
-    s.parts.push_back(lobe);
+    s.parts.push_back(sphere(c + Vec3(rad * std::cos(a), rad * std::sin(a), dz), rl, kCanopy));
   }
   o.lo = Vec3(c.x() - R, c.y() - R, t.base_W.z());
   o.hi = c.array() + R;
@@ -159,34 +172,20 @@ void addTree(Scene& s, const Tree& t) {
 
 void addPole(Scene& s, const Pole& p) {
   LookRng lr(p.look);
-  Obj o;
-  o.cls = static_cast<int>(ObstacleClass::Pole);
-  o.id = &p.id;
-  o.tex = lr.u32();
+  Obj o = obstacleObj(ObstacleClass::Pole, p.id, lr);
   const cv::Vec3f kinds[] = {rgb(0.62, 0.61, 0.58), rgb(0.36, 0.27, 0.18), rgb(0.30, 0.32, 0.33),
                              rgb(0.55, 0.56, 0.55)};
   o.variant = lr.pick(4);
   o.col[0] = lr.jitter(kinds[o.variant], 0.1);
   beginObj(s, o);
-  Part c;
-  c.kind = Part::Cylinder;
-  c.c = p.base_W;
-  c.r = p.radius;
-  c.z0 = p.base_W.z();
-  c.z1 = p.base_W.z() + p.height;
-  c.mat = kPole;
-  s.parts.push_back(c);
-  o.lo = Vec3(p.base_W.x() - p.radius, p.base_W.y() - p.radius, p.base_W.z());
-  o.hi = Vec3(p.base_W.x() + p.radius, p.base_W.y() + p.radius, c.z1);
+  s.parts.push_back(cylinder(p.base_W, p.radius, p.base_W.z() + p.height, kPole));
+  standingBounds(o, p.base_W, p.radius, p.base_W.z() + p.height);
   endObj(s, o);
 }
 
 void addSign(Scene& s, const Sign& g) {
   LookRng lr(g.look);
-  Obj o;
-  o.cls = static_cast<int>(ObstacleClass::Sign);
-  o.id = &g.id;
-  o.tex = lr.u32();
+  Obj o = obstacleObj(ObstacleClass::Sign, g.id, lr);
   // Plate face / border colours: blue-white, red-white, yellow-black, green-white, white-red.
   const cv::Vec3f faces[] = {rgb(0.08, 0.25, 0.62), rgb(0.75, 0.10, 0.10), rgb(0.92, 0.78, 0.10),
                              rgb(0.06, 0.45, 0.22), rgb(0.92, 0.92, 0.90)};
@@ -202,14 +201,7 @@ void addSign(Scene& s, const Sign& g) {
   const Vec3 across(std::cos(h), -std::sin(h), 0.0);
   const double t = Sign::kPlateThickness;
   const Vec3 centre = g.base_W + Vec3(0, 0, g.height - 0.5 * g.plate_h) + nrm * (g.pole_radius + 0.5 * t);
-  Part post;
-  post.kind = Part::Cylinder;
-  post.c = g.base_W;
-  post.r = g.pole_radius;
-  post.z0 = g.base_W.z();
-  post.z1 = g.base_W.z() + g.height - 0.1 * g.plate_h;
-  post.mat = kMetal;
-  s.parts.push_back(post);
+  s.parts.push_back(cylinder(g.base_W, g.pole_radius, g.base_W.z() + g.height - 0.1 * g.plate_h, kMetal));
   const std::uint8_t mats[6] = {kMetal, kMetal, kSignFront, kSignBack, kMetal, kMetal};
   addBox(s, centre, across, nrm, Vec3::UnitZ(), Vec3(0.5 * g.plate_w, 0.5 * t, 0.5 * g.plate_h), mats);
   s.parts.push_back(convexFromLastPlanes(s, 6));
@@ -219,17 +211,13 @@ void addSign(Scene& s, const Sign& g) {
   o.p0 = 0.5 * g.plate_w;
   o.p1 = 0.5 * g.plate_h;
   const double r = std::hypot(0.5 * g.plate_w, g.pole_radius + t);
-  o.lo = Vec3(g.base_W.x() - r, g.base_W.y() - r, g.base_W.z());
-  o.hi = Vec3(g.base_W.x() + r, g.base_W.y() + r, g.base_W.z() + g.height);
+  standingBounds(o, g.base_W, r, g.base_W.z() + g.height);
   endObj(s, o);
 }
 
 void addBuilding(Scene& s, const Building& b) {
   LookRng lr(b.look);
-  Obj o;
-  o.cls = static_cast<int>(ObstacleClass::Building);
-  o.id = &b.id;
-  o.tex = lr.u32();
+  Obj o = obstacleObj(ObstacleClass::Building, b.id, lr);
   const cv::Vec3f walls[] = {rgb(0.85, 0.82, 0.74), rgb(0.78, 0.74, 0.66), rgb(0.62, 0.60, 0.58),
                              rgb(0.66, 0.38, 0.28), rgb(0.88, 0.86, 0.82), rgb(0.74, 0.66, 0.50)};
   const cv::Vec3f gables[] = {rgb(0.62, 0.26, 0.16), rgb(0.50, 0.22, 0.15), rgb(0.30, 0.30, 0.32),

@@ -280,46 +280,38 @@ SceneWorld generateWorld(const WorldGenConfig& cfg, std::uint64_t seed) {
   return Generator(cfg, seed).run(seed);
 }
 
+namespace {
+// One primitive of the ground truth; the caller sets its size.
+planning::Obstacle primitive(const std::string& id, planning::Shape shape, ObstacleClass cls, const Vec3& p_W) {
+  planning::Obstacle o;
+  o.id = id;
+  o.shape = shape;
+  o.cls = cls;
+  o.p_W = p_W;
+  return o;
+}
+}  // namespace
+
 std::vector<planning::Obstacle> toObstacles(const SceneWorld& world) {
   std::vector<planning::Obstacle> out;
   for (const auto& t : world.trees) {
-    planning::Obstacle o;
-    o.id = t.id;
-    o.shape = planning::Shape::Sphere;
-    o.cls = ObstacleClass::Tree;
-    o.p_W = t.canopyCentre();
-    o.radius = t.canopy_radius;
-    out.push_back(o);
+    out.push_back(primitive(t.id, planning::Shape::Sphere, ObstacleClass::Tree, t.canopyCentre()));
+    out.back().radius = t.canopy_radius;
   }
   for (const auto& p : world.poles) {
-    planning::Obstacle o;
-    o.id = p.id;
-    o.shape = planning::Shape::Column;
-    o.cls = ObstacleClass::Pole;
-    o.p_W = p.base_W;
-    o.radius = p.radius;
-    o.height = p.height;
-    out.push_back(o);
+    out.push_back(primitive(p.id, planning::Shape::Column, ObstacleClass::Pole, p.base_W));
+    out.back().radius = p.radius;
+    out.back().height = p.height;
   }
   for (const auto& s : world.signs) {
-    planning::Obstacle o;
-    o.id = s.id;
-    o.shape = planning::Shape::Column;
-    o.cls = ObstacleClass::Sign;
-    o.p_W = s.base_W;
+    out.push_back(primitive(s.id, planning::Shape::Column, ObstacleClass::Sign, s.base_W));
     // The plate stands in front of the post: its far corners are this far from the post axis.
-    o.radius = std::hypot(0.5 * s.plate_w, s.pole_radius + Sign::kPlateThickness);
-    o.height = s.height;
-    out.push_back(o);
+    out.back().radius = std::hypot(0.5 * s.plate_w, s.pole_radius + Sign::kPlateThickness);
+    out.back().height = s.height;
   }
   for (const auto& b : world.buildings) {
-    planning::Obstacle o;
-    o.id = b.id;
-    o.shape = planning::Shape::Box;
-    o.cls = ObstacleClass::Building;
-    o.p_W = b.centre_W + Vec3(0, 0, 0.5 * b.height);
-    o.half_extents = Vec3(0.5 * b.size_x, 0.5 * b.size_y, 0.5 * b.height);
-    out.push_back(o);
+    out.push_back(primitive(b.id, planning::Shape::Box, ObstacleClass::Building, b.centre_W + Vec3(0, 0, 0.5 * b.height)));
+    out.back().half_extents = Vec3(0.5 * b.size_x, 0.5 * b.size_y, 0.5 * b.height);
   }
   return out;
 }

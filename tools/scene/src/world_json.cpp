@@ -74,6 +74,108 @@ class Reader {
 
 std::string at(const char* list, size_t i) { return std::string(list) + "[" + std::to_string(i) + "]"; }
 
+// Each object kind's fields, declared once: the writer and the reader walk the same list (the
+// reader in this order, so that the first bad field is the one named).
+template <class F>
+void fieldsOf(F& f, Tree& t) {
+  f.text("id", t.id);
+  f.vec3("base", t.base_W);
+  f.number("trunk_radius", t.trunk_radius);
+  f.number("trunk_height", t.trunk_height);
+  f.number("canopy_radius", t.canopy_radius);
+  f.look(t.look);
+}
+template <class F>
+void fieldsOf(F& f, Pole& o) {
+  f.text("id", o.id);
+  f.vec3("base", o.base_W);
+  f.number("radius", o.radius);
+  f.number("height", o.height);
+  f.look(o.look);
+}
+template <class F>
+void fieldsOf(F& f, Sign& s) {
+  f.text("id", s.id);
+  f.vec3("base", s.base_W);
+  f.number("pole_radius", s.pole_radius);
+  f.number("height", s.height);
+  f.number("plate_w", s.plate_w);
+  f.number("plate_h", s.plate_h);
+  f.optionalNumber("heading_deg", s.heading_deg, 0.0);
+  f.look(s.look);
+}
+template <class F>
+void fieldsOf(F& f, Building& b) {
+  f.text("id", b.id);
+  f.vec3("centre", b.centre_W);
+  f.number("size_x", b.size_x);
+  f.number("size_y", b.size_y);
+  f.number("height", b.height);
+  f.roof(b.roof);
+  f.optionalNumber("roof_height", b.roof_height, 0.0);
+  f.look(b.look);
+}
+template <class F>
+void fieldsOf(F& f, Car& c) {
+  f.text("id", c.id);
+  f.vec3("centre", c.centre_W);
+  f.number("length", c.length);
+  f.number("width", c.width);
+  f.number("height", c.height);
+  f.optionalNumber("heading_deg", c.heading_deg, 0.0);
+  f.look(c.look);
+}
+
+struct FieldWriter {
+  json j;
+  void text(const char* key, const std::string& v) { j[key] = v; }
+  void vec3(const char* key, const Vec3& v) { j[key] = vec(v); }
+  void number(const char* key, double v) { j[key] = v; }
+  void optionalNumber(const char* key, double v, double /*fallback*/) { j[key] = v; }
+  void look(std::uint64_t v) { j["look"] = v; }
+  void roof(RoofStyle r) { j["roof"] = r == RoofStyle::Gable ? "gable" : "flat"; }
+};
+
+struct FieldReader {
+  const Reader& r;
+  const json& obj;
+  const std::string& path;
+  void text(const char* key, std::string& v) const { v = r.string(obj, path, key); }
+  void vec3(const char* key, Vec3& v) const { v = r.vec3(obj, path, key); }
+  void number(const char* key, double& v) const { v = r.number(obj, path, key); }
+  void optionalNumber(const char* key, double& v, double fallback) const { v = r.number(obj, path, key, fallback); }
+  void look(std::uint64_t& v) const { v = r.u64(obj, path, "look"); }
+  void roof(RoofStyle& v) const {
+    const std::string roof = obj.contains("roof") ? r.string(obj, path, "roof") : "flat";
+    if (roof == "flat") v = RoofStyle::Flat;
+    else if (roof == "gable") v = RoofStyle::Gable;
+    else r.fail(path + ".roof", "expected \"flat\" or \"gable\", got \"" + roof + "\"");
+  }
+};
+
+template <class T>
+json listToJson(const std::vector<T>& list) {
+  json out = json::array();
+  for (T o : list) {  // a copy: fieldsOf takes the object mutably, for the reader
+    FieldWriter w;
+    fieldsOf(w, o);
+    out.push_back(std::move(w.j));
+  }
+  return out;
+}
+
+template <class T>
+void listFromJson(const Reader& r, const json& j, const char* key, std::vector<T>& out) {
+  const json& list = r.array(j, key);
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string p = at(key, i);
+    T o;
+    FieldReader f{r, list[i], p};
+    fieldsOf(f, o);
+    out.push_back(o);
+  }
+}
+
 }  // namespace
 
 json worldToJson(const SceneWorld& w) {
@@ -83,31 +185,11 @@ json worldToJson(const SceneWorld& w) {
   j["seed"] = w.seed;
   j["ground_look"] = w.ground_look;
   j["area"] = {{"min", vec(w.area.min)}, {"max", vec(w.area.max)}};
-  j["trees"] = json::array();
-  for (const auto& t : w.trees)
-    j["trees"].push_back({{"id", t.id}, {"base", vec(t.base_W)}, {"trunk_radius", t.trunk_radius},
-                          {"trunk_height", t.trunk_height}, {"canopy_radius", t.canopy_radius},
-                          {"look", t.look}});
-  j["poles"] = json::array();
-  for (const auto& p : w.poles)
-    j["poles"].push_back({{"id", p.id}, {"base", vec(p.base_W)}, {"radius", p.radius},
-                          {"height", p.height}, {"look", p.look}});
-  j["signs"] = json::array();
-  for (const auto& s : w.signs)
-    j["signs"].push_back({{"id", s.id}, {"base", vec(s.base_W)}, {"pole_radius", s.pole_radius},
-                          {"height", s.height}, {"plate_w", s.plate_w}, {"plate_h", s.plate_h},
-                          {"heading_deg", s.heading_deg}, {"look", s.look}});
-  j["buildings"] = json::array();
-  for (const auto& b : w.buildings)
-    j["buildings"].push_back({{"id", b.id}, {"centre", vec(b.centre_W)}, {"size_x", b.size_x},
-                              {"size_y", b.size_y}, {"height", b.height},
-                              {"roof", b.roof == RoofStyle::Gable ? "gable" : "flat"},
-                              {"roof_height", b.roof_height}, {"look", b.look}});
-  j["cars"] = json::array();
-  for (const auto& c : w.cars)
-    j["cars"].push_back({{"id", c.id}, {"centre", vec(c.centre_W)}, {"length", c.length},
-                         {"width", c.width}, {"height", c.height}, {"heading_deg", c.heading_deg},
-                         {"look", c.look}});
+  j["trees"] = listToJson(w.trees);
+  j["poles"] = listToJson(w.poles);
+  j["signs"] = listToJson(w.signs);
+  j["buildings"] = listToJson(w.buildings);
+  j["cars"] = listToJson(w.cars);
   j["roads"] = json::array();
   for (const auto& r : w.roads) {
     json pts = json::array();
@@ -129,73 +211,11 @@ SceneWorld worldFromJson(const json& j, const std::string& source) {
   const json& area = r.field(j, "", "area");
   w.area.min = r.vec3(area, "area", "min");
   w.area.max = r.vec3(area, "area", "max");
-  const json& trees = r.array(j, "trees");
-  for (size_t i = 0; i < trees.size(); ++i) {
-    const std::string p = at("trees", i);
-    Tree t;
-    t.id = r.string(trees[i], p, "id");
-    t.base_W = r.vec3(trees[i], p, "base");
-    t.trunk_radius = r.number(trees[i], p, "trunk_radius");
-    t.trunk_height = r.number(trees[i], p, "trunk_height");
-    t.canopy_radius = r.number(trees[i], p, "canopy_radius");
-    t.look = r.u64(trees[i], p, "look");
-    w.trees.push_back(t);
-  }
-  const json& poles = r.array(j, "poles");
-  for (size_t i = 0; i < poles.size(); ++i) {
-    const std::string p = at("poles", i);
-    Pole o;
-    o.id = r.string(poles[i], p, "id");
-    o.base_W = r.vec3(poles[i], p, "base");
-    o.radius = r.number(poles[i], p, "radius");
-    o.height = r.number(poles[i], p, "height");
-    o.look = r.u64(poles[i], p, "look");
-    w.poles.push_back(o);
-  }
-  const json& signs = r.array(j, "signs");
-  for (size_t i = 0; i < signs.size(); ++i) {
-    const std::string p = at("signs", i);
-    Sign s;
-    s.id = r.string(signs[i], p, "id");
-    s.base_W = r.vec3(signs[i], p, "base");
-    s.pole_radius = r.number(signs[i], p, "pole_radius");
-    s.height = r.number(signs[i], p, "height");
-    s.plate_w = r.number(signs[i], p, "plate_w");
-    s.plate_h = r.number(signs[i], p, "plate_h");
-    s.heading_deg = r.number(signs[i], p, "heading_deg", 0.0);
-    s.look = r.u64(signs[i], p, "look");
-    w.signs.push_back(s);
-  }
-  const json& buildings = r.array(j, "buildings");
-  for (size_t i = 0; i < buildings.size(); ++i) {
-    const std::string p = at("buildings", i);
-    Building b;
-    b.id = r.string(buildings[i], p, "id");
-    b.centre_W = r.vec3(buildings[i], p, "centre");
-    b.size_x = r.number(buildings[i], p, "size_x");
-    b.size_y = r.number(buildings[i], p, "size_y");
-    b.height = r.number(buildings[i], p, "height");
-    const std::string roof = buildings[i].contains("roof") ? r.string(buildings[i], p, "roof") : "flat";
-    if (roof == "flat") b.roof = RoofStyle::Flat;
-    else if (roof == "gable") b.roof = RoofStyle::Gable;
-    else r.fail(p + ".roof", "expected \"flat\" or \"gable\", got \"" + roof + "\"");
-    b.roof_height = r.number(buildings[i], p, "roof_height", 0.0);
-    b.look = r.u64(buildings[i], p, "look");
-    w.buildings.push_back(b);
-  }
-  const json& cars = r.array(j, "cars");
-  for (size_t i = 0; i < cars.size(); ++i) {
-    const std::string p = at("cars", i);
-    Car c;
-    c.id = r.string(cars[i], p, "id");
-    c.centre_W = r.vec3(cars[i], p, "centre");
-    c.length = r.number(cars[i], p, "length");
-    c.width = r.number(cars[i], p, "width");
-    c.height = r.number(cars[i], p, "height");
-    c.heading_deg = r.number(cars[i], p, "heading_deg", 0.0);
-    c.look = r.u64(cars[i], p, "look");
-    w.cars.push_back(c);
-  }
+  listFromJson(r, j, "trees", w.trees);
+  listFromJson(r, j, "poles", w.poles);
+  listFromJson(r, j, "signs", w.signs);
+  listFromJson(r, j, "buildings", w.buildings);
+  listFromJson(r, j, "cars", w.cars);
   const json& roads = r.array(j, "roads");
   for (size_t i = 0; i < roads.size(); ++i) {
     const std::string p = at("roads", i);

@@ -36,6 +36,21 @@ SceneWorld emptyWorld() {
   return w;
 }
 
+Building building(const char* id, const Vec3& centre_W, double size_x, double size_y, double height) {
+  Building b;
+  b.id = id;
+  b.centre_W = centre_W;
+  b.size_x = size_x, b.size_y = size_y, b.height = height;
+  return b;
+}
+Pole pole(const char* id, const Vec3& base_W, double radius, double height) {
+  Pole p;
+  p.id = id;
+  p.base_W = base_W;
+  p.radius = radius, p.height = height;
+  return p;
+}
+
 // Bounding box of projected points, in the renderer's continuous pixel coordinates.
 cv::Rect2d projectedBox(const CameraIntrinsics& K, const Transform& T_W_C, const std::vector<Vec3>& pts_W) {
   const Transform T_C_W = T_W_C.inverse();
@@ -106,10 +121,7 @@ TEST(World, GenerationIsSeededAndHasEveryClass) {
 
 TEST(Render, NadirBuildingBoxEqualsProjectedExtent) {
   SceneWorld w = emptyWorld();
-  Building b;
-  b.id = "B0";
-  b.centre_W = Vec3(6, 4, 0);
-  b.size_x = 6.0, b.size_y = 5.0, b.height = 9.0;  // small: no roof units, the box is exact
+  const Building b = building("B0", Vec3(6, 4, 0), 6.0, 5.0, 9.0);  // small: no roof units, the box is exact
   w.buildings.push_back(b);
   const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
   const auto T = cameraPose(Vec3(0, 0, 50), 0, -90, 0);
@@ -131,10 +143,7 @@ TEST(Render, NadirBuildingBoxEqualsProjectedExtent) {
 
 TEST(Render, NadirPoleAndSignBoxesEqualProjectedExtent) {
   SceneWorld w = emptyWorld();
-  Pole p;
-  p.id = "P0";
-  p.base_W = Vec3(-8, 5, 0);
-  p.radius = 0.3, p.height = 12.0;
+  const Pole p = pole("P0", Vec3(-8, 5, 0), 0.3, 12.0);
   w.poles.push_back(p);
   const auto K = CameraIntrinsics::fromHorizontalFov(640, 480, 70);
   const auto T = cameraPose(Vec3(0, 0, 40), 30, -90, 0);
@@ -187,11 +196,7 @@ TEST(Render, OccludedObjectIsDropped) {
   const RenderedFrame open = render(w, K, T, RenderConfig{}, 1);
   ASSERT_NE(findBox(open.boxes, "S0"), nullptr) << "the sign must be visible without the wall";
   EXPECT_EQ(findBox(open.boxes, "S0")->cls, ObstacleClass::Sign);
-  Building b;
-  b.id = "B0";
-  b.centre_W = Vec3(0, 0, 0);
-  b.size_x = 12, b.size_y = 4, b.height = 10;
-  w.buildings.push_back(b);
+  w.buildings.push_back(building("B0", Vec3(0, 0, 0), 12, 4, 10));
   const RenderedFrame hidden = render(w, K, T, RenderConfig{}, 1);
   EXPECT_NE(findBox(hidden.boxes, "B0"), nullptr);
   EXPECT_EQ(findBox(hidden.boxes, "S0"), nullptr);
@@ -199,19 +204,11 @@ TEST(Render, OccludedObjectIsDropped) {
 
 TEST(Render, TruncatedAndTinyObjectsAreDropped) {
   SceneWorld w = emptyWorld();
-  Building b;
-  b.id = "B0";
-  b.size_x = 6, b.size_y = 5, b.height = 4;
   // Only a sliver of the building is inside the right image edge.
   const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
   const double half_width_m = 50.0 * std::tan(35.0 * M_PI / 180.0);
-  b.centre_W = Vec3(half_width_m + 2.5, 0, 0);
-  w.buildings.push_back(b);
-  Pole far;
-  far.id = "P0";
-  far.base_W = Vec3(0, 0, 0);
-  far.radius = 0.05, far.height = 0.5;  // a speck from 50 m
-  w.poles.push_back(far);
+  w.buildings.push_back(building("B0", Vec3(half_width_m + 2.5, 0, 0), 6, 5, 4));
+  w.poles.push_back(pole("P0", Vec3(0, 0, 0), 0.05, 0.5));  // a speck from 50 m
   const auto T = cameraPose(Vec3(0, 0, 50), 0, -90, 0);
   const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
   EXPECT_EQ(findBox(r.boxes, "B0"), nullptr);
@@ -226,18 +223,12 @@ TEST(World, ToObstaclesGivesClassesShapesAndExtents) {
   t.base_W = Vec3(1, 2, 0);
   t.canopy_radius = 2.0, t.trunk_height = 3.0;
   w.trees.push_back(t);
-  Pole p;
-  p.id = "P0";
-  p.base_W = Vec3(5, 5, 0), p.radius = 0.25, p.height = 9;
-  w.poles.push_back(p);
+  w.poles.push_back(pole("P0", Vec3(5, 5, 0), 0.25, 9));
   Sign s;
   s.id = "S0";
   s.base_W = Vec3(-5, 5, 0), s.plate_w = 1.2, s.height = 3.5, s.pole_radius = 0.05;
   w.signs.push_back(s);
-  Building b;
-  b.id = "B0";
-  b.centre_W = Vec3(10, -10, 0), b.size_x = 8, b.size_y = 6, b.height = 7;
-  w.buildings.push_back(b);
+  w.buildings.push_back(building("B0", Vec3(10, -10, 0), 8, 6, 7));
   Car c;
   c.id = "V0";
   w.cars.push_back(c);

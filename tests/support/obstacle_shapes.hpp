@@ -1,0 +1,37 @@
+#pragma once
+// Primitive obstacles for the tests, one builder per shape (ids optional).
+#include "gapf/planning/obstacle.hpp"
+
+#include <string>
+
+namespace gapf::testing {
+
+inline planning::Obstacle obstacleOf(planning::Shape shape, ObstacleClass cls, const Vec3& p_W, double conf, std::string id) {
+  planning::Obstacle o;
+  o.id = std::move(id);
+  o.shape = shape;
+  o.cls = cls;
+  o.p_W = p_W;
+  o.confidence = conf;
+  return o;
+}
+inline planning::Obstacle sphereAt(ObstacleClass cls, const Vec3& centre, double r, double conf = 0.9, std::string id = {}) {
+  planning::Obstacle o = obstacleOf(planning::Shape::Sphere, cls, centre, conf, std::move(id));
+  o.radius = r;
+  return o;
+}
+inline planning::Obstacle columnAt(ObstacleClass cls, const Vec3& base, double r, double h, double conf = 0.9,
+                                   std::string id = {}) {
+  planning::Obstacle o = obstacleOf(planning::Shape::Column, cls, base, conf, std::move(id));
+  o.radius = r;
+  o.height = h;
+  return o;
+}
+inline planning::Obstacle boxAt(ObstacleClass cls, const Vec3& centre, const Vec3& half, double conf = 0.9,
+                                std::string id = {}) {
+  planning::Obstacle o = obstacleOf(planning::Shape::Box, cls, centre, conf, std::move(id));
+  o.half_extents = half;
+  return o;
+}
+
+}  // namespace gapf::testing
