@@ -1,5 +1,7 @@
 #include "gapf/scene/world.hpp"
 
+#include "world_fields.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -317,74 +319,87 @@ std::vector<planning::Obstacle> toObstacles(const SceneWorld& world) {
 }
 
 namespace {
-void requirePositive(double v, const std::string& field) {
-  if (!std::isfinite(v) || !(v > 0.0)) throw std::invalid_argument(field + ": must be a positive number");
+
+std::string itemOf(const char* list, size_t i) { return std::string(list) + "[" + std::to_string(i) + "]"; }
+
+// Ids name ground-truth objects in boxes and obstacles, so they must be unique and non-empty.
+struct IdCheck {
+  std::set<std::string>& ids;
+  const std::string& item;
+  void text(const char*, const std::string& id) const {
+    if (id.empty()) throw std::invalid_argument(item + ".id: must not be empty");
+    if (!ids.insert(id).second) throw std::invalid_argument(item + ".id: \"" + id + "\" is used twice");
+  }
+  void vec3(const char*, const Vec3&) const {}
+  void number(const char*, double, fields::Range) const {}
+  void optionalNumber(const char*, double, double, fields::Range) const {}
+  void look(std::uint64_t) const {}
+  void roof(RoofStyle) const {}
+};
+
+// Each field within its declared range.
+struct RangeCheck {
+  const std::string& item;
+  void text(const char*, const std::string&) const {}
+  void vec3(const char* key, const Vec3& v) const {
+    if (!v.allFinite()) throw std::invalid_argument(item + "." + key + ": must be finite");
+  }
+  void number(const char* key, double v, fields::Range range) const {
+    const std::string field = item + "." + key;
+    switch (range) {
+      case fields::Range::Any: return;
+      case fields::Range::Finite:
+        if (!std::isfinite(v)) throw std::invalid_argument(field + ": must be finite");
+        return;
+      case fields::Range::NonNegative:
+        if (!std::isfinite(v) || v < 0.0) throw std::invalid_argument(field + ": must be a number >= 0");
+        return;
+      case fields::Range::Positive:
+        if (!std::isfinite(v) || !(v > 0.0)) throw std::invalid_argument(field + ": must be a positive number");
+        return;
+    }
+  }
+  void optionalNumber(const char* key, double v, double, fields::Range range) const { number(key, v, range); }
+  void look(std::uint64_t) const {}
+  void roof(RoofStyle) const {}
+};
+
+// Checks across fields, after each object's own ranges.
+void crossCheck(const Sign& s, const std::string& item) {
+  if (s.plate_h > s.height) throw std::invalid_argument(item + ".plate_h: must not exceed height");
 }
-void requireFinite(const Vec3& v, const std::string& field) {
-  if (!v.allFinite()) throw std::invalid_argument(field + ": must be finite");
+void crossCheck(const Building& b, const std::string& item) {
+  if (b.roof == RoofStyle::Gable && (!(b.roof_height > 0.0) || !(b.roof_height < b.height)))
+    throw std::invalid_argument(item + ".roof_height: a gable roof needs 0 < roof_height < height");
 }
+template <class T>
+void crossCheck(const T&, const std::string&) {}
+
 }  // namespace
 
 void validate(const SceneWorld& w) {
-  // Ids name ground-truth objects in boxes and obstacles, so they must be unique and non-empty.
+  // First every id (unique across the world), then every object's fields.
   std::set<std::string> ids;
-  auto checkId = [&](const std::string& id, const std::string& field) {
-    if (id.empty()) throw std::invalid_argument(field + ".id: must not be empty");
-    if (!ids.insert(id).second) throw std::invalid_argument(field + ".id: \"" + id + "\" is used twice");
-  };
-  for (size_t i = 0; i < w.trees.size(); ++i) checkId(w.trees[i].id, "trees[" + std::to_string(i) + "]");
-  for (size_t i = 0; i < w.poles.size(); ++i) checkId(w.poles[i].id, "poles[" + std::to_string(i) + "]");
-  for (size_t i = 0; i < w.signs.size(); ++i) checkId(w.signs[i].id, "signs[" + std::to_string(i) + "]");
-  for (size_t i = 0; i < w.buildings.size(); ++i) checkId(w.buildings[i].id, "buildings[" + std::to_string(i) + "]");
-  for (size_t i = 0; i < w.cars.size(); ++i) checkId(w.cars[i].id, "cars[" + std::to_string(i) + "]");
-  for (size_t i = 0; i < w.trees.size(); ++i) {
-    const auto& t = w.trees[i];
-    const std::string f = "trees[" + std::to_string(i) + "].";
-    requireFinite(t.base_W, f + "base");
-    requirePositive(t.trunk_radius, f + "trunk_radius");
-    requirePositive(t.canopy_radius, f + "canopy_radius");
-    if (!std::isfinite(t.trunk_height) || t.trunk_height < 0.0)
-      throw std::invalid_argument(f + "trunk_height: must be a number >= 0");
-  }
-  for (size_t i = 0; i < w.poles.size(); ++i) {
-    const auto& p = w.poles[i];
-    const std::string f = "poles[" + std::to_string(i) + "].";
-    requireFinite(p.base_W, f + "base");
-    requirePositive(p.radius, f + "radius");
-    requirePositive(p.height, f + "height");
-  }
-  for (size_t i = 0; i < w.signs.size(); ++i) {
-    const auto& s = w.signs[i];
-    const std::string f = "signs[" + std::to_string(i) + "].";
-    requireFinite(s.base_W, f + "base");
-    requirePositive(s.pole_radius, f + "pole_radius");
-    requirePositive(s.height, f + "height");
-    requirePositive(s.plate_w, f + "plate_w");
-    requirePositive(s.plate_h, f + "plate_h");
-    if (s.plate_h > s.height) throw std::invalid_argument(f + "plate_h: must not exceed height");
-    if (!std::isfinite(s.heading_deg)) throw std::invalid_argument(f + "heading_deg: must be finite");
-  }
-  for (size_t i = 0; i < w.buildings.size(); ++i) {
-    const auto& b = w.buildings[i];
-    const std::string f = "buildings[" + std::to_string(i) + "].";
-    requireFinite(b.centre_W, f + "centre");
-    requirePositive(b.size_x, f + "size_x");
-    requirePositive(b.size_y, f + "size_y");
-    requirePositive(b.height, f + "height");
-    if (b.roof == RoofStyle::Gable && (!(b.roof_height > 0.0) || !(b.roof_height < b.height)))
-      throw std::invalid_argument(f + "roof_height: a gable roof needs 0 < roof_height < height");
-  }
-  for (size_t i = 0; i < w.cars.size(); ++i) {
-    const auto& c = w.cars[i];
-    const std::string f = "cars[" + std::to_string(i) + "].";
-    requireFinite(c.centre_W, f + "centre");
-    requirePositive(c.length, f + "length");
-    requirePositive(c.width, f + "width");
-    requirePositive(c.height, f + "height");
-  }
+  fields::eachList(w, [&](const auto& list, const char* key) {
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string item = itemOf(key, i);
+      auto copy = list[i];  // fields::of takes the object mutably, for the JSON reader
+      IdCheck check{ids, item};
+      fields::of(check, copy);
+    }
+  });
+  fields::eachList(w, [&](const auto& list, const char* key) {
+    for (size_t i = 0; i < list.size(); ++i) {
+      const std::string item = itemOf(key, i);
+      auto copy = list[i];
+      RangeCheck check{item};
+      fields::of(check, copy);
+      crossCheck(list[i], item);
+    }
+  });
   for (size_t i = 0; i < w.roads.size(); ++i) {
-    const std::string f = "roads[" + std::to_string(i) + "].";
-    requirePositive(w.roads[i].width, f + "width");
+    const std::string item = itemOf("roads", i), f = item + ".";
+    RangeCheck{item}.number("width", w.roads[i].width, fields::Range::Positive);
     if (w.roads[i].points_W.size() < 2) throw std::invalid_argument(f + "points: needs at least 2 points");
     for (const auto& p : w.roads[i].points_W)
       if (!p.allFinite()) throw std::invalid_argument(f + "points: must be finite");

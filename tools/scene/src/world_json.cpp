@@ -2,6 +2,7 @@
 #include "gapf/scene/world_json.hpp"
 
 #include "gapf/common/atomic_file.hpp"
+#include "world_fields.hpp"
 
 #include <stdexcept>
 
@@ -74,64 +75,12 @@ class Reader {
 
 std::string at(const char* list, size_t i) { return std::string(list) + "[" + std::to_string(i) + "]"; }
 
-// Each object kind's fields, declared once: the writer and the reader walk the same list (the
-// reader in this order, so that the first bad field is the one named).
-template <class F>
-void fieldsOf(F& f, Tree& t) {
-  f.text("id", t.id);
-  f.vec3("base", t.base_W);
-  f.number("trunk_radius", t.trunk_radius);
-  f.number("trunk_height", t.trunk_height);
-  f.number("canopy_radius", t.canopy_radius);
-  f.look(t.look);
-}
-template <class F>
-void fieldsOf(F& f, Pole& o) {
-  f.text("id", o.id);
-  f.vec3("base", o.base_W);
-  f.number("radius", o.radius);
-  f.number("height", o.height);
-  f.look(o.look);
-}
-template <class F>
-void fieldsOf(F& f, Sign& s) {
-  f.text("id", s.id);
-  f.vec3("base", s.base_W);
-  f.number("pole_radius", s.pole_radius);
-  f.number("height", s.height);
-  f.number("plate_w", s.plate_w);
-  f.number("plate_h", s.plate_h);
-  f.optionalNumber("heading_deg", s.heading_deg, 0.0);
-  f.look(s.look);
-}
-template <class F>
-void fieldsOf(F& f, Building& b) {
-  f.text("id", b.id);
-  f.vec3("centre", b.centre_W);
-  f.number("size_x", b.size_x);
-  f.number("size_y", b.size_y);
-  f.number("height", b.height);
-  f.roof(b.roof);
-  f.optionalNumber("roof_height", b.roof_height, 0.0);
-  f.look(b.look);
-}
-template <class F>
-void fieldsOf(F& f, Car& c) {
-  f.text("id", c.id);
-  f.vec3("centre", c.centre_W);
-  f.number("length", c.length);
-  f.number("width", c.width);
-  f.number("height", c.height);
-  f.optionalNumber("heading_deg", c.heading_deg, 0.0);
-  f.look(c.look);
-}
-
 struct FieldWriter {
   json j;
   void text(const char* key, const std::string& v) { j[key] = v; }
   void vec3(const char* key, const Vec3& v) { j[key] = vec(v); }
-  void number(const char* key, double v) { j[key] = v; }
-  void optionalNumber(const char* key, double v, double /*fallback*/) { j[key] = v; }
+  void number(const char* key, double v, fields::Range) { j[key] = v; }
+  void optionalNumber(const char* key, double v, double /*fallback*/, fields::Range) { j[key] = v; }
   void look(std::uint64_t v) { j["look"] = v; }
   void roof(RoofStyle r) { j["roof"] = r == RoofStyle::Gable ? "gable" : "flat"; }
 };
@@ -142,8 +91,11 @@ struct FieldReader {
   const std::string& path;
   void text(const char* key, std::string& v) const { v = r.string(obj, path, key); }
   void vec3(const char* key, Vec3& v) const { v = r.vec3(obj, path, key); }
-  void number(const char* key, double& v) const { v = r.number(obj, path, key); }
-  void optionalNumber(const char* key, double& v, double fallback) const { v = r.number(obj, path, key, fallback); }
+  // Ranges are validate()'s, after reading (so that a generated world is checked the same way).
+  void number(const char* key, double& v, fields::Range) const { v = r.number(obj, path, key); }
+  void optionalNumber(const char* key, double& v, double fallback, fields::Range) const {
+    v = r.number(obj, path, key, fallback);
+  }
   void look(std::uint64_t& v) const { v = r.u64(obj, path, "look"); }
   void roof(RoofStyle& v) const {
     const std::string roof = obj.contains("roof") ? r.string(obj, path, "roof") : "flat";
@@ -156,9 +108,9 @@ struct FieldReader {
 template <class T>
 json listToJson(const std::vector<T>& list) {
   json out = json::array();
-  for (T o : list) {  // a copy: fieldsOf takes the object mutably, for the reader
+  for (T o : list) {  // a copy: fields::of takes the object mutably, for the reader
     FieldWriter w;
-    fieldsOf(w, o);
+    fields::of(w, o);
     out.push_back(std::move(w.j));
   }
   return out;
@@ -171,7 +123,7 @@ void listFromJson(const Reader& r, const json& j, const char* key, std::vector<T
     const std::string p = at(key, i);
     T o;
     FieldReader f{r, list[i], p};
-    fieldsOf(f, o);
+    fields::of(f, o);
     out.push_back(o);
   }
 }
@@ -185,11 +137,7 @@ json worldToJson(const SceneWorld& w) {
   j["seed"] = w.seed;
   j["ground_look"] = w.ground_look;
   j["area"] = {{"min", vec(w.area.min)}, {"max", vec(w.area.max)}};
-  j["trees"] = listToJson(w.trees);
-  j["poles"] = listToJson(w.poles);
-  j["signs"] = listToJson(w.signs);
-  j["buildings"] = listToJson(w.buildings);
-  j["cars"] = listToJson(w.cars);
+  fields::eachList(w, [&](const auto& list, const char* key) { j[key] = listToJson(list); });
   j["roads"] = json::array();
   for (const auto& r : w.roads) {
     json pts = json::array();
@@ -211,11 +159,7 @@ SceneWorld worldFromJson(const json& j, const std::string& source) {
   const json& area = r.field(j, "", "area");
   w.area.min = r.vec3(area, "area", "min");
   w.area.max = r.vec3(area, "area", "max");
-  listFromJson(r, j, "trees", w.trees);
-  listFromJson(r, j, "poles", w.poles);
-  listFromJson(r, j, "signs", w.signs);
-  listFromJson(r, j, "buildings", w.buildings);
-  listFromJson(r, j, "cars", w.cars);
+  fields::eachList(w, [&](auto& list, const char* key) { listFromJson(r, j, key, list); });
   const json& roads = r.array(j, "roads");
   for (size_t i = 0; i < roads.size(); ++i) {
     const std::string p = at("roads", i);

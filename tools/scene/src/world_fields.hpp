@@ -1,0 +1,75 @@
+#pragma once
+// Each scene object kind's fields, declared once (name, member, allowed range): world.json's
+// writer and reader (world_json.cpp) and validate() (world.cpp) walk the same list. The reader
+// walks it in this order, so that the first bad field is the one named.
+//
+// A visitor F has text(key, string&), vec3(key, Vec3&) (finite), number(key, double&, Range),
+// optionalNumber(key, double&, fallback, Range) (absent from JSON: the fallback), look(uint64&) and
+// roof(RoofStyle&).
+#include "gapf/scene/world.hpp"
+
+namespace gapf::scene::fields {
+
+enum class Range { Any, Finite, NonNegative, Positive };
+
+template <class F>
+void of(F& f, Tree& t) {
+  f.text("id", t.id);
+  f.vec3("base", t.base_W);
+  f.number("trunk_radius", t.trunk_radius, Range::Positive);
+  f.number("trunk_height", t.trunk_height, Range::NonNegative);
+  f.number("canopy_radius", t.canopy_radius, Range::Positive);
+  f.look(t.look);
+}
+template <class F>
+void of(F& f, Pole& o) {
+  f.text("id", o.id);
+  f.vec3("base", o.base_W);
+  f.number("radius", o.radius, Range::Positive);
+  f.number("height", o.height, Range::Positive);
+  f.look(o.look);
+}
+template <class F>
+void of(F& f, Sign& s) {
+  f.text("id", s.id);
+  f.vec3("base", s.base_W);
+  f.number("pole_radius", s.pole_radius, Range::Positive);
+  f.number("height", s.height, Range::Positive);
+  f.number("plate_w", s.plate_w, Range::Positive);
+  f.number("plate_h", s.plate_h, Range::Positive);
+  f.optionalNumber("heading_deg", s.heading_deg, 0.0, Range::Finite);
+  f.look(s.look);
+}
+template <class F>
+void of(F& f, Building& b) {
+  f.text("id", b.id);
+  f.vec3("centre", b.centre_W);
+  f.number("size_x", b.size_x, Range::Positive);
+  f.number("size_y", b.size_y, Range::Positive);
+  f.number("height", b.height, Range::Positive);
+  f.roof(b.roof);
+  f.optionalNumber("roof_height", b.roof_height, 0.0, Range::Any);  // checked against the roof style
+  f.look(b.look);
+}
+template <class F>
+void of(F& f, Car& c) {
+  f.text("id", c.id);
+  f.vec3("centre", c.centre_W);
+  f.number("length", c.length, Range::Positive);
+  f.number("width", c.width, Range::Positive);
+  f.number("height", c.height, Range::Positive);
+  f.optionalNumber("heading_deg", c.heading_deg, 0.0, Range::Any);
+  f.look(c.look);
+}
+
+// The object lists of a world with their JSON names, in file order.
+template <class World, class Fn>
+void eachList(World& w, Fn&& fn) {
+  fn(w.trees, "trees");
+  fn(w.poles, "poles");
+  fn(w.signs, "signs");
+  fn(w.buildings, "buildings");
+  fn(w.cars, "cars");
+}
+
+}  // namespace gapf::scene::fields
