@@ -1,6 +1,11 @@
 #pragma once
 // Helpers shared by the detect tests (header only; each test file is its own executable).
+#include "gapf/detect/decode.hpp"
+
+#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+
+#include <cmath>
 
 #include <filesystem>
 #include <string>
@@ -23,6 +28,21 @@ inline cv::Mat testFrameBgr(int h, int w) {
     }
   }
   return bgr;
+}
+
+// Each corner of `box` within `tol` of (x1, y1)-(x2, y2).
+inline ::testing::AssertionResult boxNear(const BoxXYXY& box, double x1, double y1, double x2, double y2, double tol) {
+  const double got[4] = {box.x1, box.y1, box.x2, box.y2}, want[4] = {x1, y1, x2, y2};
+  const char* names[4] = {"x1", "y1", "x2", "y2"};
+  bool ok = true;
+  std::string what;
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(got[i] - want[i]) <= tol) continue;
+    ok = false;
+    what += std::string(" ") + names[i] + " " + std::to_string(got[i]) + " (want " + std::to_string(want[i]) + ")";
+  }
+  if (ok) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "box off by more than " << tol << ":" << what;
 }
 
 }  // namespace gapf::detect::testing

@@ -14,6 +14,7 @@
 
 using namespace gapf::detect;
 using gapf::ObstacleClass;
+using gapf::detect::testing::boxNear;
 using gapf::detect::testing::fixture;
 using gapf::detect::testing::testFrameBgr;
 
@@ -107,10 +108,9 @@ TEST(StockFixture, Opset17DecodeEqualsTorchOutput0) {
     const auto& r = ref_keep[k];
     EXPECT_EQ(dets[k].class_id, r.class_id);
     EXPECT_NEAR(dets[k].score, r.score, 1e-4f);
-    EXPECT_NEAR(dets[k].box.x1, std::clamp(r.box.x1, 0.f, 96.f), 5e-3f);
-    EXPECT_NEAR(dets[k].box.y1, std::clamp(r.box.y1, 0.f, 64.f), 5e-3f);
-    EXPECT_NEAR(dets[k].box.x2, std::clamp(r.box.x2, 0.f, 96.f), 5e-3f);
-    EXPECT_NEAR(dets[k].box.y2, std::clamp(r.box.y2, 0.f, 64.f), 5e-3f);
+    EXPECT_TRUE(boxNear(dets[k].box, std::clamp(r.box.x1, 0.f, 96.f), std::clamp(r.box.y1, 0.f, 64.f),
+                        std::clamp(r.box.x2, 0.f, 96.f), std::clamp(r.box.y2, 0.f, 64.f), 5e-3f))
+        << k;
     EXPECT_EQ(dets[k].class_name, r.class_id == 0 ? "tree" : "pole");
     EXPECT_EQ(dets[k].obstacle_class, r.class_id == 0 ? ObstacleClass::Tree : ObstacleClass::Pole);
   }
@@ -141,18 +141,12 @@ TEST(DecodedFixture, BoxesMapBackToFramePixels) {
   EXPECT_EQ(dets[0].class_name, "tree");
   EXPECT_EQ(dets[0].obstacle_class, ObstacleClass::Tree);
   EXPECT_NEAR(dets[0].score, 0.9f, 1e-6);
-  EXPECT_NEAR(dets[0].box.x1, 24.f, 1e-4);
-  EXPECT_NEAR(dets[0].box.y1, 20.f, 1e-4);
-  EXPECT_NEAR(dets[0].box.x2, 40.f, 1e-4);
-  EXPECT_NEAR(dets[0].box.y2, 28.f, 1e-4);
+  EXPECT_TRUE(boxNear(dets[0].box, 24, 20, 40, 28, 1e-4));
   // A 128 x 64 frame is scaled by 0.5 and padded 16 rows on top: input (24, 20)-(40, 28) is frame
   // (48, 8)-(80, 24).
   dets = d.detect(cv::Mat(64, 128, CV_8UC3, cv::Scalar::all(50)));
   ASSERT_EQ(dets.size(), 1u);
-  EXPECT_NEAR(dets[0].box.x1, 48.f, 1e-3);
-  EXPECT_NEAR(dets[0].box.y1, 8.f, 1e-3);
-  EXPECT_NEAR(dets[0].box.x2, 80.f, 1e-3);
-  EXPECT_NEAR(dets[0].box.y2, 24.f, 1e-3);
+  EXPECT_TRUE(boxNear(dets[0].box, 48, 8, 80, 24, 1e-3));
   // Boxes are clipped to the frame: a 32 x 8 frame (scale 2, 24 rows of padding on top) puts the
   // box at y in [-2, 2], x in [12, 20].
   dets = d.detect(cv::Mat(8, 32, CV_8UC3, cv::Scalar::all(50)));

@@ -8,6 +8,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <string>
+#include <vector>
+
 using namespace gapf::detect;
 using gapf::detect::testing::fixture;
 
@@ -29,57 +32,11 @@ TEST(ModelErrors, MissingFile) {
   EXPECT_HAS(e, "does not exist");
 }
 
-TEST(ModelErrors, Directory) { EXPECT_HAS(loadError(fixture("")), "is a directory"); }
-
-TEST(ModelErrors, NotOnnx) {
-  const auto e = loadError(fixture("not_onnx.onnx"));
-  EXPECT_HAS(e, "not_onnx.onnx");
-  EXPECT_HAS(e, "not an ONNX model");
-}
-
 TEST(ModelErrors, EmptyFile) {
   const auto p = std::filesystem::temp_directory_path() / ("gapf-empty-" + std::to_string(::getpid()) + ".onnx");
   gapf::writeFileAtomically(p, "");
   EXPECT_HAS(loadError(p), "not an ONNX model");
   std::filesystem::remove(p);
-}
-
-TEST(ModelErrors, WrongChannelCount) {
-  const auto e = loadError(fixture("wrong_shape.onnx"));
-  EXPECT_HAS(e, "has shape 1x7x84");
-  EXPECT_HAS(e, "not a YOLOv8 detection layout");
-  EXPECT_HAS(e, "expected 1x6xN (decoded) or 1x66xN (raw head) for its 2 class names");
-  EXPECT_HAS(e, "N = 84 anchors for a 64x64 input");
-}
-
-TEST(ModelErrors, WrongAnchorCount) {
-  const auto e = loadError(fixture("wrong_count.onnx"));
-  EXPECT_HAS(e, "has shape 1x66x50");
-  EXPECT_HAS(e, "N = 84");
-}
-
-TEST(ModelErrors, DynamicQuantisationIsNamed) {
-  const auto e = loadError(fixture("dynquant.onnx"));
-  EXPECT_HAS(e, "OpenCV 4.6 DNN cannot run");
-  EXPECT_HAS(e, "DynamicQuantizeLinear");
-  EXPECT_HAS(e, "ConvInteger");
-  EXPECT_HAS(e, "dynamically quantised");
-}
-
-TEST(ModelErrors, InputNotMultipleOf32) {
-  const auto e = loadError(fixture("input_100.onnx"));
-  EXPECT_HAS(e, "100x100");
-  EXPECT_HAS(e, "not a multiple of 32");
-}
-
-TEST(ModelErrors, DynamicInput) {
-  const auto e = loadError(fixture("dynamic_input.onnx"));
-  EXPECT_HAS(e, "dynamic size 1x3xheightxwidth");
-  EXPECT_HAS(e, "static image size");
-}
-
-TEST(ModelErrors, NotADetectionTask) {
-  EXPECT_HAS(loadError(fixture("segment_task.onnx")), "'segment' model");
 }
 
 TEST(ModelErrors, NamesFileDisagreesWithHead) {
@@ -108,8 +65,43 @@ TEST(ModelErrors, InputSizeOverrides) {
   EXPECT_HAS(loadError(fixture("decoded_simple.onnx"), cfg), "exported at 64x64 and does not run at another");
 }
 
-TEST(ModelErrors, OperatorOpenCvRejectsIsNamedFromItsMessage) {
-  const auto e = loadError(fixture("unknown_op.onnx"));
-  EXPECT_HAS(e, "OpenCV 4.6 DNN cannot load model");
-  EXPECT_HAS(e, "operator Hardmax is not supported");
+namespace {
+
+// Models in tests/data/detect that fail to load, and the phrases their message must hold.
+struct BadModel {
+  const char* name;
+  const char* fixture;
+  std::vector<std::string> phrases;
+};
+const BadModel kBadModels[] = {
+    {"Directory", "", {"is a directory"}},
+    {"NotOnnx", "not_onnx.onnx", {"not_onnx.onnx", "not an ONNX model"}},
+    {"NotADetectionTask", "segment_task.onnx", {"'segment' model"}},
+    {"WrongChannelCount",
+     "wrong_shape.onnx",
+     {"has shape 1x7x84", "not a YOLOv8 detection layout",
+      "expected 1x6xN (decoded) or 1x66xN (raw head) for its 2 class names", "N = 84 anchors for a 64x64 input"}},
+    {"WrongAnchorCount", "wrong_count.onnx", {"has shape 1x66x50", "N = 84"}},
+    {"DynamicQuantisationIsNamed",
+     "dynquant.onnx",
+     {"OpenCV 4.6 DNN cannot run", "DynamicQuantizeLinear", "ConvInteger", "dynamically quantised"}},
+    {"InputNotMultipleOf32", "input_100.onnx", {"100x100", "not a multiple of 32"}},
+    {"DynamicInput", "dynamic_input.onnx", {"dynamic size 1x3xheightxwidth", "static image size"}},
+    {"OperatorOpenCvRejectsIsNamedFromItsMessage",
+     "unknown_op.onnx",
+     {"OpenCV 4.6 DNN cannot load model", "operator Hardmax is not supported"}},
+};
+
+void PrintTo(const BadModel& m, std::ostream* os) { *os << "fixture \"" << m.fixture << "\""; }
+
+class ModelErrorMessage : public ::testing::TestWithParam<BadModel> {};
+
+}  // namespace
+
+TEST_P(ModelErrorMessage, SaysWhatIsWrong) {
+  const auto e = loadError(fixture(GetParam().fixture));
+  for (const auto& phrase : GetParam().phrases) EXPECT_HAS(e, phrase);
 }
+
+INSTANTIATE_TEST_SUITE_P(ModelErrors, ModelErrorMessage, ::testing::ValuesIn(kBadModels),
+                         [](const ::testing::TestParamInfo<BadModel>& p) { return std::string(p.param.name); });

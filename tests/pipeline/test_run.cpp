@@ -38,13 +38,7 @@ namespace {
 
 const std::string kGapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
 
-using gapf::testing::CliResult;
-using gapf::testing::kMission;
-using gapf::testing::kModel;
-using gapf::testing::kSample;
-using gapf::testing::readJson;
-using gapf::testing::runGapf;
-using gapf::testing::slurp;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 
 class RunCli : public gapf::testing::SampleRunTest {
  protected:

@@ -22,16 +22,10 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using gapf::testing::CliResult;
-using gapf::testing::runGapf;
-using gapf::testing::slurp;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 
 namespace {
 
-using gapf::testing::kMission;
-using gapf::testing::kModel;
-using gapf::testing::kSample;
-using gapf::testing::readJson;
 const fs::path kScenario = fs::path(GAPF_SOURCE_DIR) / "data/scenarios/paper-simple.json";
 
 // Files under `dir` whose name marks a temporary (atomic writes, staging folders).

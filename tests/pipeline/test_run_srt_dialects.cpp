@@ -15,14 +15,10 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using gapf::testing::runGapf;
-using gapf::testing::slurp;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 
 namespace {
 
-using gapf::testing::kMission;
-using gapf::testing::kModel;
-using gapf::testing::kSample;
 
 // One block of the sample's SRT, as text fields (so that every dialect carries the same digits).
 struct SampleBlock {
@@ -66,7 +62,6 @@ std::string writeSrt(const std::vector<SampleBlock>& blocks, const Dialect& d) {
   return s;
 }
 
-using gapf::testing::readJson;
 
 // Numbers within `tol`, everything else equal; "wgs84" (derived from the same ENU) is skipped.
 void expectSameObstacles(const json& a, const json& b, double tol, const std::string& what) {

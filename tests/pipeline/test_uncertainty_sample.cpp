@@ -36,9 +36,7 @@ using namespace gapf;
 
 namespace {
 
-using gapf::testing::kMission;
-using gapf::testing::kModel;
-using gapf::testing::kSample;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 constexpr double kGpsSigma = 2.0, kHeadingSigma = 3.0;  // the noise
 constexpr double kTau = 30.0;                           // GNSS/compass errors drift over tens of seconds
 constexpr double kSafety = 0.3;

@@ -29,14 +29,7 @@ using gapf::Vec3;
 namespace {
 
 const fs::path kMap = fs::path(GAPF_TEST_DATA_DIR) / "movingai" / "small.3dmap";
-using gapf::testing::bruteUnsigned;
-using gapf::testing::BruteRange;
-using gapf::testing::cubeDistance;
-using gapf::testing::freshDir;
-using gapf::testing::key;
-using gapf::testing::kInf;
-using gapf::testing::Key;
-using gapf::testing::uniformIn;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 
 // Brute force, signed: outside, the distance to the union of the voxel cubes; inside, minus the
 // distance to the nearest cube that is not occupied.

@@ -19,11 +19,7 @@ using gapf::Vec3;
 
 namespace {
 
-using gapf::testing::bruteUnsigned;
-using gapf::testing::BruteRange;
-using gapf::testing::kInf;
-using gapf::testing::Key;
-using gapf::testing::uniformIn;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 
 // Scattered voxels and solid blocks (some of them whole, aligned bricks) over 100 x 90 x 40.
 std::set<Key> randomVoxels(std::mt19937_64& rng) {
