@@ -5,6 +5,7 @@
 // true world; peak RSS and frames per second (detect / mapping / planning) printed.
 // GAPF_REAL_SCALE_DIR may name an already rendered sample (while developing; CI renders it).
 #include "gapf_cli.hpp"
+#include "quoted_figure.hpp"
 #include "sample_run.hpp"
 
 #include <gtest/gtest.h>
@@ -111,5 +112,12 @@ TEST(RealScaleSample, EndToEndAgainstItsTruth) {
               check.min_clearance);
   EXPECT_EQ(path["status"], "exact");
   EXPECT_TRUE(check.ok) << "clearance to the true obstacles " << check.min_clearance;
+  // The figures data/README-real-scale.md and mapping/README.md quote for this run.
+  using gapf::testing::quotedFigure;
+  EXPECT_EQ(score.found, 88) << "data/README-real-scale.md: 88 of 89 found";
+  EXPECT_EQ(score.in_view, 89u) << "data/README-real-scale.md: 89 in view";
+  EXPECT_TRUE(quotedFigure(score.median_error_m, 1.57, 0.05, "data/README-real-scale.md: median fused error [m]"));
+  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 481.9, 4.8, "data/README-real-scale.md: path length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 4.13, 0.1, "data/README-real-scale.md: clearance to the truth [m]"));
   fs::remove_all(tmp);
 }

@@ -5,6 +5,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "independent_checker.hpp"
+#include "planning_worlds.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,45 +16,37 @@ using namespace gapf::planning;
 
 namespace {
 
-Scenario load(const std::string& name) { return loadScenario(std::string(GAPF_SOURCE_DIR) + "/data/scenarios/" + name + ".json"); }
+using gapf::testing::loadSpecScenario;
+const Aabb kBounds = gapf::testing::kOpenWorldBounds;
 
-const Aabb kBounds{Vec3::Zero(), Vec3::Constant(20.0)};
-
+// The contract's open world, with a second tree above the line's middle.
 std::vector<Obstacle> openWorldObstacles() {
-  return {
-      {.id = "t1", .shape = Shape::Sphere, .cls = ObstacleClass::Tree, .confidence = 0.9, .p_W = Vec3(6, 9, 4), .radius = 1.2},
-      {.id = "p1", .shape = Shape::Column, .cls = ObstacleClass::Pole, .confidence = 0.8, .p_W = Vec3(12, 7, 0), .radius = 0.4, .height = 15},
-      {.id = "b1", .shape = Shape::Box, .cls = ObstacleClass::Building, .confidence = 0.95, .p_W = Vec3(15, 16, 3), .half_extents = Vec3(1.5, 1.5, 3)},
-      {.id = "t2", .shape = Shape::Sphere, .cls = ObstacleClass::Tree, .confidence = 0.9, .p_W = Vec3(10, 10, 7), .radius = 1.5},
-  };
+  auto obstacles = gapf::testing::openWorldObstacles();
+  obstacles.push_back({.id = "t2", .shape = Shape::Sphere, .cls = ObstacleClass::Tree, .confidence = 0.9, .p_W = Vec3(10, 10, 7), .radius = 1.5});
+  return obstacles;
 }
 
 }  // namespace
 
 TEST(ApfPso, TheSwarmsBestFitnessNeverRisesAndImproves) {
   int improved = 0;
-  for (const char* name : {"paper-simple", "paper-complex"}) {
-    const Scenario s = load(name);
-    const PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
-    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-      PlanningProblem problem = s.problem(world);
-      problem.seed = seed;
-      ApfPsoPlanner pso(s.planners.apf_pso);
-      const PlanResult r = pso.solve(problem, StopCondition::iterations(50'000'000));
-      const auto& h = pso.fitnessHistory();
-      ASSERT_EQ(h.size(), static_cast<size_t>(s.planners.apf_pso.iterations) + 1);
-      for (size_t i = 1; i < h.size(); ++i) EXPECT_LE(h[i], h[i - 1]);
-      improved += h.back() < h.front();
-      EXPECT_TRUE(gapf::testing::checkPath(s.obstacles, s.bounds, r.path, s.safety_radius).ok);
-      if (r.status == PlanStatus::Exact) {
-        // The reported best path is the one the fitness describes.
-        EXPECT_NEAR(h.back(), r.length + s.planners.apf_pso.smoothness_weight * turningAngleSum(r.path), 1e-9);
-      }
-      std::printf("[ figures  ] %s seed %llu: fitness %.2f -> %.2f, %s, length %.2f m; %s\n", name,
-                  static_cast<unsigned long long>(seed), h.front(), h.back(), std::string(toString(r.status)).c_str(),
-                  r.length, r.message.c_str());
+  gapf::testing::forEachSpecWorldAndSeed(5, [&](const char* name, const Scenario& s, const PlanningProblem& problem) {
+    const std::uint64_t seed = problem.seed;
+    ApfPsoPlanner pso(s.planners.apf_pso);
+    const PlanResult r = pso.solve(problem, StopCondition::iterations(50'000'000));
+    const auto& h = pso.fitnessHistory();
+    ASSERT_EQ(h.size(), static_cast<size_t>(s.planners.apf_pso.iterations) + 1);
+    for (size_t i = 1; i < h.size(); ++i) EXPECT_LE(h[i], h[i - 1]);
+    improved += h.back() < h.front();
+    EXPECT_TRUE(gapf::testing::checkPath(s.obstacles, s.bounds, r.path, s.safety_radius).ok);
+    if (r.status == PlanStatus::Exact) {
+      // The reported best path is the one the fitness describes.
+      EXPECT_NEAR(h.back(), r.length + s.planners.apf_pso.smoothness_weight * turningAngleSum(r.path), 1e-9);
     }
-  }
+    std::printf("[ figures  ] %s seed %llu: fitness %.2f -> %.2f, %s, length %.2f m; %s\n", name,
+                static_cast<unsigned long long>(seed), h.front(), h.back(), std::string(toString(r.status)).c_str(),
+                r.length, r.message.c_str());
+  });
   EXPECT_GE(improved, 5);  // the swarm beats its initial best in at least half of the runs
 }
 
@@ -61,7 +54,7 @@ TEST(ApfPso, TheTunedCoefficientsReachTheWalker) {
   // Degenerate search boxes fix the coefficients: at Table 3's values and threat scale 1 the swarm's
   // walk is plain APF's, bit for bit; a larger threat scale (earlier, wider repulsion) changes it.
   // paper-complex: APF walks into the U of C1-C13 (SPEC), so the walk is long enough to differ.
-  const Scenario s = load("paper-complex");
+  const Scenario s = loadSpecScenario("paper-complex");
   const PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
   ApfPsoConfig fixed = s.planners.apf_pso;
   fixed.k_att_min = fixed.k_att_max = 15.0;
@@ -105,18 +98,12 @@ TEST(ModRrtStar, PathsAreNoLongerThanRrtsOnAverageInAnOpenWorld) {
 }
 
 TEST(ModRrtStar, SolvesBothPaperWorlds) {
-  for (const char* name : {"paper-simple", "paper-complex"}) {
-    const Scenario s = load(name);
-    const PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
-    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-      PlanningProblem problem = s.problem(world);
-      problem.seed = seed;
-      const PlanResult r = makePlanner("mod_rrt_star", s.planners)->solve(problem, StopCondition::iterations(2'000'000));
-      ASSERT_EQ(r.status, PlanStatus::Exact) << name << " " << r.message;
-      EXPECT_TRUE(gapf::testing::checkPath(s.obstacles, s.bounds, r.path, s.safety_radius).ok);
-      EXPECT_GE(r.length, (s.goal_W - s.start_W).norm() - 1e-9);
-    }
-  }
+  gapf::testing::forEachSpecWorldAndSeed(5, [](const char* name, const Scenario& s, const PlanningProblem& problem) {
+    const PlanResult r = makePlanner("mod_rrt_star", s.planners)->solve(problem, StopCondition::iterations(2'000'000));
+    ASSERT_EQ(r.status, PlanStatus::Exact) << name << " " << r.message;
+    EXPECT_TRUE(gapf::testing::checkPath(s.obstacles, s.bounds, r.path, s.safety_radius).ok);
+    EXPECT_GE(r.length, (s.goal_W - s.start_W).norm() - 1e-9);
+  });
 }
 
 TEST(Baselines, JsonSections) {

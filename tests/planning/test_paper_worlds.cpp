@@ -4,6 +4,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "independent_checker.hpp"
+#include "planning_worlds.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,7 +16,7 @@ using namespace gapf::planning;
 
 namespace {
 
-Scenario load(const std::string& name) { return loadScenario(std::string(GAPF_SOURCE_DIR) + "/data/scenarios/" + name + ".json"); }
+Scenario load(const std::string& name) { return gapf::testing::loadSpecScenario(name); }
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -106,25 +107,19 @@ TEST(DirectionWeighting, LowersTheSumOfTurningAngles) {
   // whole way), over 20 seeds each.
   double with_sum = 0.0, without_sum = 0.0;
   std::uint64_t corrections = 0;
-  for (const char* name : {"paper-simple", "paper-complex"}) {
-    const Scenario s = load(name);
-    const PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
-    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-      PlanningProblem problem = s.problem(world);
-      problem.seed = seed;
-      GapfConfig on = s.planners.gapf;
-      GapfConfig off = on;
-      off.iapf.direction_weighting = false;
-      const PlanResult a = GapfPlanner(on).solve(problem, StopCondition::iterations(2'000'000));
-      const PlanResult b = GapfPlanner(off).solve(problem, StopCondition::iterations(2'000'000));
-      ASSERT_EQ(a.status, PlanStatus::Exact);
-      ASSERT_EQ(b.status, PlanStatus::Exact);
-      with_sum += gapf::testing::sumOfTurningAngles(a.path);
-      without_sum += gapf::testing::sumOfTurningAngles(b.path);
-      corrections += a.stats.direction_corrections;
-      EXPECT_EQ(b.stats.direction_corrections, 0u);
-    }
-  }
+  gapf::testing::forEachSpecWorldAndSeed(20, [&](const char*, const Scenario& s, const PlanningProblem& problem) {
+    GapfConfig on = s.planners.gapf;
+    GapfConfig off = on;
+    off.iapf.direction_weighting = false;
+    const PlanResult a = GapfPlanner(on).solve(problem, StopCondition::iterations(2'000'000));
+    const PlanResult b = GapfPlanner(off).solve(problem, StopCondition::iterations(2'000'000));
+    ASSERT_EQ(a.status, PlanStatus::Exact);
+    ASSERT_EQ(b.status, PlanStatus::Exact);
+    with_sum += gapf::testing::sumOfTurningAngles(a.path);
+    without_sum += gapf::testing::sumOfTurningAngles(b.path);
+    corrections += a.stats.direction_corrections;
+    EXPECT_EQ(b.stats.direction_corrections, 0u);
+  });
   std::printf("[ figures  ] sum of turning angles over 40 G-APF runs: with Eq. 13 %.2f rad, without %.2f rad (%llu corrections)\n",
               with_sum, without_sum, static_cast<unsigned long long>(corrections));
   EXPECT_LT(with_sum, without_sum);

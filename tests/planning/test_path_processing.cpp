@@ -5,6 +5,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "independent_checker.hpp"
+#include "planning_worlds.hpp"
 
 #include <gtest/gtest.h>
 
@@ -35,7 +36,7 @@ double maxTurningAngle(const std::vector<Waypoint>& path) {
   return worst;
 }
 
-Scenario load(const std::string& name) { return loadScenario(std::string(GAPF_SOURCE_DIR) + "/data/scenarios/" + name + ".json"); }
+Scenario load(const std::string& name) { return gapf::testing::loadSpecScenario(name); }
 
 PathProcessingConfig both() {
   PathProcessingConfig c;

@@ -2,6 +2,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "independent_checker.hpp"
+#include "planning_worlds.hpp"
 #include "sealed_box.hpp"
 
 #include <gtest/gtest.h>
@@ -13,16 +14,8 @@ using namespace gapf::planning;
 
 namespace {
 
-const Aabb kBounds{Vec3::Zero(), Vec3::Constant(20.0)};
-
-std::vector<Obstacle> openWorldObstacles() {
-  // A few obstacles beside, not on, the straight line from start to goal.
-  return {
-      {.id = "t1", .shape = Shape::Sphere, .cls = ObstacleClass::Tree, .confidence = 0.9, .p_W = Vec3(6, 9, 4), .radius = 1.2},
-      {.id = "p1", .shape = Shape::Column, .cls = ObstacleClass::Pole, .confidence = 0.8, .p_W = Vec3(12, 7, 0), .radius = 0.4, .height = 15},
-      {.id = "b1", .shape = Shape::Box, .cls = ObstacleClass::Building, .confidence = 0.95, .p_W = Vec3(15, 16, 3), .half_extents = Vec3(1.5, 1.5, 3)},
-  };
-}
+const Aabb kBounds = gapf::testing::kOpenWorldBounds;
+using gapf::testing::openWorldObstacles;
 
 class PlannerContract : public ::testing::TestWithParam<std::string> {
  protected:
