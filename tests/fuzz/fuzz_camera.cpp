@@ -3,11 +3,8 @@
 #include "gapf/mapping/camera_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const auto file = gapf::fuzz::inputFile(data, size, ".json");
-  try {
+  return gapf::fuzz::readAsFile(data, size, ".json", [](const std::filesystem::path& file) {
     const gapf::CameraIntrinsics k = gapf::mapping::loadCameraFile(file);
     (void)k.ray({k.cx, k.cy});
-  } catch (const std::exception&) {
-  }
-  return 0;
+  });
 }

@@ -3,10 +3,5 @@
 #include "gapf/pipeline/mission.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const auto file = gapf::fuzz::inputFile(data, size, ".json");
-  try {
-    (void)gapf::pipeline::loadMissionFile(file.string());
-  } catch (const std::exception&) {
-  }
-  return 0;
+  return gapf::fuzz::readAsFile(data, size, ".json", [](const std::filesystem::path& file) { (void)gapf::pipeline::loadMissionFile(file.string()); });
 }

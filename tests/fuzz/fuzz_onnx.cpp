@@ -4,10 +4,5 @@
 #include "gapf/detect/onnx_model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const auto file = gapf::fuzz::inputFile(data, size, ".onnx");
-  try {
-    (void)gapf::detect::prepareOnnxModel(file);
-  } catch (const std::exception&) {
-  }
-  return 0;
+  return gapf::fuzz::readAsFile(data, size, ".onnx", [](const std::filesystem::path& file) { (void)gapf::detect::prepareOnnxModel(file); });
 }

@@ -3,10 +3,5 @@
 #include "gapf/planning/json_adapter.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const auto file = gapf::fuzz::inputFile(data, size, ".json");
-  try {
-    (void)gapf::planning::loadScenario(file);
-  } catch (const std::exception&) {
-  }
-  return 0;
+  return gapf::fuzz::readAsFile(data, size, ".json", [](const std::filesystem::path& file) { (void)gapf::planning::loadScenario(file); });
 }

@@ -22,6 +22,18 @@ inline std::filesystem::path inputFile(const uint8_t* data, size_t size, const s
   return p;
 }
 
+// The input, as a file named *ext, through read(file). Exceptions are a reader's documented
+// answer to bad input; the fuzzer looks for crashes, hangs and sanitizer reports.
+template <class Read>
+int readAsFile(const uint8_t* data, size_t size, const std::string& ext, Read&& read) {
+  const auto file = inputFile(data, size, ext);
+  try {
+    read(file);
+  } catch (const std::exception&) {
+  }
+  return 0;
+}
+
 inline std::string_view text(const uint8_t* data, size_t size) { return {reinterpret_cast<const char*>(data), size}; }
 
 }  // namespace gapf::fuzz

@@ -37,7 +37,11 @@ import torch
 from onnx import TensorProto, helper
 from torch import nn
 
-OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'tests', 'data', 'detect')
+HERE = os.path.dirname(os.path.abspath(__file__))
+OUT = os.path.join(HERE, '..', '..', 'tests', 'data', 'detect')
+# The DFL integral of models/yolov8.py, the network gapf trains: the fixtures' heads decode as it does.
+sys.path.insert(0, os.path.join(HERE, '..', '..', 'models'))
+from yolov8 import DFL  # noqa: E402
 NAMES = {0: 'tree', 1: 'pole'}
 NC = len(NAMES)
 REG_MAX = 16
@@ -51,20 +55,6 @@ class ConvAct(nn.Module):
 
     def forward(self, x):
         return self.act(self.conv(x))
-
-
-class DFL(nn.Module):
-    """As in YOLOv8: softmax over the 16 bins of each side, expectation by a fixed 1x1 conv."""
-
-    def __init__(self, c1=REG_MAX):
-        super().__init__()
-        self.conv = nn.Conv2d(c1, 1, 1, bias=False).requires_grad_(False)
-        self.conv.weight.data[:] = torch.arange(c1, dtype=torch.float).view(1, c1, 1, 1)
-        self.c1 = c1
-
-    def forward(self, x):
-        b, _, a = x.shape
-        return self.conv(x.view(b, 4, self.c1, a).transpose(2, 1).softmax(1)).view(b, 4, a)
 
 
 def make_anchors(shapes, strides, offset=0.5):
