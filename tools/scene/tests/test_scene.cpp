@@ -70,6 +70,14 @@ const GtBox* findBox(const std::vector<GtBox>& boxes, const std::string& id) {
   return nullptr;
 }
 
+// The frame's box of object `id`, which must carry class `cls` (nullptr, and a failure, if none).
+const GtBox* boxOf(const RenderedFrame& r, const std::string& id, ObstacleClass cls) {
+  const GtBox* b = findBox(r.boxes, id);
+  EXPECT_NE(b, nullptr) << id << " has no box";
+  if (b != nullptr) EXPECT_EQ(b->cls, cls) << id;
+  return b;
+}
+
 void expectBoxNear(const cv::Rect2d& got, const cv::Rect2d& want, double tol) {
   EXPECT_NEAR(got.x, want.x, tol);
   EXPECT_NEAR(got.y, want.y, tol);
@@ -133,9 +141,8 @@ TEST(Render, NadirBuildingBoxEqualsProjectedExtent) {
     RenderConfig rc;
     rc.supersample = ss;
     const RenderedFrame r = render(w, K, T, rc, 1);
-    const GtBox* got = findBox(r.boxes, "B0");
+    const GtBox* got = boxOf(r, "B0", ObstacleClass::Building);
     ASSERT_NE(got, nullptr);
-    EXPECT_EQ(got->cls, ObstacleClass::Building);
     expectBoxNear(got->box_px, projectedBox(K, T, corners), ss == 1 ? 1.0 : 0.6);
     EXPECT_NEAR(got->visible_fraction, 1.0, 1e-9);
   }
@@ -148,9 +155,8 @@ TEST(Render, NadirPoleAndSignBoxesEqualProjectedExtent) {
   const auto K = CameraIntrinsics::fromHorizontalFov(640, 480, 70);
   const auto T = cameraPose(Vec3(0, 0, 40), 30, -90, 0);
   const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
-  const GtBox* got = findBox(r.boxes, "P0");
+  const GtBox* got = boxOf(r, "P0", ObstacleClass::Pole);
   ASSERT_NE(got, nullptr);
-  EXPECT_EQ(got->cls, ObstacleClass::Pole);
   std::vector<Vec3> rim;
   for (int k = 0; k < 360; ++k) {
     const double a = k * M_PI / 180.0;
@@ -173,9 +179,8 @@ TEST(Render, TreeBoxLiesWithinTheProjectedCanopySphere) {
   const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
   const auto T = cameraPose(Vec3(0, 0, 45), 0, -90, 0);
   const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
-  const GtBox* got = findBox(r.boxes, "T0");
+  const GtBox* got = boxOf(r, "T0", ObstacleClass::Tree);
   ASSERT_NE(got, nullptr);
-  EXPECT_EQ(got->cls, ObstacleClass::Tree);
   // Sphere straight below: its outline is a circle of angular radius asin(R / distance).
   const double dist = 45.0 - t.canopyCentre().z();
   const double radius_px = K.fx * std::tan(std::asin(t.canopy_radius / dist));
