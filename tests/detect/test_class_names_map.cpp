@@ -3,6 +3,7 @@
 #include "gapf/detect/class_names.hpp"
 #include "gapf/detect/error.hpp"
 #include "gapf/detect/json_io.hpp"
+#include "error_of.hpp"
 
 #include <gtest/gtest.h>
 
@@ -16,14 +17,8 @@ using gapf::ObstacleClass;
 namespace fs = std::filesystem;
 
 namespace {
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const DetectError& e) {
-    return e.what();
-  }
-  return "<no DetectError>";
-}
+// The message of the DetectError that f throws ("" for none).
+std::string errorOf(const std::function<void()>& f) { return gapf::testing::errorOf<DetectError>(f); }
 fs::path tempFile(const std::string& name, const std::string& contents) {
   const fs::path p = fs::temp_directory_path() / ("gapf-detect-test-" + std::to_string(::getpid()) + "-" + name);
   gapf::writeFileAtomically(p, contents);

@@ -5,6 +5,7 @@
 // independent checker).
 #include "independent_checker.hpp"
 #include "scene_truth.hpp"
+#include "temp_dir_test.hpp"
 
 #include "gapf/planning/obstacle.hpp"
 
@@ -35,23 +36,15 @@ inline nlohmann::json readJson(const std::filesystem::path& p) {
   return nlohmann::json::parse(in);
 }
 
-// A fresh folder per test, <tmp>/<prefix><pid>-<test name>, for tests that run the bundled model
-// (which must be there: it is part of the repository).
-class SampleRunTest : public ::testing::Test {
+// A fresh folder per test (TempDirTest) for tests that run the bundled model (which must be there:
+// it is part of the repository).
+class SampleRunTest : public TempDirTest {
  protected:
-  explicit SampleRunTest(std::string prefix) : prefix_(std::move(prefix)) {}
+  explicit SampleRunTest(std::string prefix) : TempDirTest(std::move(prefix)) {}
   void SetUp() override {
     ASSERT_TRUE(std::filesystem::exists(kModel)) << "the bundled model " << kModel << " is missing";
-    dir_ = std::filesystem::temp_directory_path() /
-           (prefix_ + std::to_string(::getpid()) + "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    TempDirTest::SetUp();
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
-
- private:
-  std::string prefix_;
 };
 
 // Frames [first, first + n_frames) of the sample as the sequence `seq`, with the poses of only the

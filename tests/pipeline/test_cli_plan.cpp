@@ -1,5 +1,6 @@
 // `gapf plan` end to end through the real executable: outputs, exit codes and messages.
 #include "gapf_cli.hpp"
+#include "temp_dir_test.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -19,15 +20,9 @@ using gapf::testing::slurp;
 using CliRun = gapf::testing::CliResult;
 using gapf::testing::runGapf;
 
-class PlanCli : public ::testing::Test {
+class PlanCli : public gapf::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("gapf-cli-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  PlanCli() : TempDirTest("gapf-cli-") {}
   fs::path write(const std::string& name, const nlohmann::json& j) {
     const fs::path p = dir_ / name;
     std::ofstream(p) << j.dump(2);
@@ -38,7 +33,6 @@ class PlanCli : public ::testing::Test {
             {"start", {1, 1, 1}}, {"goal", {18, 18, 10}},
             {"obstacles", nlohmann::json::array({{{"id", "T1"}, {"shape", "sphere"}, {"class", "tree"}, {"center", {8, 12, 5}}, {"r", 1.0}, {"conf", 0.9}}})}};
   }
-  fs::path dir_;
 };
 
 const std::string kComplex = std::string(GAPF_SOURCE_DIR) + "/data/scenarios/paper-complex.json";

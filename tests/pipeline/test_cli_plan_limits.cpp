@@ -2,6 +2,7 @@
 // and 4): bad --time-limit / --seed values are usage errors naming the option; huge bounds give
 // the right start and return on time; time limits beyond the clock's range mean no deadline.
 #include "gapf_cli.hpp"
+#include "temp_dir_test.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -18,16 +19,9 @@ namespace {
 
 const std::string kSimple = std::string(GAPF_SOURCE_DIR) + "/data/scenarios/paper-simple.json";
 
-class PlanLimits : public ::testing::Test {
+class PlanLimits : public gapf::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("gapf-limits-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  PlanLimits() : TempDirTest("gapf-limits-") {}
 };
 
 }  // namespace
