@@ -8,6 +8,8 @@
 #include "gapf/planning/voxel_world.hpp"
 #include "gapf/scene/scatter_world.hpp"
 
+#include "quoted_figure.hpp"
+
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
@@ -121,5 +123,15 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
               res, world.occupiedVoxelCount(), fs::file_size(bt) / 1e6,
               fs::file_size(gp::VoxelWorld::sidecarPath(bt)) / 1e6, write_s, load_s, equal, in_band, band, inside,
               world.distanceTilesBuilt(), world.distanceFieldCells(), world.distanceCellSize(), query_s);
+  // The figures planning/README-voxel.md ("Kilometre figures") quotes for this test (times and
+  // memory there are measurements only).
+  using gapf::testing::quotedFigure;
+  const char* doc = "planning/README-voxel.md (test_obstacle_map_scale)";
+  EXPECT_TRUE(quotedFigure(world.occupiedVoxelCount() / 1e6, 15.8, 0.05, std::string(doc) + ": occupied voxels [M]"));
+  EXPECT_TRUE(quotedFigure(fs::file_size(bt) / 1e6, 0.6, 0.05, std::string(doc) + ": map.bt [MB]"));
+  EXPECT_TRUE(quotedFigure(fs::file_size(gp::VoxelWorld::sidecarPath(bt)) / 1e6, 4.7, 0.05, std::string(doc) + ": sidecar [MB]"));
+  EXPECT_EQ(equal, 994) << doc << ": 994 of 1,000 answers equal the primitive world's";
+  EXPECT_EQ(world.distanceTilesBuilt(), 247u) << doc << ": 247 tiles";
+  EXPECT_TRUE(quotedFigure(world.distanceFieldCells() / 1e6, 5.1, 0.05, std::string(doc) + ": field cells [M]"));
   fs::remove_all(dir);
 }
