@@ -117,6 +117,8 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   const planning::Aabb bounds = gapf::testing::boundsOf(path);
   // README.md ("gapf run") quotes the ceiling: the highest obstacle top's upper bound plus 5 m.
   EXPECT_TRUE(gapf::testing::quotedFigure(bounds.max.z(), 28.0, 0.05, "README.md: the sample's planning ceiling [m]"));
+  EXPECT_EQ(path["coverage"]["path_unobserved_fraction"].get<double>(), 0.0)
+      << "README.md (Coverage): the sample's path lies wholly over observed ground";
   // ... plus the map margin, now 0 by default: each obstacle's uncertainty replaces it (issue 11),
   // recorded per obstacle and never negative.
   EXPECT_EQ(path["map_margin_m"].get<double>(), 0.0);

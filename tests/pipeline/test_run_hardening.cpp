@@ -2,6 +2,7 @@
 // the resume rule, number checks, truncated frames and output failures (exit codes, OS reasons,
 // no leftovers). The SIGTERM-then-resume test sits beside the kill -9 one in test_run.cpp.
 #include "gapf_cli.hpp"
+#include "quoted_figure.hpp"
 #include "sample_run.hpp"
 
 #include <gtest/gtest.h>
@@ -71,6 +72,8 @@ TEST_F(Hardening, ThreePosesOfFortyFramesExitsOneWithACoverageStatus) {
   std::printf("[ figures  ] 3 of 40 poses: %.1f of %.1f m (%.0f%%) of the path over unobserved ground\n",
               c["path_unobserved_m"].get<double>(), c["path_length_m"].get<double>(),
               100 * c["path_unobserved_fraction"].get<double>());
+  EXPECT_TRUE(gapf::testing::quotedFigure(100 * c["path_unobserved_fraction"].get<double>(), 71, 1.0,
+                                          "README.md (Coverage): the thin run's unobserved share [%]"));
   // The top view shades the observed ground: some of the plot, not all of it.
   const CliResult plot = runGapf("plot --path " + (dir_ / "out/thin/path.json").string() + " --out " + (dir_ / "plot").string());
   ASSERT_EQ(plot.exit_code, 0) << plot.output;
