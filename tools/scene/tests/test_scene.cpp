@@ -70,6 +70,20 @@ const GtBox* findBox(const std::vector<GtBox>& boxes, const std::string& id) {
   return nullptr;
 }
 
+// A frame of `w` from a camera looking straight down from `altitude_m` above the origin.
+struct NadirShot {
+  CameraIntrinsics K;
+  Transform T_W_C;
+  RenderedFrame frame;
+};
+NadirShot renderNadir(const SceneWorld& w, int width, int height, double hfov_deg, double altitude_m,
+                      double heading_deg = 0.0) {
+  NadirShot s{CameraIntrinsics::fromHorizontalFov(width, height, hfov_deg),
+              cameraPose(Vec3(0, 0, altitude_m), heading_deg, -90, 0), {}};
+  s.frame = render(w, s.K, s.T_W_C, RenderConfig{}, 1);
+  return s;
+}
+
 // The frame's box of object `id`, which must carry class `cls` (nullptr, and a failure, if none).
 const GtBox* boxOf(const RenderedFrame& r, const std::string& id, ObstacleClass cls) {
   const GtBox* b = findBox(r.boxes, id);
@@ -152,17 +166,15 @@ TEST(Render, NadirPoleAndSignBoxesEqualProjectedExtent) {
   SceneWorld w = emptyWorld();
   const Pole p = pole("P0", Vec3(-8, 5, 0), 0.3, 12.0);
   w.poles.push_back(p);
-  const auto K = CameraIntrinsics::fromHorizontalFov(640, 480, 70);
-  const auto T = cameraPose(Vec3(0, 0, 40), 30, -90, 0);
-  const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
-  const GtBox* got = boxOf(r, "P0", ObstacleClass::Pole);
+  const NadirShot shot = renderNadir(w, 640, 480, 70, 40, 30);
+  const GtBox* got = boxOf(shot.frame, "P0", ObstacleClass::Pole);
   ASSERT_NE(got, nullptr);
   std::vector<Vec3> rim;
   for (int k = 0; k < 360; ++k) {
     const double a = k * M_PI / 180.0;
     for (double z : {0.0, p.height}) rim.emplace_back(p.base_W.x() + p.radius * std::cos(a), p.base_W.y() + p.radius * std::sin(a), z);
   }
-  const cv::Rect2d want = projectedBox(K, T, rim);
+  const cv::Rect2d want = projectedBox(shot.K, shot.T_W_C, rim);
   expectBoxNear(got->box_px, want, 1.5);
   // A pole seen from above off-centre is a long thin streak pointing away from the nadir point.
   EXPECT_GT(std::max(want.width, want.height), 8.0);
@@ -176,14 +188,12 @@ TEST(Render, TreeBoxLiesWithinTheProjectedCanopySphere) {
   t.canopy_radius = 3.0, t.trunk_height = 2.0, t.trunk_radius = 0.25;
   t.look = 5;
   w.trees.push_back(t);
-  const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
-  const auto T = cameraPose(Vec3(0, 0, 45), 0, -90, 0);
-  const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
-  const GtBox* got = boxOf(r, "T0", ObstacleClass::Tree);
+  const NadirShot shot = renderNadir(w, 640, 640, 70, 45);
+  const GtBox* got = boxOf(shot.frame, "T0", ObstacleClass::Tree);
   ASSERT_NE(got, nullptr);
   // Sphere straight below: its outline is a circle of angular radius asin(R / distance).
   const double dist = 45.0 - t.canopyCentre().z();
-  const double radius_px = K.fx * std::tan(std::asin(t.canopy_radius / dist));
+  const double radius_px = shot.K.fx * std::tan(std::asin(t.canopy_radius / dist));
   EXPECT_LE(got->box_px.width, 2 * radius_px + 1.5);
   EXPECT_GE(got->box_px.width, 0.85 * 2 * radius_px);  // the lobes reach near the bounding sphere
   EXPECT_NEAR(got->box_px.x + 0.5 * got->box_px.width, 320.0, 0.15 * radius_px);
