@@ -1,7 +1,6 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/detect/class_names.hpp"
 
-#include "gapf/detect/error.hpp"
 
 #include <cctype>
 #include <fstream>

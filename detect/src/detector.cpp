@@ -3,7 +3,6 @@
 
 #include "gapf/common/log.hpp"
 #include "gapf/detect/class_names.hpp"
-#include "gapf/detect/error.hpp"
 #include "gapf/detect/nms.hpp"
 
 #include <opencv2/core/utils/logger.hpp>

@@ -3,7 +3,6 @@
 #include "gapf/detect/json_io.hpp"
 
 #include "gapf/common/atomic_file.hpp"
-#include "gapf/detect/error.hpp"
 
 #include <nlohmann/json.hpp>
 

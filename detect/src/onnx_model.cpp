@@ -3,7 +3,6 @@
 
 #include "gapf/common/log.hpp"
 #include "gapf/detect/class_names.hpp"
-#include "gapf/detect/error.hpp"
 
 #include <onnx/onnx_pb.h>
 

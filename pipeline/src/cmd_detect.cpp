@@ -3,7 +3,6 @@
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/detect/detector.hpp"
-#include "gapf/detect/error.hpp"
 #include "gapf/detect/json_io.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "cli_checks.hpp"

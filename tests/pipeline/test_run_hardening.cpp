@@ -2,6 +2,8 @@
 // the resume rule, number checks, truncated frames and output failures (exit codes, OS reasons,
 // no leftovers). The SIGTERM-then-resume test sits beside the kill -9 one in test_run.cpp.
 #include "gapf_cli.hpp"
+#include "quoted_figure.hpp"
+#include "sample_run.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -21,19 +23,11 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using gapf::testing::CliResult;
-using gapf::testing::runGapf;
-using gapf::testing::slurp;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 
 namespace {
 
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
 const fs::path kScenario = fs::path(GAPF_SOURCE_DIR) / "data/scenarios/paper-simple.json";
-
-json readJson(const fs::path& p) { return json::parse(slurp(p)); }
 
 // Files under `dir` whose name marks a temporary (atomic writes, staging folders).
 std::vector<std::string> leftovers(const fs::path& dir) {
@@ -44,39 +38,19 @@ std::vector<std::string> leftovers(const fs::path& dir) {
   return out;
 }
 
-class Hardening : public ::testing::Test {
+class Hardening : public gapf::testing::SampleRunTest {
  protected:
-  void SetUp() override {
-    ASSERT_TRUE(fs::exists(kModel)) << "the bundled model " << kModel << " is missing";
-    dir_ = fs::temp_directory_path() / ("gapf-hard-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Hardening() : SampleRunTest("gapf-hard-") {}
 
   // Frames [first, first + n_frames) of the sample with the poses of only the first n_poses of
   // them.
   fs::path cut(const std::string& name, int first, int n_frames, int n_poses) {
-    const fs::path seq = dir_ / "in" / name;
-    fs::create_directories(seq / "frames");
-    fs::copy_file(kSample / "camera.json", seq / "camera.json");
-    std::ifstream poses(kSample / "poses.jsonl");
-    std::ofstream out(seq / "poses.jsonl");
-    std::string line;
-    for (int i = 0; std::getline(poses, line); ++i) {
-      if (i < first || i >= first + n_frames) continue;
-      if (i < first + n_poses) out << line << "\n";
-      const std::string frame = json::parse(line).at("frame");
-      fs::copy_file(kSample / "frames" / frame, seq / "frames" / frame);
-    }
-    return seq;
+    return gapf::testing::cutSample(dir_ / "in" / name, first, n_frames, n_poses);
   }
   std::string args(const fs::path& input, const fs::path& out) const {
     return "run --input " + input.string() + " --model " + kModel.string() + " --mission " + kMission.string() + " --out " +
            out.string() + " --no-timings --quiet";
   }
-  fs::path dir_;
 };
 
 }  // namespace
@@ -98,6 +72,8 @@ TEST_F(Hardening, ThreePosesOfFortyFramesExitsOneWithACoverageStatus) {
   std::printf("[ figures  ] 3 of 40 poses: %.1f of %.1f m (%.0f%%) of the path over unobserved ground\n",
               c["path_unobserved_m"].get<double>(), c["path_length_m"].get<double>(),
               100 * c["path_unobserved_fraction"].get<double>());
+  EXPECT_TRUE(gapf::testing::quotedFigure(100 * c["path_unobserved_fraction"].get<double>(), 71, 1.0,
+                                          "README.md (Coverage): the thin run's unobserved share [%]"));
   // The top view shades the observed ground: some of the plot, not all of it.
   const CliResult plot = runGapf("plot --path " + (dir_ / "out/thin/path.json").string() + " --out " + (dir_ / "plot").string());
   ASSERT_EQ(plot.exit_code, 0) << plot.output;

@@ -2,6 +2,7 @@
 // converter is this test's): the fused obstacles agree within 1 cm with those from the original
 // SRT. Every 4th frame (10 of 40) keeps the 8 runs near a minute on 2 cores.
 #include "gapf_cli.hpp"
+#include "sample_run.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -14,15 +15,10 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using gapf::testing::runGapf;
-using gapf::testing::slurp;
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 
 namespace {
 
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
 
 // One block of the sample's SRT, as text fields (so that every dialect carries the same digits).
 struct SampleBlock {
@@ -66,7 +62,6 @@ std::string writeSrt(const std::vector<SampleBlock>& blocks, const Dialect& d) {
   return s;
 }
 
-json readJson(const fs::path& p) { return json::parse(slurp(p)); }
 
 // Numbers within `tol`, everything else equal; "wgs84" (derived from the same ENU) is skipped.
 void expectSameObstacles(const json& a, const json& b, double tol, const std::string& what) {

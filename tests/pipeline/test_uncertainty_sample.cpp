@@ -6,7 +6,8 @@
 #include "gapf_cli.hpp"
 #include "independent_checker.hpp"
 #include "pose_noise.hpp"
-#include "scene_truth.hpp"
+#include "quoted_figure.hpp"
+#include "sample_run.hpp"
 
 #include "gapf/detect/detector.hpp"
 #include "gapf/mapping/camera_file.hpp"
@@ -35,16 +36,13 @@ using namespace gapf;
 
 namespace {
 
-const fs::path kSample = fs::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
-const fs::path kMission = fs::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
-const fs::path kModel = std::getenv("GAPF_TEST_MODEL") ? fs::path(std::getenv("GAPF_TEST_MODEL"))
-                                                         : fs::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+using namespace gapf::testing;  // the shared test helpers (tests/support, tests/<module>/*.hpp)
 constexpr double kGpsSigma = 2.0, kHeadingSigma = 3.0;  // the noise
 constexpr double kTau = 30.0;                           // GNSS/compass errors drift over tens of seconds
 constexpr double kSafety = 0.3;
 constexpr int kSeeds = 20;
 
-Vec3 vec(const json& a) { return Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); }
+const auto vec = gapf::testing::vec3Of;
 
 struct Plan {
   planning::PlanResult result;
@@ -124,7 +122,7 @@ TEST_F(NoisySample, TwentySeedsKeepTheSafetyRadiusFromTheTrueWorld) {
   none.k_sigma = 0.0;
   none.use_top_bound = false;
   int safe = 0, safe_without = 0;
-  double length = 0, length_without = 0;
+  double length = 0, length_without = 0, least_clearance = 1e9;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     gapf::testing::PoseNoiseDraw a(static_cast<std::uint64_t>(seed), kGpsSigma, kHeadingSigma, kTau, 0.5);
     gapf::testing::PoseNoiseDraw b(static_cast<std::uint64_t>(seed), kGpsSigma, kHeadingSigma, kTau, 0.5);
@@ -135,6 +133,7 @@ TEST_F(NoisySample, TwentySeedsKeepTheSafetyRadiusFromTheTrueWorld) {
     const auto check0 = gapf::testing::checkPath(truth_, without.bounds, without.result.path, kSafety);
     safe += check.ok ? 1 : 0;
     safe_without += check0.ok ? 1 : 0;
+    least_clearance = std::min(least_clearance, check.min_clearance);
     length += with.result.length;
     length_without += without.result.length;
     std::printf("[ figures  ] seed %2d: inflated %.2f m, clearance to the truth %.3f m%s | bare %.2f m, %.3f m\n", seed,
@@ -146,6 +145,14 @@ TEST_F(NoisySample, TwentySeedsKeepTheSafetyRadiusFromTheTrueWorld) {
               kTau, kSeeds, safe, safe_without, length / kSeeds, length_without / kSeeds, (length - length_without) / kSeeds,
               100.0 * (length - length_without) / length_without);
   EXPECT_GE(safe, 19);
+  // The figures mapping/README.md ("Measured") and README.md quote for this test; path figures
+  // within 1 % (lengths) and 0.1 m (clearance).
+  using gapf::testing::quotedFigure;
+  EXPECT_EQ(safe, 20) << "README.md, mapping/README.md: 20 of 20 seeds keep the safety radius";
+  EXPECT_EQ(safe_without, 2) << "mapping/README.md: bare estimates, 2 of 20";
+  EXPECT_TRUE(quotedFigure(least_clearance, 1.51, 0.1, "mapping/README.md: the least clearance over the seeds [m]"));
+  EXPECT_TRUE(quotedFigure(length / kSeeds, 75.23, 0.75, "mapping/README.md: the mean inflated length [m]"));
+  EXPECT_TRUE(quotedFigure(length_without / kSeeds, 70.17, 0.70, "mapping/README.md: the mean bare length [m]"));
 }
 
 TEST_F(NoisySample, ExactPosesWithTheInflationStillPlan) {
@@ -154,6 +161,9 @@ TEST_F(NoisySample, ExactPosesWithTheInflationStillPlan) {
   const auto check = gapf::testing::checkPath(truth_, p.bounds, p.result.path, kSafety);
   std::printf("[ figures  ] exact poses, inflated: %.2f m, clearance to the truth %.3f m\n", p.result.length, check.min_clearance);
   EXPECT_TRUE(check.ok) << check.min_clearance;
+  using gapf::testing::quotedFigure;
+  EXPECT_TRUE(quotedFigure(p.result.length, 73.40, 0.73, "mapping/README.md: exact poses, library steps, length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 3.45, 0.1, "mapping/README.md: exact poses, library steps, clearance [m]"));
 }
 
 // The same noise (seed 1) in an SRT beside an MP4 (mp4v) of the sample's frames, through gapf run.
@@ -207,16 +217,15 @@ TEST(NoisySampleVideo, Mp4AndNoisySrtKeepTheSafetyRadiusFromTheTrueWorld) {
     EXPECT_GE(o["uncertainty"]["sigma_h_m"].get<double>(), 2.0) << o["id"];  // at least the GPS sigma
     EXPECT_GE(o["inflation"]["horizontal_m"].get<double>(), 0.0);
   }
-  std::vector<planning::Waypoint> waypoints;
-  for (const auto& w : path["waypoints"]) waypoints.push_back({vec(w["enu"]), planning::Stage::Iapf});
-  const planning::Aabb bounds{vec(path["bounds"]["min"]), vec(path["bounds"]["max"])};
-  std::vector<planning::Obstacle> truth;
-  for (const auto& [id, o] : gapf::testing::sceneGroundTruth(kSample)) truth.push_back(o);
-  const auto check = gapf::testing::checkPath(truth, bounds, waypoints, kSafety);
+  ASSERT_EQ(path["safety_radius_m"].get<double>(), kSafety);
+  const auto check = gapf::testing::checkAgainstTruth(gapf::testing::sceneGroundTruth(kSample), path);
   std::printf("[ figures  ] MP4 + noisy SRT: %s, %.2f m, clearance to the truth %.3f m, %d obstacles\n",
               path["status"].get<std::string>().c_str(), path["length_m"].get<double>(), check.min_clearance,
               static_cast<int>(path["obstacles"].size()));
   EXPECT_EQ(path["status"], "exact");
   EXPECT_TRUE(check.ok) << "clearance to the true obstacles " << check.min_clearance;
+  using gapf::testing::quotedFigure;
+  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 79.31, 0.79, "mapping/README.md: MP4 + noisy SRT, length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 4.11, 0.1, "mapping/README.md: MP4 + noisy SRT, clearance [m]"));
   fs::remove_all(dir);
 }

@@ -36,6 +36,21 @@ SceneWorld emptyWorld() {
   return w;
 }
 
+Building building(const char* id, const Vec3& centre_W, double size_x, double size_y, double height) {
+  Building b;
+  b.id = id;
+  b.centre_W = centre_W;
+  b.size_x = size_x, b.size_y = size_y, b.height = height;
+  return b;
+}
+Pole pole(const char* id, const Vec3& base_W, double radius, double height) {
+  Pole p;
+  p.id = id;
+  p.base_W = base_W;
+  p.radius = radius, p.height = height;
+  return p;
+}
+
 // Bounding box of projected points, in the renderer's continuous pixel coordinates.
 cv::Rect2d projectedBox(const CameraIntrinsics& K, const Transform& T_W_C, const std::vector<Vec3>& pts_W) {
   const Transform T_C_W = T_W_C.inverse();
@@ -53,6 +68,28 @@ const GtBox* findBox(const std::vector<GtBox>& boxes, const std::string& id) {
   for (const auto& b : boxes)
     if (b.object_id == id) return &b;
   return nullptr;
+}
+
+// A frame of `w` from a camera looking straight down from `altitude_m` above the origin.
+struct NadirShot {
+  CameraIntrinsics K;
+  Transform T_W_C;
+  RenderedFrame frame;
+};
+NadirShot renderNadir(const SceneWorld& w, int width, int height, double hfov_deg, double altitude_m,
+                      double heading_deg = 0.0) {
+  NadirShot s{CameraIntrinsics::fromHorizontalFov(width, height, hfov_deg),
+              cameraPose(Vec3(0, 0, altitude_m), heading_deg, -90, 0), {}};
+  s.frame = render(w, s.K, s.T_W_C, RenderConfig{}, 1);
+  return s;
+}
+
+// The frame's box of object `id`, which must carry class `cls` (nullptr, and a failure, if none).
+const GtBox* boxOf(const RenderedFrame& r, const std::string& id, ObstacleClass cls) {
+  const GtBox* b = findBox(r.boxes, id);
+  EXPECT_NE(b, nullptr) << id << " has no box";
+  if (b != nullptr) EXPECT_EQ(b->cls, cls) << id;
+  return b;
 }
 
 void expectBoxNear(const cv::Rect2d& got, const cv::Rect2d& want, double tol) {
@@ -106,10 +143,7 @@ TEST(World, GenerationIsSeededAndHasEveryClass) {
 
 TEST(Render, NadirBuildingBoxEqualsProjectedExtent) {
   SceneWorld w = emptyWorld();
-  Building b;
-  b.id = "B0";
-  b.centre_W = Vec3(6, 4, 0);
-  b.size_x = 6.0, b.size_y = 5.0, b.height = 9.0;  // small: no roof units, the box is exact
+  const Building b = building("B0", Vec3(6, 4, 0), 6.0, 5.0, 9.0);  // small: no roof units, the box is exact
   w.buildings.push_back(b);
   const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
   const auto T = cameraPose(Vec3(0, 0, 50), 0, -90, 0);
@@ -121,9 +155,8 @@ TEST(Render, NadirBuildingBoxEqualsProjectedExtent) {
     RenderConfig rc;
     rc.supersample = ss;
     const RenderedFrame r = render(w, K, T, rc, 1);
-    const GtBox* got = findBox(r.boxes, "B0");
+    const GtBox* got = boxOf(r, "B0", ObstacleClass::Building);
     ASSERT_NE(got, nullptr);
-    EXPECT_EQ(got->cls, ObstacleClass::Building);
     expectBoxNear(got->box_px, projectedBox(K, T, corners), ss == 1 ? 1.0 : 0.6);
     EXPECT_NEAR(got->visible_fraction, 1.0, 1e-9);
   }
@@ -131,23 +164,17 @@ TEST(Render, NadirBuildingBoxEqualsProjectedExtent) {
 
 TEST(Render, NadirPoleAndSignBoxesEqualProjectedExtent) {
   SceneWorld w = emptyWorld();
-  Pole p;
-  p.id = "P0";
-  p.base_W = Vec3(-8, 5, 0);
-  p.radius = 0.3, p.height = 12.0;
+  const Pole p = pole("P0", Vec3(-8, 5, 0), 0.3, 12.0);
   w.poles.push_back(p);
-  const auto K = CameraIntrinsics::fromHorizontalFov(640, 480, 70);
-  const auto T = cameraPose(Vec3(0, 0, 40), 30, -90, 0);
-  const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
-  const GtBox* got = findBox(r.boxes, "P0");
+  const NadirShot shot = renderNadir(w, 640, 480, 70, 40, 30);
+  const GtBox* got = boxOf(shot.frame, "P0", ObstacleClass::Pole);
   ASSERT_NE(got, nullptr);
-  EXPECT_EQ(got->cls, ObstacleClass::Pole);
   std::vector<Vec3> rim;
   for (int k = 0; k < 360; ++k) {
     const double a = k * M_PI / 180.0;
     for (double z : {0.0, p.height}) rim.emplace_back(p.base_W.x() + p.radius * std::cos(a), p.base_W.y() + p.radius * std::sin(a), z);
   }
-  const cv::Rect2d want = projectedBox(K, T, rim);
+  const cv::Rect2d want = projectedBox(shot.K, shot.T_W_C, rim);
   expectBoxNear(got->box_px, want, 1.5);
   // A pole seen from above off-centre is a long thin streak pointing away from the nadir point.
   EXPECT_GT(std::max(want.width, want.height), 8.0);
@@ -161,15 +188,12 @@ TEST(Render, TreeBoxLiesWithinTheProjectedCanopySphere) {
   t.canopy_radius = 3.0, t.trunk_height = 2.0, t.trunk_radius = 0.25;
   t.look = 5;
   w.trees.push_back(t);
-  const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
-  const auto T = cameraPose(Vec3(0, 0, 45), 0, -90, 0);
-  const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
-  const GtBox* got = findBox(r.boxes, "T0");
+  const NadirShot shot = renderNadir(w, 640, 640, 70, 45);
+  const GtBox* got = boxOf(shot.frame, "T0", ObstacleClass::Tree);
   ASSERT_NE(got, nullptr);
-  EXPECT_EQ(got->cls, ObstacleClass::Tree);
   // Sphere straight below: its outline is a circle of angular radius asin(R / distance).
   const double dist = 45.0 - t.canopyCentre().z();
-  const double radius_px = K.fx * std::tan(std::asin(t.canopy_radius / dist));
+  const double radius_px = shot.K.fx * std::tan(std::asin(t.canopy_radius / dist));
   EXPECT_LE(got->box_px.width, 2 * radius_px + 1.5);
   EXPECT_GE(got->box_px.width, 0.85 * 2 * radius_px);  // the lobes reach near the bounding sphere
   EXPECT_NEAR(got->box_px.x + 0.5 * got->box_px.width, 320.0, 0.15 * radius_px);
@@ -187,11 +211,7 @@ TEST(Render, OccludedObjectIsDropped) {
   const RenderedFrame open = render(w, K, T, RenderConfig{}, 1);
   ASSERT_NE(findBox(open.boxes, "S0"), nullptr) << "the sign must be visible without the wall";
   EXPECT_EQ(findBox(open.boxes, "S0")->cls, ObstacleClass::Sign);
-  Building b;
-  b.id = "B0";
-  b.centre_W = Vec3(0, 0, 0);
-  b.size_x = 12, b.size_y = 4, b.height = 10;
-  w.buildings.push_back(b);
+  w.buildings.push_back(building("B0", Vec3(0, 0, 0), 12, 4, 10));
   const RenderedFrame hidden = render(w, K, T, RenderConfig{}, 1);
   EXPECT_NE(findBox(hidden.boxes, "B0"), nullptr);
   EXPECT_EQ(findBox(hidden.boxes, "S0"), nullptr);
@@ -199,19 +219,11 @@ TEST(Render, OccludedObjectIsDropped) {
 
 TEST(Render, TruncatedAndTinyObjectsAreDropped) {
   SceneWorld w = emptyWorld();
-  Building b;
-  b.id = "B0";
-  b.size_x = 6, b.size_y = 5, b.height = 4;
   // Only a sliver of the building is inside the right image edge.
   const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
   const double half_width_m = 50.0 * std::tan(35.0 * M_PI / 180.0);
-  b.centre_W = Vec3(half_width_m + 2.5, 0, 0);
-  w.buildings.push_back(b);
-  Pole far;
-  far.id = "P0";
-  far.base_W = Vec3(0, 0, 0);
-  far.radius = 0.05, far.height = 0.5;  // a speck from 50 m
-  w.poles.push_back(far);
+  w.buildings.push_back(building("B0", Vec3(half_width_m + 2.5, 0, 0), 6, 5, 4));
+  w.poles.push_back(pole("P0", Vec3(0, 0, 0), 0.05, 0.5));  // a speck from 50 m
   const auto T = cameraPose(Vec3(0, 0, 50), 0, -90, 0);
   const RenderedFrame r = render(w, K, T, RenderConfig{}, 1);
   EXPECT_EQ(findBox(r.boxes, "B0"), nullptr);
@@ -226,18 +238,12 @@ TEST(World, ToObstaclesGivesClassesShapesAndExtents) {
   t.base_W = Vec3(1, 2, 0);
   t.canopy_radius = 2.0, t.trunk_height = 3.0;
   w.trees.push_back(t);
-  Pole p;
-  p.id = "P0";
-  p.base_W = Vec3(5, 5, 0), p.radius = 0.25, p.height = 9;
-  w.poles.push_back(p);
+  w.poles.push_back(pole("P0", Vec3(5, 5, 0), 0.25, 9));
   Sign s;
   s.id = "S0";
   s.base_W = Vec3(-5, 5, 0), s.plate_w = 1.2, s.height = 3.5, s.pole_radius = 0.05;
   w.signs.push_back(s);
-  Building b;
-  b.id = "B0";
-  b.centre_W = Vec3(10, -10, 0), b.size_x = 8, b.size_y = 6, b.height = 7;
-  w.buildings.push_back(b);
+  w.buildings.push_back(building("B0", Vec3(10, -10, 0), 8, 6, 7));
   Car c;
   c.id = "V0";
   w.cars.push_back(c);
