@@ -105,21 +105,13 @@ TEST(ExitCodes, AFileSizeLimitIsFour) {
 TEST(ExitCodes, SigintIs130) {
   const fs::path d = scratch("sigint");
   const fs::path log = d / "log.txt";
-  const std::string gapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
   const std::string input = (kSource / "data/sample/flight-01").string();
   const std::string model = (kSource / "models/gapf-yolov8n.onnx").string();
   const std::string mission = (kSource / "data/sample/mission.json").string();
   const std::string out = (d / "out").string();
-  const pid_t pid = fork();
+  const pid_t pid = gapf::testing::spawnGapf(
+      {"run", "--input", input, "--model", model, "--mission", mission, "--out", out, "--keyframes", "all"}, log);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execl(gapf.c_str(), gapf.c_str(), "run", "--input", input.c_str(), "--model", model.c_str(), "--mission", mission.c_str(),
-          "--out", out.c_str(), "--keyframes", "all", nullptr);
-    _exit(127);
-  }
   // Once the model is loaded (its log line), the batch's signal handler is in place.
   for (int i = 0; i < 6000 && gapf::testing::slurp(log).find("detector:") == std::string::npos; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -217,23 +217,8 @@ TEST_F(RunCli, SigtermThenRerunEqualsAnUninterruptedRun) {
 
   const fs::path out = dir_ / "stopped";
   const fs::path log = dir_ / "stopped.log";
-  const pid_t pid = fork();
+  const pid_t pid = gapf::testing::spawnGapf(runArgs(batch, out), log);  // gapf itself: the signal goes to it
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    // gapf itself (no shell between): the signal goes to it.
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    const std::string args = runArgs(batch, out);
-    std::vector<std::string> words;
-    std::istringstream ss(args);
-    for (std::string w; ss >> w;) words.push_back(w);
-    std::vector<char*> argv{const_cast<char*>(kGapf.c_str())};
-    for (auto& w : words) argv.push_back(w.data());
-    argv.push_back(nullptr);
-    execv(kGapf.c_str(), argv.data());
-    _exit(127);
-  }
   for (int i = 0; i < 6000 && !fs::exists(out / "seq-a/path.json"); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   kill(pid, SIGTERM);
   int status = 0;

@@ -1,6 +1,8 @@
 #pragma once
 // Runs the real gapf executable for CLI tests: exit code and combined stdout + stderr.
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -8,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace gapf::testing {
 
@@ -33,6 +36,31 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// Starts gapf itself (no shell between, so a signal sent to the pid reaches it) with stdout and
+// stderr going to `log`; returns the child's pid (negative if fork failed).
+inline pid_t spawnGapf(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  const std::string gapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  dup2(fd, 1);
+  dup2(fd, 2);
+  std::vector<std::string> words = args;
+  std::vector<char*> argv{const_cast<char*>(gapf.c_str())};
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  execv(gapf.c_str(), argv.data());
+  _exit(127);
+}
+
+// The same, for an argument string split at white space (no quoting).
+inline pid_t spawnGapf(const std::string& args, const std::filesystem::path& log) {
+  std::vector<std::string> words;
+  std::istringstream ss(args);
+  for (std::string w; ss >> w;) words.push_back(w);
+  return spawnGapf(words, log);
 }
 
 }  // namespace gapf::testing
