@@ -230,8 +230,8 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
   return out;
 }
 
-std::vector<planning::Obstacle> planningObstacles(const std::vector<FusedObstacle>& fused) {
-  std::vector<planning::Obstacle> out;
+std::vector<gapf::Obstacle> planningObstacles(const std::vector<FusedObstacle>& fused) {
+  std::vector<gapf::Obstacle> out;
   out.reserve(fused.size());
   for (const auto& f : fused) out.push_back(f.obstacle);
   return out;

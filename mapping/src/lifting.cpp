@@ -42,12 +42,12 @@ void sphereAxis(double s_x, double s_z, double r, double& a_lo, double& a_hi) {
 
 }  // namespace
 
-std::optional<PixelBox> projectedBox(const planning::Obstacle& o, const CameraIntrinsics& k,
+std::optional<PixelBox> projectedBox(const gapf::Obstacle& o, const CameraIntrinsics& k,
                                      const Transform& T_W_C, std::optional<double> trunk_to_z) {
   const Transform T_C_W = T_W_C.inverse();
   Bounds b;
   switch (o.shape) {
-    case planning::Shape::Sphere: {
+    case gapf::Shape::Sphere: {
       const Vec3 s = T_C_W * o.p_W;
       if (s.z() <= o.radius * 1.001) return std::nullopt;
       double a0, a1, b0, b1;
@@ -60,7 +60,7 @@ std::optional<PixelBox> projectedBox(const planning::Obstacle& o, const CameraIn
         return std::nullopt;
       break;
     }
-    case planning::Shape::Column: {
+    case gapf::Shape::Column: {
       constexpr int kN = 64;
       for (int i = 0; i < kN; ++i) {
         const double a = 2.0 * M_PI * i / kN;
@@ -70,7 +70,7 @@ std::optional<PixelBox> projectedBox(const planning::Obstacle& o, const CameraIn
       }
       break;
     }
-    case planning::Shape::Box: {
+    case gapf::Shape::Box: {
       for (int i = 0; i < 8; ++i) {
         const Vec3 sgn((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
         if (!addPoint(b, o.p_W + sgn.cwiseProduct(o.half_extents), k, T_C_W)) return std::nullopt;
@@ -161,8 +161,8 @@ std::optional<PixelBox> projectedSpheroidBox(const Vec3& m, double a, double b, 
   return box;
 }
 
-planning::Obstacle LiftedObservation::toObstacle(const std::string& id) const {
-  planning::Obstacle o;
+gapf::Obstacle LiftedObservation::toObstacle(const std::string& id) const {
+  gapf::Obstacle o;
   o.id = id;
   o.cls = cls;
   o.confidence = confidence;
@@ -171,21 +171,21 @@ planning::Obstacle LiftedObservation::toObstacle(const std::string& id) const {
       // Sphere of the crown's horizontal radius around the crown's centre (the crown's top is at
       // `height`); a bush lower than its width rests on the ground.
       const double b = canopy_aspect * radius;
-      o.shape = planning::Shape::Sphere;
+      o.shape = gapf::Shape::Sphere;
       o.radius = radius;
       o.p_W = foot_W + Vec3(0, 0, std::max(height - b, b));
       break;
     }
     case ObstacleClass::Pole:
     case ObstacleClass::Sign:
-      o.shape = planning::Shape::Column;
+      o.shape = gapf::Shape::Column;
       o.radius = radius;
       o.height = height;
       o.p_W = foot_W;
       break;
     case ObstacleClass::Building:
       // Axis-aligned approximation: a square footprint of half-width `radius`.
-      o.shape = planning::Shape::Box;
+      o.shape = gapf::Shape::Box;
       o.half_extents = Vec3(radius, radius, 0.5 * height);
       o.p_W = foot_W + Vec3(0, 0, 0.5 * height);
       break;

@@ -32,9 +32,9 @@ FrameLiftStats ObstacleMapper::addFrame(int frame_index, const Transform& T_W_C,
   return s;
 }
 
-planning::Aabb mapBounds(const std::vector<planning::Obstacle>& obstacles, const std::vector<Vec3>& points,
+gapf::Aabb mapBounds(const std::vector<gapf::Obstacle>& obstacles, const std::vector<Vec3>& points,
                          double margin_m, double ground_z) {
-  planning::Aabb box{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
+  gapf::Aabb box{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
   auto add = [&](const Vec3& p) {
     box.min = box.min.cwiseMin(p);
     box.max = box.max.cwiseMax(p);
@@ -52,7 +52,7 @@ planning::Aabb mapBounds(const std::vector<planning::Obstacle>& obstacles, const
   return box;
 }
 
-void writeObstacleMap(const std::vector<planning::Obstacle>& obstacles, const planning::Aabb& bounds,
+void writeObstacleMap(const std::vector<gapf::Obstacle>& obstacles, const gapf::Aabb& bounds,
                       const std::filesystem::path& bt, double resolution_m, const ThreatConfig& threat) {
   planning::VoxelWorldConfig cfg;
   cfg.resolution = resolution_m;

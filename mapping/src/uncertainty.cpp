@@ -5,19 +5,19 @@
 
 namespace gapf::mapping {
 
-planning::Obstacle inflatedObstacle(const planning::Obstacle& o, double horizontal_m, double top_raise_m) {
-  planning::Obstacle g = o;
+gapf::Obstacle inflatedObstacle(const gapf::Obstacle& o, double horizontal_m, double top_raise_m) {
+  gapf::Obstacle g = o;
   switch (o.shape) {
-    case planning::Shape::Sphere:
+    case gapf::Shape::Sphere:
       // Growing the radius raises the top by the same amount; the centre moves up by the rest.
       g.radius = o.radius + horizontal_m;
       g.p_W.z() += std::max(0.0, top_raise_m - horizontal_m);
       break;
-    case planning::Shape::Column:
+    case gapf::Shape::Column:
       g.radius = o.radius + horizontal_m;
       g.height = o.height + top_raise_m;
       break;
-    case planning::Shape::Box:
+    case gapf::Shape::Box:
       g.half_extents.x() += horizontal_m;
       g.half_extents.y() += horizontal_m;
       g.half_extents.z() += 0.5 * top_raise_m;  // the bottom stays where it is
@@ -32,15 +32,15 @@ InflatedMap inflateForPlanning(const std::vector<FusedObstacle>& fused, const In
   if (!(cfg.k_sigma >= 0.0)) throw std::invalid_argument("inflation: k_sigma must be >= 0");
   InflatedMap out;
   for (const FusedObstacle& f : fused) {
-    const planning::Obstacle& o = f.obstacle;
+    const gapf::Obstacle& o = f.obstacle;
     const double top_z = o.bounds().max.z();
     // The top's upper bound as an absolute height: the foot (ground) plus the upper height.
     const double raise_full = cfg.use_top_bound ? std::max(0.0, f.uncertainty.foot_z_m + f.uncertainty.height_upper_m - top_z) : 0.0;
     const double grow_full = cfg.k_sigma * f.uncertainty.sigma_h_m;
     auto freeAt = [&](double s) {
-      const planning::Obstacle g = inflatedObstacle(o, s * grow_full, s * raise_full);
+      const gapf::Obstacle g = inflatedObstacle(o, s * grow_full, s * raise_full);
       for (const Vec3& p : keep_free)
-        if (planning::surfaceDistance(g, p).distance < clearance) return false;
+        if (gapf::surfaceDistance(g, p).distance < clearance) return false;
       return true;
     };
     double s = 1.0;

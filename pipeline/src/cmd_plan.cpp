@@ -30,6 +30,12 @@ struct PlanOptions {
 int runPlan(const PlanOptions& opt) {
   planning::Scenario scenario = planning::loadScenario(opt.scenario);
   if (!opt.planner.empty()) scenario.planner = opt.planner;
+  if (planning::findPlanner(scenario.planner) == nullptr) {
+    std::string known;
+    for (const auto& n : planning::plannerNames()) known += (known.empty() ? "" : ", ") + n;
+    throw InputError("unknown planner '" + scenario.planner + "' (known: " + known + ")",
+                     {opt.planner.empty() ? opt.scenario : std::string("--planner"), 0, opt.planner.empty() ? "planner" : ""});
+  }
   if (opt.seed) scenario.seed = *opt.seed;
   if (opt.time_limit) scenario.stop.time_limit_s = *opt.time_limit;
   const auto world = planning::makeWorld(scenario);

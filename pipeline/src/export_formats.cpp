@@ -46,22 +46,22 @@ std::string deg(double v) { return num(v, 9); }
 std::string metres(double v) { return num(v, 4); }
 
 // Where an obstacle is put on a map: its centre (sphere, box) or the centre of its base (column).
-Vec3 obstacleAnchor(const planning::Obstacle& o) { return o.p_W; }
+Vec3 obstacleAnchor(const gapf::Obstacle& o) { return o.p_W; }
 
 json obstacleProperties(const PathObstacle& po) {
-  const planning::Obstacle& o = po.obstacle;
+  const gapf::Obstacle& o = po.obstacle;
   json p = {{"kind", "obstacle"},
             {"id", o.id},
             {"class", std::string(toString(o.cls))},
             {"confidence", o.confidence},
             {"threat_distance", po.threat_distance},
-            {"shape", std::string(planning::toString(o.shape))},
+            {"shape", std::string(gapf::toString(o.shape))},
             {"radius", nullptr},
             {"height", nullptr}};
   switch (o.shape) {
-    case planning::Shape::Sphere: p["radius"] = o.radius; p["height"] = 2.0 * o.radius; break;
-    case planning::Shape::Column: p["radius"] = o.radius; p["height"] = o.height; break;
-    case planning::Shape::Box:
+    case gapf::Shape::Sphere: p["radius"] = o.radius; p["height"] = 2.0 * o.radius; break;
+    case gapf::Shape::Column: p["radius"] = o.radius; p["height"] = o.height; break;
+    case gapf::Shape::Box:
       p["height"] = 2.0 * o.half_extents.z();
       p["size_e"] = 2.0 * o.half_extents.x();
       p["size_n"] = 2.0 * o.half_extents.y();
@@ -245,7 +245,7 @@ std::string renderKml(const Mission& mission, const PathDocument& doc) {
   out += "  <Folder>\n    <name>Obstacles</name>\n";
   const EnuToWgs84 toGeo(mission.home);
   for (const PathObstacle& po : doc.obstacles) {
-    const planning::Obstacle& o = po.obstacle;
+    const gapf::Obstacle& o = po.obstacle;
     const GeoWaypoint g = toGeo(obstacleAnchor(o));
     const json props = obstacleProperties(po);
     out += "    <Placemark>\n      <name>" + xmlEscape(o.id) + "</name>\n";

@@ -41,12 +41,12 @@ ThinningResult thinWaypoints(const std::vector<Vec3>& points_W, const std::vecto
   std::unique_ptr<planning::PrimitiveWorld> world;
   std::vector<double> clearance(n, std::numeric_limits<double>::infinity());
   if (!obstacles.empty()) {
-    planning::Aabb bounds{points_W[0], points_W[0]};
+    gapf::Aabb bounds{points_W[0], points_W[0]};
     for (const Vec3& p : points_W) {
       bounds.min = bounds.min.cwiseMin(p);
       bounds.max = bounds.max.cwiseMax(p);
     }
-    std::vector<planning::Obstacle> list;
+    std::vector<gapf::Obstacle> list;
     list.reserve(obstacles.size());
     for (const PathObstacle& o : obstacles) list.push_back(o.obstacle);
     world = std::make_unique<planning::PrimitiveWorld>(bounds.inflated(safety_radius + 1.0), std::move(list));

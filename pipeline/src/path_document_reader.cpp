@@ -83,7 +83,7 @@ PathObstacle obstacle(const json& j, size_t index, const std::string& source) {
   const std::string where = "obstacles[" + std::to_string(index) + "].";
   if (!j.is_object()) fail(source, "obstacles[" + std::to_string(index) + "]", "must be an object");
   PathObstacle po;
-  planning::Obstacle& o = po.obstacle;
+  gapf::Obstacle& o = po.obstacle;
   o.id = stringOr(j, "id", "o" + std::to_string(index + 1), where, source);
   const std::string cls = stringOr(j, "class", "", where, source);
   const auto parsed = parseObstacleClass(cls);
@@ -92,23 +92,23 @@ PathObstacle obstacle(const json& j, size_t index, const std::string& source) {
   o.confidence = numberOr(j, "conf", 1.0, where, source);
   const std::string shape = stringOr(j, "shape", "", where, source);
   if (shape == "sphere") {
-    o.shape = planning::Shape::Sphere;
+    o.shape = gapf::Shape::Sphere;
     o.p_W = vec3(j, "center", where, source);
     o.radius = number(j, "r", where, source);
   } else if (shape == "column") {
-    o.shape = planning::Shape::Column;
+    o.shape = gapf::Shape::Column;
     o.p_W = vec3(j, "base", where, source);
     o.radius = number(j, "r", where, source);
     o.height = number(j, "h", where, source);
   } else if (shape == "box") {
-    o.shape = planning::Shape::Box;
+    o.shape = gapf::Shape::Box;
     o.p_W = vec3(j, "center", where, source);
     o.half_extents = 0.5 * vec3(j, "size", where, source);
   } else {
     fail(source, where + "shape", "'" + shape + "' is not one of sphere, column, box");
   }
   try {
-    planning::validate(o);
+    gapf::validate(o);
   } catch (const std::exception& e) {  // planning's obstacle checks
     fail(source, "obstacles[" + std::to_string(index) + "]", e.what());
   }

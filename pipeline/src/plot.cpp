@@ -86,14 +86,14 @@ class View {
     if (kind_ == Top) return {p.x(), p.y()};
     return {(p - origin_).head<2>().dot(dir_.head<2>()), p.z()};
   }
-  Shape2 shape(const planning::Obstacle& o) const {
+  Shape2 shape(const gapf::Obstacle& o) const {
     Shape2 s;
     const cv::Point2d c = uv(o.p_W);
     s.cu = c.x;
     s.cv = c.y;
     switch (o.shape) {
-      case planning::Shape::Sphere: s.disc = true; s.r = o.radius; break;
-      case planning::Shape::Column:
+      case gapf::Shape::Sphere: s.disc = true; s.r = o.radius; break;
+      case gapf::Shape::Column:
         if (kind_ == Top) {
           s.disc = true;
           s.r = o.radius;
@@ -104,7 +104,7 @@ class View {
           s.cv += 0.5 * o.height;
         }
         break;
-      case planning::Shape::Box:
+      case gapf::Shape::Box:
         s.disc = false;
         if (kind_ == Top) {
           s.hu = o.half_extents.x();

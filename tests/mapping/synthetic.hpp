@@ -24,10 +24,10 @@ inline Eigen::Vector2d distortPixel(const CameraIntrinsics& k, const Eigen::Vect
   return {k.fx * xd + k.cx, k.fy * yd + k.cy};
 }
 
-inline std::vector<Vec3> surfaceSamples(const planning::Obstacle& o, bool with_trunk) {
+inline std::vector<Vec3> surfaceSamples(const gapf::Obstacle& o, bool with_trunk) {
   std::vector<Vec3> pts;
   switch (o.shape) {
-    case planning::Shape::Sphere:
+    case gapf::Shape::Sphere:
       for (int i = 0; i <= 180; ++i)
         for (int j = 0; j < 360; ++j) {
           const double th = M_PI * i / 180.0, ph = 2 * M_PI * j / 360.0;
@@ -35,7 +35,7 @@ inline std::vector<Vec3> surfaceSamples(const planning::Obstacle& o, bool with_t
         }
       if (with_trunk) pts.push_back(Vec3(o.p_W.x(), o.p_W.y(), 0.0));
       break;
-    case planning::Shape::Column:
+    case gapf::Shape::Column:
       for (int j = 0; j < 1440; ++j) {
         const double ph = 2 * M_PI * j / 1440.0;
         const Vec3 rim = o.p_W + o.radius * Vec3(std::cos(ph), std::sin(ph), 0);
@@ -43,7 +43,7 @@ inline std::vector<Vec3> surfaceSamples(const planning::Obstacle& o, bool with_t
         pts.push_back(rim + Vec3(0, 0, o.height));
       }
       break;
-    case planning::Shape::Box:
+    case gapf::Shape::Box:
       for (int i = 0; i < 8; ++i)
         pts.push_back(o.p_W + Vec3((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1).cwiseProduct(o.half_extents));
       break;
@@ -53,13 +53,13 @@ inline std::vector<Vec3> surfaceSamples(const planning::Obstacle& o, bool with_t
 
 // The detection box of `o` seen from T_W_C; std::nullopt when any sample is behind the camera.
 // With distortion in `k`, the box is that of the distorted projections (what a detector sees).
-inline std::optional<Detection2D> boxOf(const planning::Obstacle& o, const CameraIntrinsics& k,
+inline std::optional<Detection2D> boxOf(const gapf::Obstacle& o, const CameraIntrinsics& k,
                                         const Transform& T_W_C, bool with_trunk = true) {
   const Transform T_C_W = T_W_C.inverse();
   double x1 = 1e300, y1 = 1e300, x2 = -1e300, y2 = -1e300;
   bool distorted = false;
   for (double d : k.distortion) distorted = distorted || d != 0.0;
-  for (const Vec3& p : surfaceSamples(o, with_trunk && o.shape == planning::Shape::Sphere)) {
+  for (const Vec3& p : surfaceSamples(o, with_trunk && o.shape == gapf::Shape::Sphere)) {
     auto px = k.project(T_C_W * p);
     if (!px) return std::nullopt;
     Eigen::Vector2d q = distorted ? distortPixel(k, *px) : *px;
@@ -78,7 +78,7 @@ inline std::optional<Detection2D> boxOf(const planning::Obstacle& o, const Camer
   return d;
 }
 
-// The box of any point set (dense samples of a shape that has no planning::Obstacle form).
+// The box of any point set (dense samples of a shape that has no gapf::Obstacle form).
 inline std::optional<Detection2D> boxOfPoints(const std::vector<Vec3>& pts, ObstacleClass cls, double conf,
                                               const CameraIntrinsics& k, const Transform& T_W_C) {
   const Transform T_C_W = T_W_C.inverse();
@@ -120,20 +120,20 @@ inline bool insideImage(const Detection2D& d, const CameraIntrinsics& k, double 
   return d.x1 > margin && d.y1 > margin && d.x2 < k.width - margin && d.y2 < k.height - margin;
 }
 
-inline planning::Obstacle column(ObstacleClass cls, Vec3 base, double r, double h, double conf = 0.9) {
+inline gapf::Obstacle column(ObstacleClass cls, Vec3 base, double r, double h, double conf = 0.9) {
   return gapf::testing::columnAt(cls, base, r, h, conf);
 }
-inline planning::Obstacle tree(Vec3 centre, double r, double conf = 0.9) {
+inline gapf::Obstacle tree(Vec3 centre, double r, double conf = 0.9) {
   return gapf::testing::sphereAt(ObstacleClass::Tree, centre, r, conf);
 }
-inline planning::Obstacle building(Vec3 centre, Vec3 half, double conf = 0.9) {
+inline gapf::Obstacle building(Vec3 centre, Vec3 half, double conf = 0.9) {
   return gapf::testing::boxAt(ObstacleClass::Building, centre, half, conf);
 }
 
 // Ground point under the object (the lifted foot), and its top height.
-inline Vec3 footOf(const planning::Obstacle& o) {
+inline Vec3 footOf(const gapf::Obstacle& o) {
   return {o.p_W.x(), o.p_W.y(), 0.0};
 }
-inline double topOf(const planning::Obstacle& o) { return o.bounds().max.z(); }
+inline double topOf(const gapf::Obstacle& o) { return o.bounds().max.z(); }
 
 }  // namespace gapf::mapping::test

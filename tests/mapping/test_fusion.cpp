@@ -27,7 +27,7 @@ LiftedObservation obsAt(ObstacleClass cls, double x, double y, double conf, int 
 }
 
 struct World {
-  std::vector<planning::Obstacle> truth;
+  std::vector<gapf::Obstacle> truth;
 };
 
 World scene() {
@@ -89,7 +89,7 @@ Flight fly(const World& w, int frames, double noise_px, std::uint64_t seed) {
 }
 
 // The fused obstacle nearest to the truth's foot, with its distance.
-std::pair<const FusedObstacle*, double> nearest(const std::vector<FusedObstacle>& fused, const planning::Obstacle& t) {
+std::pair<const FusedObstacle*, double> nearest(const std::vector<FusedObstacle>& fused, const gapf::Obstacle& t) {
   const FusedObstacle* best = nullptr;
   double d = 1e300;
   for (const auto& f : fused) {
@@ -121,7 +121,7 @@ TEST(Fusion, NoisyRepeatedViewsGiveOneObstaclePerObject) {
     // Eq. 7 from the fused confidence (all views carry the truth's confidence here).
     EXPECT_NEAR(ob->obstacle.confidence, w.truth[j].confidence, 1e-12);
     EXPECT_NEAR(ob->threat_distance, threatDistance(w.truth[j].cls, w.truth[j].confidence), 1e-12);
-    EXPECT_NO_THROW(planning::validate(ob->obstacle));
+    EXPECT_NO_THROW(gapf::validate(ob->obstacle));
   }
   for (std::size_t i = 0; i < f.fused.size(); ++i) {
     char id[16];
@@ -217,7 +217,7 @@ TEST(Fusion, ConfidenceWeightedMeanTopKConfidenceAndMinObservations) {
   // Confidence: mean of the two highest (0.9, 0.6).
   EXPECT_NEAR(t.obstacle.confidence, 0.75, 1e-12);
   EXPECT_NEAR(t.threat_distance, 1.0 * 1.5 / 0.75, 1e-12);  // Eq. 7, tree eta = 1.5
-  EXPECT_EQ(t.obstacle.shape, planning::Shape::Sphere);
+  EXPECT_EQ(t.obstacle.shape, gapf::Shape::Sphere);
   EXPECT_NEAR(t.obstacle.p_W.z() + t.obstacle.radius, 8.0, 1e-12);
 }
 

@@ -15,7 +15,7 @@ CameraIntrinsics camera() { return CameraIntrinsics::fromHorizontalFov(1280, 720
 
 struct Case {
   const char* name;
-  planning::Obstacle truth;
+  gapf::Obstacle truth;
   Transform T_W_C;
 };
 
@@ -36,9 +36,9 @@ void expectLifted(const Case& c, const LiftConfig& cfg, double pos_tol, double h
       << "foot " << o.foot_W.transpose() << " truth " << test::footOf(c.truth).transpose();
   EXPECT_TRUE(o.height_measured);
   EXPECT_NEAR(o.height, test::topOf(c.truth), height_tol_rel * test::topOf(c.truth));
-  const planning::Obstacle lifted = o.toObstacle("x");
+  const gapf::Obstacle lifted = o.toObstacle("x");
   EXPECT_EQ(lifted.shape, c.truth.shape);
-  const double true_r = c.truth.shape == planning::Shape::Box ? c.truth.half_extents.x() : c.truth.radius;
+  const double true_r = c.truth.shape == gapf::Shape::Box ? c.truth.half_extents.x() : c.truth.radius;
   EXPECT_NEAR(o.radius, true_r, radius_tol_rel * true_r + 0.03);
 }
 
@@ -224,7 +224,7 @@ TEST(Lifting, ProjectedBoxMatchesDenseSampling) {
   for (const auto& o : {test::tree(Vec3(2, 30, 6), 2.5), test::column(ObstacleClass::Sign, Vec3(-4, 28, 0), 0.6, 7),
                         test::building(Vec3(6, 40, 5), Vec3(4, 3, 5))}) {
     auto dense = boxOf(o, k, T, /*with_trunk=*/true);
-    auto mine = projectedBox(o, k, T, o.shape == planning::Shape::Sphere ? std::optional<double>(0.0) : std::nullopt);
+    auto mine = projectedBox(o, k, T, o.shape == gapf::Shape::Sphere ? std::optional<double>(0.0) : std::nullopt);
     ASSERT_TRUE(dense && mine);
     EXPECT_NEAR(mine->x1, dense->x1, 0.5);
     EXPECT_NEAR(mine->x2, dense->x2, 0.5);
@@ -252,19 +252,19 @@ TEST(Lifting, ShapesFollowTheClass) {
   o.height = 9;
   o.cls = ObstacleClass::Tree;
   auto t = o.toObstacle("a");
-  EXPECT_EQ(t.shape, planning::Shape::Sphere);
+  EXPECT_EQ(t.shape, gapf::Shape::Sphere);
   EXPECT_NEAR(t.p_W.z() + t.radius, 9.0, 1e-12);  // canopy top at the measured height
   o.cls = ObstacleClass::Pole;
   auto p = o.toObstacle("b");
-  EXPECT_EQ(p.shape, planning::Shape::Column);
+  EXPECT_EQ(p.shape, gapf::Shape::Column);
   EXPECT_EQ(p.p_W, Vec3(1, 2, 0));
   EXPECT_EQ(p.height, 9.0);
   o.cls = ObstacleClass::Building;
   auto b = o.toObstacle("c");
-  EXPECT_EQ(b.shape, planning::Shape::Box);
+  EXPECT_EQ(b.shape, gapf::Shape::Box);
   EXPECT_NEAR(b.bounds().min.z(), 0.0, 1e-12);
   EXPECT_NEAR(b.bounds().max.z(), 9.0, 1e-12);
-  for (const auto& ob : {t, p, b}) EXPECT_NO_THROW(planning::validate(ob));
+  for (const auto& ob : {t, p, b}) EXPECT_NO_THROW(gapf::validate(ob));
 }
 
 TEST(Lifting, NearNadirCrownIsNotMistakenForATallLeaningTree) {

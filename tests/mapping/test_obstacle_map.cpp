@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 TEST(ObstacleMap, FlightToFusedObstaclesToOctomap) {
   const CameraIntrinsics k = CameraIntrinsics::fromHorizontalFov(960, 540, 75);
-  const std::vector<planning::Obstacle> truth{
+  const std::vector<gapf::Obstacle> truth{
       test::column(ObstacleClass::Pole, Vec3(-4, 35, 0), 0.3, 11, 0.8),
       test::tree(Vec3(6, 45, 6), 2.0, 0.9),
       test::building(Vec3(-12, 60, 7), Vec3(4, 4, 7), 0.95)};
@@ -44,7 +44,7 @@ TEST(ObstacleMap, FlightToFusedObstaclesToOctomap) {
   }
 
   const auto obstacles = planningObstacles(fused);
-  const planning::Aabb bounds = mapBounds(obstacles, cameras, 5.0);
+  const gapf::Aabb bounds = mapBounds(obstacles, cameras, 5.0);
   EXPECT_LE(bounds.min.z(), 0.0);
   EXPECT_GE(bounds.max.z(), 28.0);
   for (const auto& o : obstacles) {
@@ -61,7 +61,7 @@ TEST(ObstacleMap, FlightToFusedObstaclesToOctomap) {
   const auto world = planning::VoxelWorld::fromBt(bt);
   EXPECT_NEAR(world.resolution(), 0.5, 1e-12);
   for (const auto& o : obstacles) {
-    const Vec3 inside = o.shape == planning::Shape::Column ? Vec3(o.p_W + Vec3(0, 0, 0.5 * o.height)) : o.p_W;
+    const Vec3 inside = o.shape == gapf::Shape::Column ? Vec3(o.p_W + Vec3(0, 0, 0.5 * o.height)) : o.p_W;
     const auto v = world.voxelAt(inside);
     ASSERT_TRUE(v) << o.id;
     EXPECT_EQ(v->cls, o.cls);

@@ -37,8 +37,8 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
   const double res = 0.2, radius = 0.3;
-  const gp::Aabb box{Vec3(0, 0, 0), Vec3(1000, 1000, 120)};
-  const std::vector<gp::Obstacle> obstacles = scene::scatterWorld(200, 1000.0, 2026, "K");
+  const gapf::Aabb box{Vec3(0, 0, 0), Vec3(1000, 1000, 120)};
+  const std::vector<gapf::Obstacle> obstacles = scene::scatterWorld(200, 1000.0, 2026, "K");
   const fs::path dir = fs::path(::testing::TempDir()) / "gapf_map_scale";
   fs::remove_all(dir);
   const fs::path bt = dir / "map.bt";
@@ -61,7 +61,7 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
       tree_voxels += side * side * side;
     }
   for (const auto& o : obstacles) {
-    const Vec3 inside = o.shape == gp::Shape::Column ? Vec3(o.p_W + Vec3(0, 0, 0.5 * o.height)) : o.p_W;
+    const Vec3 inside = o.shape == gapf::Shape::Column ? Vec3(o.p_W + Vec3(0, 0, 0.5 * o.height)) : o.p_W;
     const octomap::OcTreeNode* node = tree.search(inside.x(), inside.y(), inside.z());
     ASSERT_NE(node, nullptr) << o.id;
     EXPECT_TRUE(tree.isNodeOccupied(node)) << o.id;
@@ -86,7 +86,7 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
     if (i % 2 == 0) {
       p = Vec3(uniform(rng, 0, 1000), uniform(rng, 0, 1000), uniform(rng, 0, 120));
     } else {
-      const gp::Aabb ob = obstacles[rng() % obstacles.size()].bounds().inflated(3.0);
+      const gapf::Aabb ob = obstacles[rng() % obstacles.size()].bounds().inflated(3.0);
       for (int a = 0; a < 3; ++a) p[a] = std::clamp(uniform(rng, ob.min[a], ob.max[a]), box.min[a], box.max[a]);
     }
     const double c = truth.clearance(p);

@@ -68,7 +68,7 @@ TEST(SampleGeometry, ExactBoxesMapEveryObjectInViewNearItsTruePlace) {
   std::vector<double> errors;
   double tree_top_low_max = 0.0, building_error = -1.0;  // the figures README.md quotes
   for (const std::string& id : m.in_view) {
-    const planning::Obstacle& t = truth.at(id);
+    const gapf::Obstacle& t = truth.at(id);
     const Eigen::Vector2d t_foot = t.p_W.head<2>();
     double best = 1e9;
     int best_i = -1;

@@ -127,8 +127,8 @@ TEST(Uncertainty, HeightIntervalOfATreeReachesAboveItsTopAndDefaultsSpanTheClass
 }
 
 TEST(Uncertainty, InflatedShapesGrowSidewaysAndReachTheUpperBound) {
-  planning::Obstacle col;
-  col.shape = planning::Shape::Column;
+  gapf::Obstacle col;
+  col.shape = gapf::Shape::Column;
   col.p_W = Vec3(1, 2, 0);
   col.radius = 0.3;
   col.height = 8;
@@ -137,8 +137,8 @@ TEST(Uncertainty, InflatedShapesGrowSidewaysAndReachTheUpperBound) {
   EXPECT_DOUBLE_EQ(c.height, 9.5);
   EXPECT_EQ(c.p_W, col.p_W);
 
-  planning::Obstacle box;
-  box.shape = planning::Shape::Box;
+  gapf::Obstacle box;
+  box.shape = gapf::Shape::Box;
   box.p_W = Vec3(0, 0, 5);
   box.half_extents = Vec3(4, 3, 5);
   const auto b = inflatedObstacle(box, 1.0, 2.0);
@@ -146,8 +146,8 @@ TEST(Uncertainty, InflatedShapesGrowSidewaysAndReachTheUpperBound) {
   EXPECT_DOUBLE_EQ(b.bounds().max.z(), 12.0);
   EXPECT_DOUBLE_EQ(b.half_extents.x(), 5.0);
 
-  planning::Obstacle tree;
-  tree.shape = planning::Shape::Sphere;
+  gapf::Obstacle tree;
+  tree.shape = gapf::Shape::Sphere;
   tree.p_W = Vec3(0, 0, 5);
   tree.radius = 2;
   const auto low = inflatedObstacle(tree, 1.0, 3.0);  // top must rise 3 m, sideways 1 m
@@ -169,8 +169,8 @@ TEST(Uncertainty, InflationIsReducedOnlyWhereAStartOrGoalNeedsIt) {
   ASSERT_EQ(map.inflation.size(), 2u);
   EXPECT_TRUE(map.inflation[0].reduced);
   EXPECT_LT(map.inflation[0].k, 2.0);
-  EXPECT_GE(planning::surfaceDistance(map.obstacles[0], start).distance, 0.3 - 1e-6);
-  EXPECT_NEAR(planning::surfaceDistance(map.obstacles[0], start).distance, 0.3, 1e-3);  // as much as fits
+  EXPECT_GE(gapf::surfaceDistance(map.obstacles[0], start).distance, 0.3 - 1e-6);
+  EXPECT_NEAR(gapf::surfaceDistance(map.obstacles[0], start).distance, 0.3, 1e-3);  // as much as fits
   EXPECT_FALSE(map.inflation[1].reduced);
   EXPECT_DOUBLE_EQ(map.inflation[1].horizontal_m, 4.0);
   EXPECT_DOUBLE_EQ(map.obstacles[1].radius, 4.3);

@@ -98,13 +98,13 @@ struct RecallScore {
 
 // Each object in view, in id order, takes the nearest unused mapped obstacle of its class; it is
 // found when that one's foot lies within max(min_gate_m, the object's own size) of the truth.
-inline RecallScore scoreRecall(const std::map<std::string, planning::Obstacle>& truth, const std::set<std::string>& in_view,
+inline RecallScore scoreRecall(const std::map<std::string, gapf::Obstacle>& truth, const std::set<std::string>& in_view,
                                const nlohmann::json& fused, double min_gate_m) {
   RecallScore s;
   s.in_view = in_view.size();
   std::vector<bool> used(fused.size(), false);
   for (const std::string& id : in_view) {
-    const planning::Obstacle& gt = truth.at(id);
+    const gapf::Obstacle& gt = truth.at(id);
     double best = 1e9;
     int best_i = -1;
     for (std::size_t i = 0; i < fused.size(); ++i) {
@@ -115,7 +115,7 @@ inline RecallScore scoreRecall(const std::map<std::string, planning::Obstacle>& 
         best_i = static_cast<int>(i);
       }
     }
-    const double gate = std::max(min_gate_m, gt.shape == planning::Shape::Box ? gt.half_extents.head<2>().norm() : gt.radius);
+    const double gate = std::max(min_gate_m, gt.shape == gapf::Shape::Box ? gt.half_extents.head<2>().norm() : gt.radius);
     if (best_i >= 0 && best <= gate) {
       used[static_cast<std::size_t>(best_i)] = true;
       ++s.found;
@@ -136,14 +136,14 @@ inline std::vector<planning::Waypoint> waypointsOf(const nlohmann::json& path) {
   for (const auto& w : path["waypoints"]) out.push_back({vec3Of(w["enu"]), planning::Stage::Iapf});
   return out;
 }
-inline planning::Aabb boundsOf(const nlohmann::json& path) {
+inline gapf::Aabb boundsOf(const nlohmann::json& path) {
   return {vec3Of(path["bounds"]["min"]), vec3Of(path["bounds"]["max"])};
 }
 
 // path.json's path against the true world, with its own safety radius.
-inline PathCheck checkAgainstTruth(const std::map<std::string, planning::Obstacle>& truth, const nlohmann::json& path,
+inline PathCheck checkAgainstTruth(const std::map<std::string, gapf::Obstacle>& truth, const nlohmann::json& path,
                                    double spacing = 0.01) {
-  std::vector<planning::Obstacle> world;
+  std::vector<gapf::Obstacle> world;
   for (const auto& [id, o] : truth) world.push_back(o);
   return checkPath(world, boundsOf(path), waypointsOf(path), path["safety_radius_m"].get<double>(), spacing);
 }

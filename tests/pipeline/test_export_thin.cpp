@@ -27,14 +27,14 @@ std::vector<Vec3> pointsOf(const PathDocument& doc) {
 }
 
 planning::PrimitiveWorld worldOf(const PathDocument& doc) {
-  std::vector<planning::Obstacle> list;
+  std::vector<gapf::Obstacle> list;
   for (const auto& o : doc.obstacles) list.push_back(o.obstacle);
   return planning::PrimitiveWorld({Vec3::Constant(-100), Vec3::Constant(100)}, list);
 }
 
 PathObstacle column(const Vec3& base, double r, double h) {
   PathObstacle o;
-  o.obstacle.shape = planning::Shape::Column;
+  o.obstacle.shape = gapf::Shape::Column;
   o.obstacle.cls = ObstacleClass::Pole;
   o.obstacle.p_W = base;
   o.obstacle.radius = r;

@@ -111,10 +111,10 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
               path["timing"]["mapping_s"].get<double>(), path["timing"]["planning_s"].get<double>());
   // The path keeps the safety radius from the obstacles it was planned against (read back by
   // the path-document reader that gapf export and gapf view use).
-  std::vector<planning::Obstacle> fused;
+  std::vector<gapf::Obstacle> fused;
   for (const auto& o : pipeline::parsePathDocument(path, (seq_out / "path.json").string()).obstacles) fused.push_back(o.obstacle);
   const std::vector<planning::Waypoint> waypoints = gapf::testing::waypointsOf(path);
-  const planning::Aabb bounds = gapf::testing::boundsOf(path);
+  const gapf::Aabb bounds = gapf::testing::boundsOf(path);
   // README.md ("gapf run") quotes the ceiling: the highest obstacle top's upper bound plus 5 m.
   EXPECT_TRUE(gapf::testing::quotedFigure(bounds.max.z(), 28.0, 0.05, "README.md: the sample's planning ceiling [m]"));
   EXPECT_EQ(path["coverage"]["path_unobserved_fraction"].get<double>(), 0.0)

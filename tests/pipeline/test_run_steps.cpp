@@ -137,9 +137,9 @@ TEST(RunSteps, BuildSequenceMapBoundsThePlanningVolume) {
 }
 
 TEST(RunSteps, PlanningMarginIsDroppedNearTheEndpoints) {
-  planning::Obstacle o;
+  gapf::Obstacle o;
   o.id = "T1";
-  o.shape = planning::Shape::Sphere;
+  o.shape = gapf::Shape::Sphere;
   o.p_W = Vec3(0, 1.5, 5);
   o.radius = 1.0;
   const planning::PrimitiveWorld world({Vec3(-10, -10, 0), Vec3(30, 10, 10)}, {o});
@@ -164,7 +164,7 @@ TEST(RunSteps, PlanDocumentAndOutputs) {
     frames.coverage.addFrame(*frames.camera, mapping::cameraPoseOf(p));
   }
   SequenceMap map = buildSequenceMap(in, cfg, poses, frames);
-  planning::Obstacle far;  // one obstacle off the route, so that the path has a finite clearance
+  gapf::Obstacle far;  // one obstacle off the route, so that the path has a finite clearance
   far.id = "T1";
   far.p_W = Vec3(10, 8, 2);
   far.radius = 1.0;

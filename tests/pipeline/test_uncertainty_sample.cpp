@@ -46,7 +46,7 @@ const auto vec = gapf::testing::vec3Of;
 
 struct Plan {
   planning::PlanResult result;
-  planning::Aabb bounds;
+  gapf::Aabb bounds;
   int reduced = 0;
 };
 
@@ -106,13 +106,13 @@ class NoisySample : public ::testing::Test {
   static CameraIntrinsics camera_;
   static mapping::TelemetryTrack track_;
   static std::vector<std::vector<mapping::Detection2D>> detections_;
-  static std::vector<planning::Obstacle> truth_;
+  static std::vector<gapf::Obstacle> truth_;
   static Vec3 start_, goal_;
 };
 CameraIntrinsics NoisySample::camera_;
 mapping::TelemetryTrack NoisySample::track_;
 std::vector<std::vector<mapping::Detection2D>> NoisySample::detections_;
-std::vector<planning::Obstacle> NoisySample::truth_;
+std::vector<gapf::Obstacle> NoisySample::truth_;
 Vec3 NoisySample::start_, NoisySample::goal_;
 
 TEST_F(NoisySample, TwentySeedsKeepTheSafetyRadiusFromTheTrueWorld) {

@@ -32,9 +32,9 @@ void forEachSpecWorldAndSeed(std::uint64_t seeds, Fn&& fn) {
 
 // In a 20 m cube: a tree, a pole and a building beside, not on, the line from (1, 1, 1) to
 // (18, 17, 12).
-inline const planning::Aabb kOpenWorldBounds{Vec3::Zero(), Vec3::Constant(20.0)};
-inline std::vector<planning::Obstacle> openWorldObstacles() {
-  using planning::Shape;
+inline const gapf::Aabb kOpenWorldBounds{Vec3::Zero(), Vec3::Constant(20.0)};
+inline std::vector<gapf::Obstacle> openWorldObstacles() {
+  using gapf::Shape;
   return {
       {.id = "t1", .shape = Shape::Sphere, .cls = ObstacleClass::Tree, .confidence = 0.9, .p_W = Vec3(6, 9, 4), .radius = 1.2},
       {.id = "p1", .shape = Shape::Column, .cls = ObstacleClass::Pole, .confidence = 0.8, .p_W = Vec3(12, 7, 0), .radius = 0.4, .height = 15},

@@ -8,13 +8,13 @@
 
 namespace gapf::testing {
 
-inline std::vector<planning::Obstacle> sealedBox() {
-  using planning::Obstacle;
+inline std::vector<gapf::Obstacle> sealedBox() {
+  using gapf::Obstacle;
   std::vector<Obstacle> walls;
   const double inner = 1.5, t = 0.4, outer = inner + t;
   for (int axis = 0; axis < 3; ++axis)
     for (double side : {-1.0, 1.0}) {
-      Obstacle o{.id = "w", .shape = planning::Shape::Box, .cls = ObstacleClass::Building, .confidence = 1.0};
+      Obstacle o{.id = "w", .shape = gapf::Shape::Box, .cls = ObstacleClass::Building, .confidence = 1.0};
       o.p_W = Vec3::Constant(10.0);
       o.p_W[axis] += side * (inner + t / 2);
       o.half_extents = Vec3::Constant(outer);

@@ -11,6 +11,9 @@
 
 using namespace gapf;
 using namespace gapf::planning;
+using gapf::Aabb;  // common types (gapf/common/obstacle.hpp)
+using gapf::Obstacle;
+using gapf::Shape;
 
 namespace {
 

@@ -59,7 +59,7 @@ std::set<Key> listedVoxels(const gp::MovingAiMap& map) {
 }
 
 // The SPEC's simple world (S1-S10).
-std::vector<gp::Obstacle> simpleWorld() {
+std::vector<gapf::Obstacle> simpleWorld() {
   auto sphere = [](const char* id, double x, double y, double z, double r, double conf) {
     return gapf::testing::sphereAt(ObstacleClass::Tree, Vec3(x, y, z), r, conf, id);
   };
@@ -77,11 +77,11 @@ std::vector<gp::Obstacle> simpleWorld() {
           column("S9", ObstacleClass::Pole, 7, 11, 0.3, 14, 0.8),
           sphere("S10", 13.5, 13.5, 9, 0.7, 0.85)};
 }
-const gp::Aabb kSimpleBounds{Vec3::Zero(), Vec3(15, 15, 15)};
+const gapf::Aabb kSimpleBounds{Vec3::Zero(), Vec3(15, 15, 15)};
 
-double primitiveClearance(const std::vector<gp::Obstacle>& obs, const Vec3& p) {
+double primitiveClearance(const std::vector<gapf::Obstacle>& obs, const Vec3& p) {
   double d = kInf;
-  for (const auto& o : obs) d = std::min(d, gp::surfaceDistance(o, p).distance);
+  for (const auto& o : obs) d = std::min(d, gapf::surfaceDistance(o, p).distance);
   return d;
 }
 
@@ -136,7 +136,7 @@ TEST(VoxelWorld, ClearanceAndNearObstaclesMatchBruteForce) {
   EXPECT_DOUBLE_EQ(w.maxThreatDistance(), rho);
   EXPECT_DOUBLE_EQ(w.horizon(), std::max(1.5, rho));
   std::mt19937_64 rng(7);
-  const gp::Aabb around = w.bounds().inflated(2.5);
+  const gapf::Aabb around = w.bounds().inflated(2.5);
   int inside = 0, beyond = 0, reported = 0, not_reported = 0;
   std::vector<gp::NearObstacle> near;
   const std::vector<Eigen::Vector3i> voxels(map.blocked.begin(), map.blocked.end());
@@ -145,7 +145,7 @@ TEST(VoxelWorld, ClearanceAndNearObstaclesMatchBruteForce) {
     Vec3 p = uniformIn(rng, around);
     if (trial % 10 == 0) {
       const auto& v = voxels[std::uniform_int_distribution<size_t>(0, voxels.size() - 1)(rng)];
-      const gp::Aabb cube{v.cast<double>() * cfg.resolution, (v.cast<double>().array() + 1.0) * cfg.resolution};
+      const gapf::Aabb cube{v.cast<double>() * cfg.resolution, (v.cast<double>().array() + 1.0) * cfg.resolution};
       p = uniformIn(rng, cube);
     }
     const double brute = bruteSigned(p, listed, cfg.resolution);
@@ -228,7 +228,7 @@ TEST(VoxelWorld, RandomMapMatchesBruteForce) {
     gp::VoxelWorldConfig cfg;
     cfg.resolution = res;
     cfg.max_distance = 6.0 * res;
-    const gp::Aabb bounds{Vec3::Zero(), size.cast<double>() * res};
+    const gapf::Aabb bounds{Vec3::Zero(), size.cast<double>() * res};
     const auto w = gp::VoxelWorld::fromVoxels(voxels, bounds, cfg);
     EXPECT_EQ(w.occupiedVoxels(), voxels);
     int far = 0;
@@ -355,21 +355,21 @@ TEST(VoxelWorld, RasterisedPrimitivesContainTheObstacles) {
 }
 
 TEST(VoxelWorld, OverlapsKeepTheLargestThreatDistance) {
-  gp::Obstacle a;
+  gapf::Obstacle a;
   a.id = "A";
-  a.shape = gp::Shape::Box;
+  a.shape = gapf::Shape::Box;
   a.cls = ObstacleClass::Building;
   a.confidence = 1.0;
   a.p_W = Vec3(2, 2, 2);
   a.half_extents = Vec3(1, 1, 1);
-  gp::Obstacle b = a;
+  gapf::Obstacle b = a;
   b.id = "B";
   b.cls = ObstacleClass::Tree;
   b.confidence = 0.5;
   b.p_W = Vec3(3, 2, 2);
   gp::VoxelWorldConfig cfg;
   cfg.resolution = 0.5;
-  const gp::Aabb bounds{Vec3::Zero(), Vec3(5, 5, 5)};
+  const gapf::Aabb bounds{Vec3::Zero(), Vec3(5, 5, 5)};
   const auto w = gp::VoxelWorld::fromObstacles({a, b}, bounds, cfg);
   EXPECT_EQ(w.voxelAt(Vec3(1.2, 2, 2))->cls, ObstacleClass::Building);  // A only
   EXPECT_EQ(w.voxelAt(Vec3(2.6, 2, 2))->cls, ObstacleClass::Tree);      // both: Tree's rho 3 > 1
@@ -377,9 +377,9 @@ TEST(VoxelWorld, OverlapsKeepTheLargestThreatDistance) {
   // Exact box rasterisation: 2 m cubes aligned with the lattice, union 3 x 2 x 2 m.
   EXPECT_EQ(w.occupiedVoxelCount(), 6u * 4u * 4u);
   // A malformed obstacle names itself.
-  gp::Obstacle bad = a;
+  gapf::Obstacle bad = a;
   bad.id = "broken";
-  bad.shape = gp::Shape::Sphere;
+  bad.shape = gapf::Shape::Sphere;
   bad.radius = -1.0;
   try {
     (void)gp::VoxelWorld::fromObstacles({a, bad}, bounds, cfg);
@@ -487,7 +487,7 @@ TEST(VoxelWorld, BadInputsGiveClearErrors) {
 }
 
 TEST(VoxelWorld, EmptyWorldIsFreeEverywhereInside) {
-  const gp::Aabb bounds{Vec3::Zero(), Vec3(4, 4, 4)};
+  const gapf::Aabb bounds{Vec3::Zero(), Vec3(4, 4, 4)};
   const auto w = gp::VoxelWorld::fromVoxels({}, bounds);
   EXPECT_EQ(w.occupiedVoxelCount(), 0u);
   EXPECT_EQ(w.clearance(Vec3(2, 2, 2)), kInf);

@@ -30,7 +30,7 @@ fs::path freshDir(const std::string& name) {
 }
 
 // Two solid buildings (one the default entry), a pole and a tree column that overlap it.
-std::vector<gp::Obstacle> world() {
+std::vector<gapf::Obstacle> world() {
   using gapf::testing::boxAt;
   using gapf::testing::columnAt;
   return {boxAt(ObstacleClass::Building, Vec3(10, 10, 6), Vec3(8, 8, 6), 0.9, "B1"),
@@ -54,7 +54,7 @@ void expectSameVoxels(const gp::VoxelWorld& a, const gp::VoxelWorld& b) {
 gp::VoxelWorld savedHalfMetreWorld(const fs::path& bt) {
   gp::VoxelWorldConfig cfg;
   cfg.resolution = 0.5;
-  auto w = gp::VoxelWorld::fromObstacles(world(), gp::Aabb{Vec3(0, 0, 0), Vec3(40, 30, 16)}, cfg);
+  auto w = gp::VoxelWorld::fromObstacles(world(), gapf::Aabb{Vec3(0, 0, 0), Vec3(40, 30, 16)}, cfg);
   w.saveBt(bt);
   return w;
 }
@@ -65,7 +65,7 @@ TEST(VoxelWorldIo, SidecarVersion2RoundTripsAndStaysSmall) {
   const fs::path dir = freshDir("gapf_voxel_io_v2");
   gp::VoxelWorldConfig cfg;
   cfg.resolution = 0.25;
-  const gp::Aabb bounds{Vec3(-1.1, -1.1, 0), Vec3(40, 30, 16)};
+  const gapf::Aabb bounds{Vec3(-1.1, -1.1, 0), Vec3(40, 30, 16)};
   const auto w = gp::VoxelWorld::fromObstacles(world(), bounds, cfg);
   w.saveBt(dir / "w.bt");
   const auto r = gp::VoxelWorld::fromBt(dir / "w.bt");

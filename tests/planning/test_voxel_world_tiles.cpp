@@ -43,7 +43,7 @@ TEST(VoxelWorldTiles, TiledFieldMatchesBruteForceAndTheSingleField) {
   std::vector<Eigen::Vector3i> voxels;
   for (const auto& [x, y, z] : occ) voxels.emplace_back(x, y, z);
   const double res = 0.5;
-  const gp::Aabb bounds{Vec3(-0.3, 0.0, 0.0), Vec3(50.0, 45.0, 20.0)};  // not on the brick lattice
+  const gapf::Aabb bounds{Vec3(-0.3, 0.0, 0.0), Vec3(50.0, 45.0, 20.0)};  // not on the brick lattice
   gp::VoxelWorldConfig single_cfg;
   single_cfg.resolution = res;
   single_cfg.max_distance = 3.0;
@@ -97,7 +97,7 @@ TEST(VoxelWorldTiles, ConcurrentFirstQueriesMatchSerial) {
   const std::set<Key> occ = randomVoxels(rng);
   std::vector<Eigen::Vector3i> voxels;
   for (const auto& [x, y, z] : occ) voxels.emplace_back(x, y, z);
-  const gp::Aabb bounds{Vec3::Zero(), Vec3(50.0, 45.0, 20.0)};
+  const gapf::Aabb bounds{Vec3::Zero(), Vec3(50.0, 45.0, 20.0)};
   gp::VoxelWorldConfig cfg;
   cfg.resolution = 0.5;
   cfg.single_field_cells = 0.0;

@@ -39,7 +39,7 @@ inline double bruteUnsigned(const Vec3& p, const std::set<Key>& occupied, double
   return out;
 }
 
-inline Vec3 uniformIn(std::mt19937_64& rng, const planning::Aabb& box) {
+inline Vec3 uniformIn(std::mt19937_64& rng, const gapf::Aabb& box) {
   Vec3 p;
   for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<double>(box.min[a], box.max[a])(rng);
   return p;

@@ -12,8 +12,8 @@
 namespace gapf::testing {
 
 // Distance from p to the solid obstacle (0 inside), written from the shape definitions.
-inline double bruteDistance(const planning::Obstacle& o, const Vec3& p) {
-  using planning::Shape;
+inline double bruteDistance(const gapf::Obstacle& o, const Vec3& p) {
+  using gapf::Shape;
   switch (o.shape) {
     case Shape::Sphere: return std::max(0.0, (p - o.p_W).norm() - o.radius);
     case Shape::Column: {
@@ -34,7 +34,7 @@ inline double bruteDistance(const planning::Obstacle& o, const Vec3& p) {
   return 0.0;
 }
 
-inline double bruteClearance(const std::vector<planning::Obstacle>& obstacles, const Vec3& p) {
+inline double bruteClearance(const std::vector<gapf::Obstacle>& obstacles, const Vec3& p) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& o : obstacles) best = std::min(best, bruteDistance(o, p));
   return best;
@@ -47,7 +47,7 @@ struct PathCheck {
 };
 
 // Samples every segment at <= `spacing` metres.
-inline PathCheck checkPath(const std::vector<planning::Obstacle>& obstacles, const planning::Aabb& bounds,
+inline PathCheck checkPath(const std::vector<gapf::Obstacle>& obstacles, const gapf::Aabb& bounds,
                            const std::vector<planning::Waypoint>& path, double safety_radius, double spacing = 0.01) {
   PathCheck c;
   auto visit = [&](const Vec3& p) {

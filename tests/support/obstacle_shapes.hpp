@@ -6,8 +6,8 @@
 
 namespace gapf::testing {
 
-inline planning::Obstacle obstacleOf(planning::Shape shape, ObstacleClass cls, const Vec3& p_W, double conf, std::string id) {
-  planning::Obstacle o;
+inline gapf::Obstacle obstacleOf(gapf::Shape shape, ObstacleClass cls, const Vec3& p_W, double conf, std::string id) {
+  gapf::Obstacle o;
   o.id = std::move(id);
   o.shape = shape;
   o.cls = cls;
@@ -15,21 +15,21 @@ inline planning::Obstacle obstacleOf(planning::Shape shape, ObstacleClass cls, c
   o.confidence = conf;
   return o;
 }
-inline planning::Obstacle sphereAt(ObstacleClass cls, const Vec3& centre, double r, double conf = 0.9, std::string id = {}) {
-  planning::Obstacle o = obstacleOf(planning::Shape::Sphere, cls, centre, conf, std::move(id));
+inline gapf::Obstacle sphereAt(ObstacleClass cls, const Vec3& centre, double r, double conf = 0.9, std::string id = {}) {
+  gapf::Obstacle o = obstacleOf(gapf::Shape::Sphere, cls, centre, conf, std::move(id));
   o.radius = r;
   return o;
 }
-inline planning::Obstacle columnAt(ObstacleClass cls, const Vec3& base, double r, double h, double conf = 0.9,
+inline gapf::Obstacle columnAt(ObstacleClass cls, const Vec3& base, double r, double h, double conf = 0.9,
                                    std::string id = {}) {
-  planning::Obstacle o = obstacleOf(planning::Shape::Column, cls, base, conf, std::move(id));
+  gapf::Obstacle o = obstacleOf(gapf::Shape::Column, cls, base, conf, std::move(id));
   o.radius = r;
   o.height = h;
   return o;
 }
-inline planning::Obstacle boxAt(ObstacleClass cls, const Vec3& centre, const Vec3& half, double conf = 0.9,
+inline gapf::Obstacle boxAt(ObstacleClass cls, const Vec3& centre, const Vec3& half, double conf = 0.9,
                                 std::string id = {}) {
-  planning::Obstacle o = obstacleOf(planning::Shape::Box, cls, centre, conf, std::move(id));
+  gapf::Obstacle o = obstacleOf(gapf::Shape::Box, cls, centre, conf, std::move(id));
   o.half_extents = half;
   return o;
 }

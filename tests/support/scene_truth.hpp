@@ -14,10 +14,10 @@
 
 namespace gapf::testing {
 
-inline std::map<std::string, planning::Obstacle> sceneGroundTruth(const std::filesystem::path& seq) {
+inline std::map<std::string, gapf::Obstacle> sceneGroundTruth(const std::filesystem::path& seq) {
   const std::filesystem::path file = seq / "obstacles.json";
   std::ifstream in(file);
-  std::map<std::string, planning::Obstacle> out;
+  std::map<std::string, gapf::Obstacle> out;
   for (auto& o : scene::truthObstaclesFromJson(nlohmann::json::parse(in), file.string())) out[o.id] = o;
   return out;
 }

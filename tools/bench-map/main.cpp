@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   log::setLevel(log::Level::Warn);
 
-  const std::vector<gp::Obstacle> world = scene::scatterWorld(count, size, seed, "B");
+  const std::vector<gapf::Obstacle> world = scene::scatterWorld(count, size, seed, "B");
   const double y_route = 0.5 * size, x0 = 0.5 * (size - route);
   const Vec3 start(x0, y_route, height), goal(x0 + route, y_route, height);
   const int frames = static_cast<int>(route / spacing) + 1;
@@ -116,9 +116,9 @@ int main(int argc, char** argv) {
     pose.pitch_deg = pitch;
     const Transform T_W_C = mapping::cameraPoseOf(pose);
     std::vector<mapping::Detection2D> dets;
-    for (const gp::Obstacle& o : world) {
+    for (const gapf::Obstacle& o : world) {
       if ((o.p_W.head<2>() - pose.p_W->head<2>()).norm() > 400.0) continue;
-      const auto b = mapping::projectedBox(o, k, T_W_C, o.shape == gp::Shape::Sphere ? std::optional<double>(0.0) : std::nullopt);
+      const auto b = mapping::projectedBox(o, k, T_W_C, o.shape == gapf::Shape::Sphere ? std::optional<double>(0.0) : std::nullopt);
       if (!b || b->x1 < 0 || b->y1 < 0 || b->x2 >= width || b->y2 >= image_h) continue;
       dets.push_back(mapping::Detection2D{b->x1, b->y1, b->x2, b->y2, o.cls, o.confidence});
     }
@@ -130,12 +130,12 @@ int main(int argc, char** argv) {
   }
   const double lift_fuse_s = mapping_s;
   auto t0 = Clock::now();
-  const std::vector<gp::Obstacle> fused = mapping::planningObstacles(mapper.obstacles());
+  const std::vector<gapf::Obstacle> fused = mapping::planningObstacles(mapper.obstacles());
   std::vector<Vec3> points = cameras;
   for (Vec3& p : points) p.z() = 0.0;  // gapf run's planning volume: cameras widen it horizontally only
   points.push_back(start);
   points.push_back(goal);
-  const gp::Aabb bounds = mapping::mapBounds(fused, points, 5.0, 0.0);
+  const gapf::Aabb bounds = mapping::mapBounds(fused, points, 5.0, 0.0);
   const fs::path bt = fs::path(out) / "map.bt";
   mapping::writeObstacleMap(fused, bounds, bt, resolution);
   const double write_s = since(t0);
@@ -170,7 +170,7 @@ int main(int argc, char** argv) {
 
   // The whole world mapped (every true obstacle): the memory case of a full survey.
   t0 = Clock::now();
-  const gp::Aabb full{Vec3(0, 0, 0), Vec3(size, size, height + 5.0)};
+  const gapf::Aabb full{Vec3(0, 0, 0), Vec3(size, size, height + 5.0)};
   const fs::path full_bt = fs::path(out) / "truth.bt";
   mapping::writeObstacleMap(world, full, full_bt, resolution);
   const double full_write_s = since(t0);

@@ -16,11 +16,11 @@ int main(int argc, char** argv) {
   const std::string planner_name = argc > 1 ? argv[1] : "gapf";
 
   // A 40 m x 20 m x 20 m box with a tree canopy and a pole between start and goal.
-  const gp::Obstacle tree{.id = "T1", .shape = gp::Shape::Sphere, .cls = gapf::ObstacleClass::Tree,
+  const gapf::Obstacle tree{.id = "T1", .shape = gapf::Shape::Sphere, .cls = gapf::ObstacleClass::Tree,
                           .p_W = {20.0, 10.0, 6.0}, .radius = 4.0};
-  const gp::Obstacle pole{.id = "P1", .shape = gp::Shape::Column, .cls = gapf::ObstacleClass::Pole,
+  const gapf::Obstacle pole{.id = "P1", .shape = gapf::Shape::Column, .cls = gapf::ObstacleClass::Pole,
                           .p_W = {28.0, 7.0, 0.0}, .radius = 0.3, .height = 12.0};
-  const gp::Aabb bounds{{0.0, 0.0, 0.0}, {40.0, 20.0, 20.0}};
+  const gapf::Aabb bounds{{0.0, 0.0, 0.0}, {40.0, 20.0, 20.0}};
   const gp::PrimitiveWorld world(bounds, {tree, pole});
 
   gp::PlanningProblem problem;

@@ -15,8 +15,8 @@
 
 namespace gapf::bench {
 
-using planning::Aabb;
-using planning::Obstacle;
+using gapf::Aabb;
+using gapf::Obstacle;
 
 // Independent oracle for voxel worlds: the blocked voxels as a hash set and the distance to their
 // cubes computed here (not by VoxelWorld).

@@ -15,7 +15,7 @@
 
 namespace gapf::bench {
 
-using planning::Shape;
+using gapf::Shape;
 
 BenchScenario loadSpecScenario(const std::filesystem::path& file) {
   const planning::Scenario sc = planning::loadScenario(file);
@@ -70,7 +70,7 @@ BenchScenario makeRandomScenario(std::size_t n, std::uint64_t seed, double fill)
       o.p_W = Vec3(uniform(0, extent.x()), uniform(0, extent.y()), 0.0) + Vec3(bounds.min.x(), bounds.min.y(), bounds.min.z());
     }
     // Start and goal stay free with room to move off them.
-    if (planning::surfaceDistance(o, start).distance < safety + 1.0 || planning::surfaceDistance(o, goal).distance < safety + 1.0) continue;
+    if (gapf::surfaceDistance(o, start).distance < safety + 1.0 || gapf::surfaceDistance(o, goal).distance < safety + 1.0) continue;
     s.obstacles.push_back(o);
   }
   s.world = std::make_shared<planning::PrimitiveWorld>(bounds, s.obstacles);

@@ -46,7 +46,7 @@ double topNear(const SceneWorld& w, double x, double y, double margin) {
     return x > lx - margin && x < hx + margin && y > ly - margin && y < hy + margin;
   };
   for (const auto& o : toObstacles(w)) {
-    const planning::Aabb b = o.bounds();
+    const gapf::Aabb b = o.bounds();
     if (near(b.min.x(), b.min.y(), b.max.x(), b.max.y())) top = std::max(top, b.max.z());
   }
   return top;

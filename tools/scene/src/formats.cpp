@@ -33,37 +33,37 @@ json boxToJson(const GtBox& b) {
           {"visible_pixels", b.visible_pixels}};
 }
 
-json truthObstaclesToJson(const std::vector<planning::Obstacle>& obstacles) {
+json truthObstaclesToJson(const std::vector<gapf::Obstacle>& obstacles) {
   json out = json::array();
   for (const auto& o : obstacles) {
     json j = {{"id", o.id},
-              {"shape", std::string(planning::toString(o.shape))},
+              {"shape", std::string(gapf::toString(o.shape))},
               {"cls", std::string(toString(o.cls))},
               {"confidence", o.confidence},
               {"p", {o.p_W.x(), o.p_W.y(), o.p_W.z()}}};
-    if (o.shape == planning::Shape::Box) j["half_extents"] = {o.half_extents.x(), o.half_extents.y(), o.half_extents.z()};
+    if (o.shape == gapf::Shape::Box) j["half_extents"] = {o.half_extents.x(), o.half_extents.y(), o.half_extents.z()};
     else j["radius"] = o.radius;
-    if (o.shape == planning::Shape::Column) j["height"] = o.height;
+    if (o.shape == gapf::Shape::Column) j["height"] = o.height;
     out.push_back(j);
   }
   return out;
 }
 
-std::vector<planning::Obstacle> truthObstaclesFromJson(const json& j, const std::string& source) {
+std::vector<gapf::Obstacle> truthObstaclesFromJson(const json& j, const std::string& source) {
   auto vec3 = [](const json& v) {
     const auto xyz = v.get<std::vector<double>>();
     if (xyz.size() != 3) throw std::invalid_argument("expected [x, y, z]");
     return Vec3(xyz[0], xyz[1], xyz[2]);
   };
-  std::vector<planning::Obstacle> out;
+  std::vector<gapf::Obstacle> out;
   try {
     for (const auto& e : j.is_array() ? j : j.at("obstacles")) {
-      planning::Obstacle o;
+      gapf::Obstacle o;
       o.id = e.at("id").get<std::string>();
       const std::string shape = e.at("shape").get<std::string>();
-      if (shape == "sphere") o.shape = planning::Shape::Sphere;
-      else if (shape == "column") o.shape = planning::Shape::Column;
-      else if (shape == "box") o.shape = planning::Shape::Box;
+      if (shape == "sphere") o.shape = gapf::Shape::Sphere;
+      else if (shape == "column") o.shape = gapf::Shape::Column;
+      else if (shape == "box") o.shape = gapf::Shape::Box;
       else throw std::invalid_argument(o.id + ".shape: '" + shape + "' is not one of sphere, column, box");
       const std::string cls = e.at("cls").get<std::string>();
       const auto parsed = parseObstacleClass(cls);

@@ -145,7 +145,7 @@ void writeRealScaleSample(const RealScaleConfig& cfg) {
   // end is the point nearest the nominal one (on the line, 10 m inside) that keeps
   // kMissionClearance from every true obstacle: a mission must not start inside a building.
   constexpr double kMissionClearance = 8.0;
-  const std::vector<planning::Obstacle> gt = toObstacles(loadWorld(truth / "world.json"));
+  const std::vector<gapf::Obstacle> gt = toObstacles(loadWorld(truth / "world.json"));
   auto freePoint = [&](double y_nominal) {
     const Vec3 nominal(0.0, y_nominal, 8.0);
     std::optional<Vec3> best;
@@ -154,7 +154,7 @@ void writeRealScaleSample(const RealScaleConfig& cfg) {
         const Vec3 p(x, y_nominal + dy, 8.0);
         if (best && (p - nominal).norm() >= (*best - nominal).norm()) continue;
         bool free = true;
-        for (const auto& o : gt) free = free && planning::surfaceDistance(o, p).distance >= kMissionClearance;
+        for (const auto& o : gt) free = free && gapf::surfaceDistance(o, p).distance >= kMissionClearance;
         if (free) best = p;
       }
     if (!best) throw std::runtime_error("real-scale: no free start/goal point near y = " + std::to_string(y_nominal));

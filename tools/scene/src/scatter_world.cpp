@@ -9,9 +9,9 @@ namespace {
 double uniform(std::mt19937_64& rng, double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
 
 // A standing column (pole or sign post) at (x, y) on the ground.
-void column(planning::Obstacle& o, std::mt19937_64& rng, double x, double y, ObstacleClass cls, double r_lo,
+void column(gapf::Obstacle& o, std::mt19937_64& rng, double x, double y, ObstacleClass cls, double r_lo,
             double r_hi, double h_lo, double h_hi) {
-  o.shape = planning::Shape::Column;
+  o.shape = gapf::Shape::Column;
   o.cls = cls;
   o.radius = uniform(rng, r_lo, r_hi);
   o.height = uniform(rng, h_lo, h_hi);
@@ -20,17 +20,17 @@ void column(planning::Obstacle& o, std::mt19937_64& rng, double x, double y, Obs
 
 }  // namespace
 
-std::vector<planning::Obstacle> scatterWorld(int count, double size, std::uint64_t seed, const std::string& id_prefix) {
+std::vector<gapf::Obstacle> scatterWorld(int count, double size, std::uint64_t seed, const std::string& id_prefix) {
   std::mt19937_64 rng(seed);
-  std::vector<planning::Obstacle> out;
+  std::vector<gapf::Obstacle> out;
   for (int i = 0; i < count; ++i) {
-    planning::Obstacle o;
+    gapf::Obstacle o;
     o.id = id_prefix + std::to_string(i);
     o.confidence = uniform(rng, 0.5, 0.99);
     const double x = uniform(rng, 20, size - 20), y = uniform(rng, 20, size - 20);
     switch (i % 4) {
       case 0:
-        o.shape = planning::Shape::Sphere;
+        o.shape = gapf::Shape::Sphere;
         o.cls = ObstacleClass::Tree;
         o.radius = uniform(rng, 1.5, 4.0);
         o.p_W = Vec3(x, y, uniform(rng, 5.0, 14.0));
@@ -38,7 +38,7 @@ std::vector<planning::Obstacle> scatterWorld(int count, double size, std::uint64
       case 1: column(o, rng, x, y, ObstacleClass::Pole, 0.15, 0.35, 6.0, 14.0); break;
       case 2: column(o, rng, x, y, ObstacleClass::Sign, 0.4, 0.8, 2.0, 4.0); break;
       default:
-        o.shape = planning::Shape::Box;
+        o.shape = gapf::Shape::Box;
         o.cls = ObstacleClass::Building;
         o.half_extents = Vec3(uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 12.0));
         o.p_W = Vec3(x, y, o.half_extents.z());

@@ -284,8 +284,8 @@ SceneWorld generateWorld(const WorldGenConfig& cfg, std::uint64_t seed) {
 
 namespace {
 // One primitive of the ground truth; the caller sets its size.
-planning::Obstacle primitive(const std::string& id, planning::Shape shape, ObstacleClass cls, const Vec3& p_W) {
-  planning::Obstacle o;
+gapf::Obstacle primitive(const std::string& id, gapf::Shape shape, ObstacleClass cls, const Vec3& p_W) {
+  gapf::Obstacle o;
   o.id = id;
   o.shape = shape;
   o.cls = cls;
@@ -294,25 +294,25 @@ planning::Obstacle primitive(const std::string& id, planning::Shape shape, Obsta
 }
 }  // namespace
 
-std::vector<planning::Obstacle> toObstacles(const SceneWorld& world) {
-  std::vector<planning::Obstacle> out;
+std::vector<gapf::Obstacle> toObstacles(const SceneWorld& world) {
+  std::vector<gapf::Obstacle> out;
   for (const auto& t : world.trees) {
-    out.push_back(primitive(t.id, planning::Shape::Sphere, ObstacleClass::Tree, t.canopyCentre()));
+    out.push_back(primitive(t.id, gapf::Shape::Sphere, ObstacleClass::Tree, t.canopyCentre()));
     out.back().radius = t.canopy_radius;
   }
   for (const auto& p : world.poles) {
-    out.push_back(primitive(p.id, planning::Shape::Column, ObstacleClass::Pole, p.base_W));
+    out.push_back(primitive(p.id, gapf::Shape::Column, ObstacleClass::Pole, p.base_W));
     out.back().radius = p.radius;
     out.back().height = p.height;
   }
   for (const auto& s : world.signs) {
-    out.push_back(primitive(s.id, planning::Shape::Column, ObstacleClass::Sign, s.base_W));
+    out.push_back(primitive(s.id, gapf::Shape::Column, ObstacleClass::Sign, s.base_W));
     // The plate stands in front of the post: its far corners are this far from the post axis.
     out.back().radius = std::hypot(0.5 * s.plate_w, s.pole_radius + Sign::kPlateThickness);
     out.back().height = s.height;
   }
   for (const auto& b : world.buildings) {
-    out.push_back(primitive(b.id, planning::Shape::Box, ObstacleClass::Building, b.centre_W + Vec3(0, 0, 0.5 * b.height)));
+    out.push_back(primitive(b.id, gapf::Shape::Box, ObstacleClass::Building, b.centre_W + Vec3(0, 0, 0.5 * b.height)));
     out.back().half_extents = Vec3(0.5 * b.size_x, 0.5 * b.size_y, 0.5 * b.height);
   }
   return out;

@@ -249,25 +249,25 @@ TEST(World, ToObstaclesGivesClassesShapesAndExtents) {
   w.cars.push_back(c);
   const auto obs = toObstacles(w);
   ASSERT_EQ(obs.size(), 4u);  // cars are not obstacles
-  EXPECT_EQ(obs[0].shape, planning::Shape::Sphere);
+  EXPECT_EQ(obs[0].shape, gapf::Shape::Sphere);
   EXPECT_EQ(obs[0].cls, ObstacleClass::Tree);
   EXPECT_TRUE(obs[0].p_W.isApprox(Vec3(1, 2, 5)));
   EXPECT_DOUBLE_EQ(obs[0].radius, 2.0);
-  EXPECT_EQ(obs[1].shape, planning::Shape::Column);
+  EXPECT_EQ(obs[1].shape, gapf::Shape::Column);
   EXPECT_EQ(obs[1].cls, ObstacleClass::Pole);
   EXPECT_DOUBLE_EQ(obs[1].height, 9.0);
   EXPECT_DOUBLE_EQ(obs[1].radius, 0.25);
-  EXPECT_EQ(obs[2].shape, planning::Shape::Column);
+  EXPECT_EQ(obs[2].shape, gapf::Shape::Column);
   EXPECT_EQ(obs[2].cls, ObstacleClass::Sign);
   EXPECT_GE(obs[2].radius, 0.6);  // the plate, not the thin post, sets the radius
   EXPECT_LT(obs[2].radius, 0.7);
-  EXPECT_EQ(obs[3].shape, planning::Shape::Box);
+  EXPECT_EQ(obs[3].shape, gapf::Shape::Box);
   EXPECT_EQ(obs[3].cls, ObstacleClass::Building);
   EXPECT_TRUE(obs[3].p_W.isApprox(Vec3(10, -10, 3.5)));
   EXPECT_TRUE(obs[3].half_extents.isApprox(Vec3(4, 3, 3.5)));
   for (const auto& o : obs) {
     EXPECT_DOUBLE_EQ(o.confidence, 1.0);
-    EXPECT_NO_THROW(planning::validate(o));
+    EXPECT_NO_THROW(gapf::validate(o));
   }
 }
 

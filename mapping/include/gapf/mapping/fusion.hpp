@@ -74,7 +74,7 @@ struct ObstacleUncertainty {
 };
 
 struct FusedObstacle {
-  planning::Obstacle obstacle;  // fused shape, class and confidence (tau_i)
+  gapf::Obstacle obstacle;  // fused shape, class and confidence (tau_i)
   double threat_distance = 0.0;  // rho_i, Eq. 7 from the fused confidence
   int observations = 0;
   int first_frame = -1, last_frame = -1;
@@ -117,6 +117,6 @@ class ObstacleFuser {
   std::vector<Track> tracks_;
 };
 
-std::vector<planning::Obstacle> planningObstacles(const std::vector<FusedObstacle>& fused);
+std::vector<gapf::Obstacle> planningObstacles(const std::vector<FusedObstacle>& fused);
 
 }  // namespace gapf::mapping

@@ -78,7 +78,7 @@ struct LiftedObservation {
 
   // Tree -> Sphere (radius, centred on the crown whose top is at `height`), Pole/Sign -> Column,
   // Building -> Box.
-  planning::Obstacle toObstacle(const std::string& id = {}) const;
+  gapf::Obstacle toObstacle(const std::string& id = {}) const;
 };
 
 struct LiftResult {
@@ -95,7 +95,7 @@ struct LiftResult {
 struct PixelBox {
   double x1, y1, x2, y2;
 };
-std::optional<PixelBox> projectedBox(const planning::Obstacle& o, const CameraIntrinsics& k,
+std::optional<PixelBox> projectedBox(const gapf::Obstacle& o, const CameraIntrinsics& k,
                                      const Transform& T_W_C,
                                      std::optional<double> trunk_to_z = std::nullopt);
 std::optional<PixelBox> projectedSpheroidBox(const Vec3& centre_W, double a, double b,

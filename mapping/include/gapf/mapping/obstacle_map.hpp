@@ -38,7 +38,7 @@ class ObstacleMapper {
 
 // The box that holds the obstacles and the given points (camera positions, start, goal), grown by
 // `margin_m` on every side; z starts at `ground_z`.
-planning::Aabb mapBounds(const std::vector<planning::Obstacle>& obstacles, const std::vector<Vec3>& points,
+gapf::Aabb mapBounds(const std::vector<gapf::Obstacle>& obstacles, const std::vector<Vec3>& points,
                          double margin_m = 5.0, double ground_z = 0.0);
 
 // Rasterises the obstacles into an OctoMap (planning::VoxelWorld::fromObstacles: every voxel the
@@ -46,7 +46,7 @@ planning::Aabb mapBounds(const std::vector<planning::Obstacle>& obstacles, const
 // VoxelWorld class sidecar next to it. Sparse: only 8^3 bricks an obstacle meets are stored, a brick
 // inside one becomes a single OctoMap node, and no distance field is built, so a kilometre box
 // costs what its obstacles do. Throws std::runtime_error naming the path on failure.
-void writeObstacleMap(const std::vector<planning::Obstacle>& obstacles, const planning::Aabb& bounds,
+void writeObstacleMap(const std::vector<gapf::Obstacle>& obstacles, const gapf::Aabb& bounds,
                       const std::filesystem::path& bt, double resolution_m = 0.2,
                       const ThreatConfig& threat = {});
 

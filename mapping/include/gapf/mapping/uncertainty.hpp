@@ -28,10 +28,10 @@ struct Inflation {
 
 // `o` grown by `horizontal_m` sideways and its top raised by `top_raise_m` (its bottom stays).
 // A sphere grows its radius by horizontal_m and moves up by what the top still lacks.
-planning::Obstacle inflatedObstacle(const planning::Obstacle& o, double horizontal_m, double top_raise_m);
+gapf::Obstacle inflatedObstacle(const gapf::Obstacle& o, double horizontal_m, double top_raise_m);
 
 struct InflatedMap {
-  std::vector<planning::Obstacle> obstacles;  // for planning, in the order of `fused`
+  std::vector<gapf::Obstacle> obstacles;  // for planning, in the order of `fused`
   std::vector<Inflation> inflation;
 };
 

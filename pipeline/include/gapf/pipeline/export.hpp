@@ -36,7 +36,7 @@ struct PathWaypoint {
 };
 
 struct PathObstacle {
-  planning::Obstacle obstacle;
+  gapf::Obstacle obstacle;
   double threat_distance = 0.0;  // rho_i (Eq. 7) as the planner used it
 };
 

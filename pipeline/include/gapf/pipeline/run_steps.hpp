@@ -60,10 +60,10 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
 // volume (README.md: cameras widen it horizontally only; the floor is the ground).
 struct SequenceMap {
   std::vector<mapping::FusedObstacle> fused;
-  std::vector<planning::Obstacle> obstacles;  // the estimates, as written to map.bt
+  std::vector<gapf::Obstacle> obstacles;  // the estimates, as written to map.bt
   mapping::InflatedMap inflated;              // what the planner avoids
   Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
-  planning::Aabb bounds;
+  gapf::Aabb bounds;
   nlohmann::json obstacle_list;  // obstacles.json's and path.json's "obstacles"
 };
 SequenceMap buildSequenceMap(const SequenceInput& in, const RunConfig& cfg, const SequencePoses& poses,

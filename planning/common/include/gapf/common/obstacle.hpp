@@ -54,15 +54,3 @@ SurfaceDistance surfaceDistance(const Obstacle& o, const Vec3& p_W);
 void validate(const Obstacle& o);
 
 }  // namespace gapf
-
-namespace gapf::planning {
-// Planning's worlds and the modules that used them before the move name these planning::...;
-// new code writes gapf::Obstacle.
-using gapf::Aabb;
-using gapf::Obstacle;
-using gapf::Shape;
-using gapf::SurfaceDistance;
-using gapf::surfaceDistance;
-using gapf::toString;
-using gapf::validate;
-}  // namespace gapf::planning

@@ -23,10 +23,10 @@ CameraIntrinsics cameraFromJson(const nlohmann::json& j, const std::string& sour
 
 // obstacles.json, a sequence's ground truth: the world's obstacles as planning primitives
 // (toObstacles), {id, shape, cls, confidence, p, radius | half_extents, height (columns)}.
-nlohmann::json truthObstaclesToJson(const std::vector<planning::Obstacle>& obstacles);
+nlohmann::json truthObstaclesToJson(const std::vector<gapf::Obstacle>& obstacles);
 // Reads that array (or an object holding it under "obstacles"): the one reader of the format, for
 // the tests that score against the truth. Throws std::invalid_argument naming `source`.
-std::vector<planning::Obstacle> truthObstaclesFromJson(const nlohmann::json& j,
+std::vector<gapf::Obstacle> truthObstaclesFromJson(const nlohmann::json& j,
                                                        const std::string& source = "obstacles.json");
 
 // Camera pose in the telemetry convention of camera.hpp.

@@ -12,6 +12,6 @@
 namespace gapf::scene {
 
 // Ids are id_prefix + index. Same arguments -> the same obstacles.
-std::vector<planning::Obstacle> scatterWorld(int count, double size, std::uint64_t seed, const std::string& id_prefix);
+std::vector<gapf::Obstacle> scatterWorld(int count, double size, std::uint64_t seed, const std::string& id_prefix);
 
 }  // namespace gapf::scene

@@ -81,7 +81,7 @@ struct Road {
 };
 
 struct SceneWorld {
-  planning::Aabb area;  // where objects were placed; the ground extends beyond it
+  gapf::Aabb area;  // where objects were placed; the ground extends beyond it
   std::vector<Tree> trees;
   std::vector<Pole> poles;
   std::vector<Sign> signs;
@@ -119,7 +119,7 @@ SceneWorld generateWorld(const WorldGenConfig& cfg, std::uint64_t seed);
 //   sign     -> Column (base, radius of the circle around the plate, height)
 //   building -> Box (axis aligned; centre at half height, half extents of the footprint/height)
 // Cars are distractors and not returned.
-std::vector<planning::Obstacle> toObstacles(const SceneWorld& world);
+std::vector<gapf::Obstacle> toObstacles(const SceneWorld& world);
 
 // Throws std::invalid_argument naming the object and field (e.g. "trees[3].canopy_radius").
 void validate(const SceneWorld& world);
