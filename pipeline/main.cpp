@@ -1,8 +1,5 @@
 // gapf: aerial frames -> obstacle map -> safe UAV flight path (G-APF).
-#include "gapf/common/atomic_file.hpp"
-#include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
-#include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/version.hpp"
 
@@ -39,17 +36,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     return app.exit(e) == 0 ? 0 : 2;
-  } catch (const Interrupted& e) {
-    return 128 + e.signal();  // gapf run logged where it stopped: 130 (SIGINT) / 143 (SIGTERM)
-  } catch (const gapf::InputError& e) {
-    std::cerr << "gapf: error: " << e.what() << "\n";
-    return 2;
-  } catch (const gapf::OutputError& e) {
-    std::cerr << "gapf: error: " << e.what() << "\n";
-    return e.usage() ? 2 : 4;  // 4 = an output could not be written (disk full, I/O)
-  } catch (const std::exception& e) {
-    std::cerr << "gapf: internal error: " << e.what() << "\n";
-    return 3;
+  } catch (...) {
+    return exitCodeOfCurrentException(std::cerr);
   }
   return ctx.exit_code;
 }

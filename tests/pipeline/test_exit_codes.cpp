@@ -1,11 +1,17 @@
 // Every documented exit code of gapf (README "Exit codes"), from the real executable. Exceptions
 // become exit codes in pipeline/main.cpp alone. Which test covers which code:
 //   0   here (Success)                      1   here (PartialPathIsOne)
-//   2   here (BadInputIsTwo, UsageIsTwo)    3   not triggered: no honest way to make gapf fail
-//                                               internally from the outside (README says so)
+//   2   here (BadInputIsTwo, UsageIsTwo)    3   ExceptionsMapToTheDocumentedCodes: no honest way to make
+//                                               the executable fail internally from the outside, so the
+//                                               one mapping main() uses is tested directly
 //   4   here (AFileSizeLimitIsFour, no root needed); the tmpfs full disk in test_run_hardening
 //   130 here (SigintIs130)                  143 test_run.cpp (SIGTERM mid-batch, then resume)
 #include "gapf_cli.hpp"
+
+#include "gapf/common/atomic_file.hpp"
+#include "gapf/common/input_error.hpp"
+#include "gapf/pipeline/batch_safety.hpp"
+#include "gapf/pipeline/commands.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -17,6 +23,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <stdexcept>
 #include <thread>
 
 namespace fs = std::filesystem;
@@ -33,6 +41,32 @@ fs::path scratch(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
+}
+
+// main()'s catch (...) hands every exception to exitCodeOfCurrentException: the code and the message.
+TEST(ExitCodes, ExceptionsMapToTheDocumentedCodes) {
+  auto codeOf = [](auto thrown, std::string* said) {
+    std::ostringstream err;
+    int code = -1;
+    try {
+      throw thrown;
+    } catch (...) {
+      code = gapf::pipeline::exitCodeOfCurrentException(err);
+    }
+    *said = err.str();
+    return code;
+  };
+  std::string said;
+  EXPECT_EQ(codeOf(gapf::InputError("must be > 0", {"mission.json", 0, "altitude"}), &said), 2);
+  EXPECT_EQ(said, "gapf: error: mission.json: altitude: must be > 0\n");
+  EXPECT_EQ(codeOf(gapf::OutputError("out/path.json: No space left on device", ENOSPC), &said), 4);
+  EXPECT_NE(said.find("No space left"), std::string::npos);
+  EXPECT_EQ(codeOf(gapf::OutputError("out/path.json: Not a directory", ENOTDIR), &said), 2);
+  EXPECT_EQ(codeOf(std::logic_error("index out of range"), &said), 3);
+  EXPECT_EQ(said, "gapf: internal error: index out of range\n");
+  EXPECT_EQ(codeOf(42, &said), 3);
+  EXPECT_EQ(codeOf(gapf::pipeline::Interrupted(SIGINT), &said), 130);
+  EXPECT_EQ(codeOf(gapf::pipeline::Interrupted(SIGTERM), &said), 143);
 }
 
 TEST(ExitCodes, Success) {

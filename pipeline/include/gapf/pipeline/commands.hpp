@@ -14,6 +14,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <iosfwd>
+
 #include <stdexcept>
 #include <string>
 
@@ -24,6 +26,11 @@ namespace gapf::pipeline {
 struct CommandContext {
   int exit_code = 0;
 };
+
+// The one mapping from exceptions to the exit codes above, for main()'s catch (...): rethrows the
+// exception in flight, prints its message to `err` and returns its code (Interrupted 128 + signal,
+// InputError 2, OutputError 2 or 4, anything else 3 "internal error").
+int exitCodeOfCurrentException(std::ostream& err);
 
 void addPlanCommand(CLI::App& app, CommandContext& ctx);
 void addExportCommand(CLI::App& app, CommandContext& ctx);
