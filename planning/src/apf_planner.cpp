@@ -1,4 +1,5 @@
 #include "apf_stepper.hpp"
+#include "defer_clearance.hpp"
 #include "gapf/planning/planners.hpp"
 
 #include <algorithm>
@@ -45,9 +46,17 @@ Aabb samplingBounds(const Aabb& bounds) {
   return b;
 }
 
+namespace {
+thread_local bool clearance_deferred = false;
+}  // namespace
+
+DeferClearance::DeferClearance() : previous_(clearance_deferred) { clearance_deferred = true; }
+DeferClearance::~DeferClearance() { clearance_deferred = previous_; }
+bool clearanceDeferred() { return clearance_deferred; }
+
 void finishResult(const World& world, PlanResult& result) {
   result.length = pathLength(result.path);
-  result.min_clearance = result.path.empty() ? 0.0 : pathClearance(world, result.path);
+  result.min_clearance = result.path.empty() || clearance_deferred ? 0.0 : pathClearance(world, result.path);
 }
 
 }  // namespace detail

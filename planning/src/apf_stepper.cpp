@@ -1,5 +1,7 @@
 #include "apf_stepper.hpp"
 
+#include "gapf/planning/primitive_world.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -12,7 +14,10 @@ double angleBetween(const Vec3& a, const Vec3& b) {
 }
 
 ApfStepper::ApfStepper(const World& world, const ApfConfig& cfg, double safety_radius, const Vec3& start)
-    : world_(world), cfg_(cfg), radius_(safety_radius) {
+    : world_(world), cfg_(cfg), radius_(safety_radius),
+      // Only PrimitiveWorld's near set is exact (every obstacle within range, exact surface
+      // distances); the voxel world's comes from a bounded distance transform.
+      exact_near_set_(dynamic_cast<const PrimitiveWorld*>(&world) != nullptr) {
   path_.push_back({start, Stage::Start});
   target_distance_.push_back(std::numeric_limits<double>::infinity());
 }
@@ -49,20 +54,30 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
   if (!(magnitude > cfg_.min_force)) return StepOutcome::ZeroForce;
   const Vec3 force_dir = force / magnitude;
 
-  bool corrected = false;
+  // The force's near set bounds the clearance around x: no obstacle is nearer than the nearest
+  // listed one, nor than the query range. A step shorter than that margin is free without a
+  // segment query (1-Lipschitz distance); otherwise the exact check decides, so answers are the same.
+  double near_clearance = world_.maxThreatDistance() + radius_;
+  for (const NearObstacle& o : scratch_) near_clearance = std::min(near_clearance, o.distance);
   const Aabb box = world_.bounds();
+  auto safeStep = [&](const Vec3& to) {
+    if (exact_near_set_ && near_clearance - (to - x).norm() > radius_ + 1e-9 && box.contains(x) && box.contains(to))
+      return true;
+    return safe(x, to);
+  };
+  bool corrected = false;
   // Ours: a step that would leave the bounds is clamped onto them (the bounds are no obstacle, but
   // nothing outside them is free).
   auto advance = [&](const Vec3& d) { return Vec3((x + cfg_.step * d).cwiseMax(box.min).cwiseMin(box.max)); };
   Vec3 dir = directionWeighted(force_dir, d_goal, corrected);
   Vec3 next = advance(dir);
-  if (!safe(x, next)) {
+  if (!safeStep(next)) {
     // A weighted step that would breach the safety radius is replaced by the plain force step.
     corrected = false;
     dir = force_dir;
     next = advance(dir);
   }
-  if (!safe(x, next)) {
+  if (!safeStep(next)) {
     // Ours: slide along the nearest surface (drop the component into it) before giving up, so a
     // fixed step length cannot carry the UAV through the safety radius.
     world_.nearObstacles(x, cfg_.step + radius_ + 1.0, scratch_);

@@ -48,6 +48,7 @@ class ApfStepper {
   const World& world_;
   ApfConfig cfg_;
   double radius_;
+  bool exact_near_set_;  // nearObstacles lists every obstacle in range (a step inside it needs no check)
   std::vector<Waypoint> path_;
   Vec3 prev_dir_ = Vec3::Zero();
   std::vector<NearObstacle> scratch_;

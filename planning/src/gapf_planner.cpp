@@ -134,8 +134,10 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
       break;
     }
     const Vec3 x = walker.position();
+    // Squared distances: this scan runs over the whole guide at every step.
+    const double spacing2 = cfg_.subgoal_spacing * cfg_.subgoal_spacing;
     for (int j = progress + 1; j <= last; ++j)
-      if ((guide[static_cast<size_t>(j)] - x).norm() <= cfg_.subgoal_spacing) progress = j;
+      if ((guide[static_cast<size_t>(j)] - x).squaredNorm() <= spacing2) progress = j;
 
     if (subgoal >= 0) {
       // Ours: restore the final goal once it is in line of sight. Restoring it right after the

@@ -17,6 +17,7 @@
 #pragma GCC diagnostic pop
 
 #include <algorithm>
+#include <limits>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -28,14 +29,19 @@ namespace gapf::planning::detail {
 
 class NearestIndex {
  public:
-  NearestIndex() : index_(std::make_unique<Tree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize))) {}
+  NearestIndex() = default;
 
   // Points must be inserted with consecutive indices 0, 1, 2, ...
   void insert(int index, const Vec3& p) {
     if (index != static_cast<int>(cloud_.points.size())) throw std::logic_error("NearestIndex: indices must be consecutive");
     cloud_.points.push_back(p);
     const auto i = static_cast<std::uint32_t>(index);
-    index_->addPoints(i, i);
+    if (index_) {
+      index_->addPoints(i, i);
+    } else if (cloud_.points.size() > kScanBelow) {
+      index_ = std::make_unique<Tree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
+      index_->addPoints(0, i);
+    }
   }
 
   std::size_t size() const { return cloud_.points.size(); }
@@ -43,6 +49,20 @@ class NearestIndex {
   // Index of the nearest inserted point; -1 when empty (or when every distance overflows).
   int nearest(const Vec3& q) const {
     if (cloud_.points.empty()) return -1;
+    if (!index_) {
+      // A small tree: a linear scan, with nanoflann's squared L2 summed in the same order and its
+      // strict comparison (the first of equals wins), so the answer is the k-d tree's.
+      int best = -1;
+      double best_d2 = std::numeric_limits<double>::max();
+      for (std::size_t i = 0; i < cloud_.points.size(); ++i) {
+        const double d2 = squaredDistance(cloud_.points[i], q);
+        if (d2 < best_d2) {
+          best_d2 = d2;
+          best = static_cast<int>(i);
+        }
+      }
+      return best;
+    }
     std::uint32_t idx = 0;
     double d2 = 0.0;
     nanoflann::KNNResultSet<double, std::uint32_t> result(1);
@@ -55,6 +75,12 @@ class NearestIndex {
   void within(const Vec3& q, double radius, std::vector<int>& out) const {
     out.clear();
     if (cloud_.points.empty()) return;
+    if (!index_) {
+      const double r2 = radius * radius;
+      for (std::size_t i = 0; i < cloud_.points.size(); ++i)
+        if (squaredDistance(cloud_.points[i], q) < r2) out.push_back(static_cast<int>(i));  // nanoflann: strict
+      return;
+    }
     matches_.clear();
     nanoflann::RadiusResultSet<double, std::uint32_t> result(radius * radius, matches_);  // L2: squared
     index_->findNeighbors(result, q.data(), nanoflann::SearchParams());
@@ -73,6 +99,18 @@ class NearestIndex {
   using Tree = nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
                                                           std::uint32_t>;
   static constexpr std::size_t kLeafSize = 10;
+  // Up to this many points a linear scan beats the k-d tree (paper-complex's connect trees hold
+  // 15-35 nodes, and building the index per tree was a measurable part of G-APF's time there).
+  static constexpr std::size_t kScanBelow = 64;
+
+  static double squaredDistance(const Vec3& a, const Vec3& b) {
+    double d2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double diff = a[k] - b[k];
+      d2 += diff * diff;
+    }
+    return d2;
+  }
 
   Cloud cloud_;  // declared before index_: the index keeps a reference to it
   std::unique_ptr<Tree> index_;

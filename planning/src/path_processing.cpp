@@ -1,6 +1,7 @@
 #include "gapf/planning/path_processing.hpp"
 
 #include "gapf/planning/planners.hpp"
+#include "defer_clearance.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -202,8 +203,17 @@ ProcessedPlanner::ProcessedPlanner(std::unique_ptr<Planner> inner, const PathPro
 }
 
 PlanResult ProcessedPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
-  PlanResult r = inner_->solve(problem, stop);
-  if (r.path.size() < 3 || (!cfg_.shortcut && !cfg_.smooth)) return r;
+  if (!cfg_.shortcut && !cfg_.smooth) return inner_->solve(problem, stop);
+  PlanResult r;
+  {
+    // The inner path is replaced below: its clearance would be computed for nothing.
+    const detail::DeferClearance defer;
+    r = inner_->solve(problem, stop);
+  }
+  if (r.path.size() < 3) {
+    detail::finishResult(*problem.world, r);
+    return r;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   r.path = processPath(*problem.world, r.path, problem.safety_radius, cfg_, &stop);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -21,17 +21,50 @@ double squaredDistanceToBox(const Aabb& box, const Vec3& p) {
 
 Aabb merge(const Aabb& a, const Aabb& b) { return {a.min.cwiseMin(b.min), a.max.cwiseMax(b.max)}; }
 
-// Slab test: does segment a-b touch the box?
-bool segmentTouchesBox(const Aabb& box, const Vec3& a, const Vec3& b) {
-  const Vec3 d = b - a;
+// A segment prepared once per query for the slab tests of every box it meets: the reciprocals of
+// its direction replace a division per axis and box by a multiplication.
+struct Segment {
+  Vec3 a, d, inv;
+  bool flat[3];
+  Segment(const Vec3& a_, const Vec3& b_) : a(a_), d(b_ - a_) {
+    for (int i = 0; i < 3; ++i) {
+      flat[i] = std::abs(d[i]) < 1e-15;
+      inv[i] = flat[i] ? 0.0 : 1.0 / d[i];
+    }
+  }
+};
+
+// Slab test: does the segment touch the box [lo - pad, hi + pad]? Only ever a filter in front of
+// an exact test, so the multiplication's last-bit rounding is covered by a 1e-9 relative margin.
+bool segmentTouchesBox(const Segment& s, const Vec3& lo, const Vec3& hi, double pad) {
   double t0 = 0.0, t1 = 1.0;
   for (int i = 0; i < 3; ++i) {
-    if (std::abs(d[i]) < 1e-15) {
-      if (a[i] < box.min[i] || a[i] > box.max[i]) return false;
+    const double l = lo[i] - pad, h = hi[i] + pad;
+    if (s.flat[i]) {
+      if (s.a[i] < l || s.a[i] > h) return false;
       continue;
     }
-    double ta = (box.min[i] - a[i]) / d[i];
-    double tb = (box.max[i] - a[i]) / d[i];
+    double ta = (l - s.a[i]) * s.inv[i];
+    double tb = (h - s.a[i]) * s.inv[i];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta - 1e-9);
+    t1 = std::min(t1, tb + 1e-9);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// The parameter interval [t0, t1] of `s` inside the box [lo, hi] (the pads per axis), or false.
+bool segmentBoxInterval(const Segment& s, const Vec3& lo, const Vec3& hi, double& t0, double& t1) {
+  t0 = 0.0;
+  t1 = 1.0;
+  for (int i = 0; i < 3; ++i) {
+    if (s.flat[i]) {
+      if (s.a[i] < lo[i] || s.a[i] > hi[i]) return false;
+      continue;
+    }
+    double ta = (lo[i] - s.a[i]) * s.inv[i];
+    double tb = (hi[i] - s.a[i]) * s.inv[i];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -39,6 +72,56 @@ bool segmentTouchesBox(const Aabb& box, const Vec3& a, const Vec3& b) {
   }
   return true;
 }
+
+// Closed-form decisions for a segment against an obstacle grown by `radius`: +1 hit, 0 free,
+// -1 undecided (the rounded rims and edges, left to the numeric test). Each answer is exact up to
+// rounding: a point is within `radius` of a column if it is within radius + r of its axis at a
+// height inside the column, or of a box if it is inside the box grown along one axis only.
+int columnDecision(const Obstacle& o, const Segment& s, double radius) {
+  const double rr = o.radius + radius;
+  const double qx = s.a.x() - o.p_W.x(), qy = s.a.y() - o.p_W.y();
+  const double A = s.d.x() * s.d.x() + s.d.y() * s.d.y();
+  const double B = qx * s.d.x() + qy * s.d.y();
+  const double C = qx * qx + qy * qy - rr * rr;
+  double ta = 0.0, tb = 1.0;  // where the segment is within rr of the axis (t in [0, 1])
+  if (A < 1e-24) {
+    if (C > 0.0) return 0;
+  } else {
+    const double disc = B * B - A * C;
+    if (disc < 0.0) return 0;
+    const double sq = std::sqrt(disc);
+    ta = std::max(0.0, (-B - sq) / A);
+    tb = std::min(1.0, (-B + sq) / A);
+    if (ta > tb) return 0;
+  }
+  const double za = s.a.z() + ta * s.d.z(), zb = s.a.z() + tb * s.d.z();
+  const double zlo = std::min(za, zb), zhi = std::max(za, zb);
+  const double z0 = o.p_W.z(), z1 = z0 + o.height;
+  if (zhi >= z0 && zlo <= z1) return 1;
+  if (zhi < z0 - radius || zlo > z1 + radius) return 0;
+  return -1;
+}
+
+int boxDecision(const Obstacle& o, const Segment& s, double radius) {
+  const Vec3 lo = o.p_W - o.half_extents, hi = o.p_W + o.half_extents;
+  double t0, t1;
+  for (int axis = 0; axis < 3; ++axis) {
+    Vec3 l = lo, h = hi;
+    l[axis] -= radius;
+    h[axis] += radius;
+    if (segmentBoxInterval(s, l, h, t0, t1)) return 1;
+  }
+  return -1;
+}
+
+// The obstacle (its position in order_) that blocked this thread's last segment query. Consecutive
+// queries are coherent (a walker testing the line to the goal at every step, a shortcut scanning
+// back from the end, extensions of one tree), so it is tried first: a segment it blocks needs no
+// traversal. Only a hint: the answer is the exact test's either way.
+thread_local struct {
+  const void* world = nullptr;
+  size_t k = 0;
+} last_blocker;
 
 }  // namespace
 
@@ -58,6 +141,8 @@ PrimitiveWorld::PrimitiveWorld(const Aabb& bounds, std::vector<Obstacle> obstacl
     nodes_.reserve(2 * obstacles_.size() / kLeafSize + 2);
     build(0, static_cast<int>(order_.size()));
   }
+  leaf_boxes_.reserve(order_.size());
+  for (int i : order_) leaf_boxes_.push_back(obstacles_[static_cast<size_t>(i)].bounds());
 }
 
 int PrimitiveWorld::build(int begin, int end) {
@@ -101,6 +186,8 @@ void PrimitiveWorld::nearObstacles(const Vec3& p_W, double range, std::vector<Ne
     if (squaredDistanceToBox(n.box, p_W) > range2) continue;
     if (n.left < 0) {
       for (int k = n.begin; k < n.end; ++k) {
+        // The obstacle is no nearer than its bounding box: skip the exact distance when that is far.
+        if (squaredDistanceToBox(leaf_boxes_[static_cast<size_t>(k)], p_W) > range2) continue;
         const int i = order_[k];
         const SurfaceDistance sd = surfaceDistance(obstacles_[i], p_W);
         if (sd.distance <= range) {
@@ -127,7 +214,11 @@ double PrimitiveWorld::clearance(const Vec3& p_W) const {
     const double box_d2 = squaredDistanceToBox(n.box, p_W);
     if (box_d2 > 0.0 && box_d2 >= best * best) continue;
     if (n.left < 0) {
-      for (int k = n.begin; k < n.end; ++k) best = std::min(best, surfaceDistance(obstacles_[order_[k]], p_W).distance);
+      for (int k = n.begin; k < n.end; ++k) {
+        const double d2 = squaredDistanceToBox(leaf_boxes_[static_cast<size_t>(k)], p_W);
+        if (d2 > 0.0 && d2 >= best * best) continue;  // its box, hence the obstacle, is no nearer
+        best = std::min(best, surfaceDistance(obstacles_[order_[k]], p_W).distance);
+      }
     } else {
       // Visit the nearer child first (pushed last) so the bound tightens early.
       const bool left_nearer = squaredDistanceToBox(nodes_[n.left].box, p_W) <= squaredDistanceToBox(nodes_[n.right].box, p_W);
@@ -149,8 +240,10 @@ bool PrimitiveWorld::isFree(const Vec3& p_W, double radius) const {
     const Node& n = nodes_[stack[--top]];
     if (squaredDistanceToBox(n.box, p_W) > r2) continue;
     if (n.left < 0) {
-      for (int k = n.begin; k < n.end; ++k)
+      for (int k = n.begin; k < n.end; ++k) {
+        if (squaredDistanceToBox(leaf_boxes_[static_cast<size_t>(k)], p_W) > r2) continue;
         if (surfaceDistance(obstacles_[order_[k]], p_W).distance <= radius) return false;
+      }
     } else {
       stack[top++] = n.left;
       stack[top++] = n.right;
@@ -164,10 +257,14 @@ bool PrimitiveWorld::segmentHitsObstacle(const Obstacle& o, const Vec3& a, const
   if (length < 1e-12) return surfaceDistance(o, a).distance <= radius;
   const Vec3 dir = (b - a) / length;
   if (o.shape == Shape::Sphere) {
-    // Closed form: distance from the centre to the segment.
+    // Closed form: distance from the centre to the segment, compared squared (no square root).
     const double t = std::clamp((o.p_W - a).dot(dir), 0.0, length);
-    return (a + t * dir - o.p_W).norm() - o.radius <= radius;
+    const double rr = o.radius + radius;
+    return (a + t * dir - o.p_W).squaredNorm() <= rr * rr;
   }
+  const Segment seg(a, b);
+  const int decided = o.shape == Shape::Column ? columnDecision(o, seg, radius) : boxDecision(o, seg, radius);
+  if (decided >= 0) return decided == 1;
   // Sphere tracing: the signed distance is 1-Lipschitz, so stepping by (d - radius) never jumps
   // over a point closer than `radius`.
   auto f = [&](double t) { return surfaceDistance(o, a + t * dir).distance; };
@@ -212,17 +309,28 @@ bool PrimitiveWorld::isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radi
   // The bounds are convex: both ends inside means the whole segment is.
   if (!bounds_.contains(a_W) || !bounds_.contains(b_W)) return false;
   if (nodes_.empty()) return true;
+  const Segment seg(a_W, b_W);
+  if (last_blocker.world == this && last_blocker.k < leaf_boxes_.size()) {
+    const Aabb& box = leaf_boxes_[last_blocker.k];
+    if (segmentTouchesBox(seg, box.min, box.max, radius) &&
+        segmentHitsObstacle(obstacles_[static_cast<size_t>(order_[last_blocker.k])], a_W, b_W, radius))
+      return false;
+  }
   int stack[64];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Node& n = nodes_[stack[--top]];
-    if (!segmentTouchesBox(n.box.inflated(radius), a_W, b_W)) continue;
+    if (!segmentTouchesBox(seg, n.box.min, n.box.max, radius)) continue;
     if (n.left < 0) {
       for (int k = n.begin; k < n.end; ++k) {
-        const Obstacle& o = obstacles_[order_[k]];
-        if (!segmentTouchesBox(o.bounds().inflated(radius), a_W, b_W)) continue;
-        if (segmentHitsObstacle(o, a_W, b_W, radius)) return false;
+        const Aabb& box = leaf_boxes_[static_cast<size_t>(k)];
+        if (!segmentTouchesBox(seg, box.min, box.max, radius)) continue;
+        if (segmentHitsObstacle(obstacles_[order_[k]], a_W, b_W, radius)) {
+          last_blocker.world = this;
+          last_blocker.k = static_cast<size_t>(k);
+          return false;
+        }
       }
     } else {
       stack[top++] = n.left;

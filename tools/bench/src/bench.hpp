@@ -86,6 +86,7 @@ planning::PlanResult solveOmpl(const std::string& name, const BenchScenario& s, 
 struct BenchOptions {
   double time_limit_s = 10.0;      // our planners and RRTConnect: give up after this
   double anytime_budget_s = 1.0;   // RRT*, Informed RRT*, BIT*: fixed budget
+  bool cpu_time = false;           // time trials by the worker thread's CPU clock, not the wall clock
 };
 
 struct TrialRecord {

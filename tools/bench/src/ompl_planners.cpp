@@ -104,7 +104,10 @@ planning::PlanResult solveOmpl(const std::string& name, const BenchScenario& s, 
   ss.setup();
 
   planning::PlanResult r;
-  const ob::PlannerStatus status = ss.solve(time_limit_s);
+  // The inline (unthreaded) timed condition, as our planners' StopCondition: ss.solve(double)
+  // with a limit of 1 s or more starts a thread that polls the clock every millisecond, and
+  // joining it added 0.3-7 ms of wall time to sub-millisecond RRTConnect solves.
+  const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(time_limit_s));
   const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION && ss.haveExactSolutionPath();
   if (ss.haveSolutionPath()) {
     if (exact && name == "ompl-rrtconnect+simplify") ss.simplifySolution();  // simplifyMax

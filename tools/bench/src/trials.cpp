@@ -10,20 +10,35 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 namespace gapf::bench {
+namespace {
+
+double clockSeconds(bool cpu) {
+  timespec ts{};
+  clock_gettime(cpu ? CLOCK_THREAD_CPUTIME_ID : CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
 
 TrialRecord runTrial(const BenchScenario& s, const std::string& planner, std::uint64_t seed, const BenchOptions& opt) {
   planning::PlanResult r;
   TrialRecord t;
+  // Every planner is timed here, the same way: from constructing it (OMPL: its SimpleSetup) to the
+  // returned path, including its own post-processing, excluding the independent check below.
+  const double start_s = clockSeconds(opt.cpu_time);
+  double make_s = 0.0;  // of which constructing the planner (diagnostics)
   try {
     if (planner.rfind("ompl-", 0) == 0) {
       r = solveOmpl(planner, s, seed, isAnytime(planner) ? opt.anytime_budget_s : opt.time_limit_s);
     } else {
       auto p = planning::makePlanner(planner, s.configs);
+      make_s = clockSeconds(opt.cpu_time) - start_s;
       const planning::PlanningProblem problem{s.world.get(), s.start_W, s.goal_W, s.safety_radius, seed};
       r = p->solve(problem, planning::StopCondition::after(std::chrono::duration<double>(opt.time_limit_s)));
     }
@@ -34,9 +49,11 @@ TrialRecord runTrial(const BenchScenario& s, const std::string& planner, std::ui
     r.status = planning::PlanStatus::Infeasible;
     t.error = true;
   }
+  const double elapsed_s = clockSeconds(opt.cpu_time) - start_s;
   if (std::getenv("GAPF_BENCH_STAGES")) {  // diagnostics: where a planner's time went
     std::fprintf(stderr, "stages %s %s seed %llu:", s.name.c_str(), planner.c_str(), static_cast<unsigned long long>(seed));
-    for (const auto& st : r.stats.stage_times) std::fprintf(stderr, " %s %.4f s", st.stage.c_str(), st.seconds);
+    for (const auto& st : r.stats.stage_times) std::fprintf(stderr, " %s %.6f s", st.stage.c_str(), st.seconds);
+    std::fprintf(stderr, " construct %.6f s total %.6f s", make_s, elapsed_s);
     std::fprintf(stderr, "; %llu iterations, %llu rejected, %zu tree nodes, %llu candidates\n",
                  static_cast<unsigned long long>(r.stats.iterations), static_cast<unsigned long long>(r.stats.rejected_samples),
                  r.tree.nodes_W.size(), static_cast<unsigned long long>(r.stats.global_candidates));
@@ -45,7 +62,7 @@ TrialRecord runTrial(const BenchScenario& s, const std::string& planner, std::ui
   t.planner = planner;
   t.seed = seed;
   t.status = t.error ? "error" : std::string(planning::toString(r.status));
-  t.seconds = r.stats.total_seconds;
+  t.seconds = elapsed_s;
   t.length = planning::pathLength(r.path);
   const PathCheck check = checkPath(s, r.path);
   t.collision_free = r.path.empty() || check.ok;  // no path: nothing to collide

@@ -39,6 +39,7 @@ class PrimitiveWorld final : public World {
   double max_rho_ = 0.0;
   std::vector<Node> nodes_;
   std::vector<int> order_;  // obstacle indices, grouped by leaf
+  std::vector<Aabb> leaf_boxes_;  // bounds of obstacle order_[k] at k (the segment test's filter)
 };
 
 }  // namespace gapf::planning
