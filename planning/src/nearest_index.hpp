@@ -39,8 +39,8 @@ class NearestIndex {
     if (index_) {
       index_->addPoints(i, i);
     } else if (cloud_.points.size() > kScanBelow) {
+      // nanoflann's constructor indexes every point already in the cloud.
       index_ = std::make_unique<Tree>(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
-      index_->addPoints(0, i);
     }
   }
 

@@ -67,8 +67,18 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
     return out;
   }
 
+  // The last evaluation, kept: a sample within `range` of its tree becomes the new node itself,
+  // whose U(X_new) Alg. 2 needs next, so the same Eq. 5 sum is not done twice.
+  struct {
+    Vec3 p = Vec3::Constant(std::numeric_limits<double>::quiet_NaN()), target = Vec3::Zero();
+    double u = 0.0;
+  } memo;
   auto potential = [&](const Vec3& p, const Vec3& target) {
-    return totalPotential(world, p, target, radius, cfg.potential, scratch);
+    if (p == memo.p && target == memo.target) return memo.u;
+    memo.p = p;
+    memo.target = target;
+    memo.u = totalPotential(world, p, target, radius, cfg.potential, scratch);
+    return memo.u;
   };
   // One step of `tree` towards x: up to `range`, else (when `adaptive`) within the clearance
   // sphere of the near node. Segments are always checked exactly.
@@ -85,7 +95,8 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       return Extend::Reached;
     }
     double step = std::min(d, range);
-    Vec3 x_new = x_near + delta * (step / d);
+    // Reaching x: the node is x itself (x_near + delta need not round back to it).
+    Vec3 x_new = step == d ? x : Vec3(x_near + delta * (step / d));
     if (!world.isSegmentFree(x_near, x_new, radius)) {
       if (!adaptive) return Extend::Trapped;
       // Blocked: retry within the clearance sphere of the near node (surface distance minus the

@@ -27,7 +27,7 @@ double stageMetres(const PlanResult& r, Stage s) {
 }  // namespace
 
 // Measured (gapf-bench, 100 seeds, fallback off, planning/README.md): 100/100 on paper-complex
-// with either global stage. The threshold, 48 of 50, leaves room for a seed or two on another
+// with either global stage. The threshold, N = 96 of 100, leaves room for a few seeds on another
 // standard library's floating point, not for a regression of the local stage.
 TEST(GapfOutcome, OnPaperComplexTheLocalStageAloneReachesTheGoal) {
   const Scenario s = load("paper-complex");
@@ -38,7 +38,7 @@ TEST(GapfOutcome, OnPaperComplexTheLocalStageAloneReachesTheGoal) {
     cfg.fallback = false;
     GapfPlanner planner(cfg);
     int reached = 0;
-    const int seeds = 50;
+    const int seeds = 100;
     for (int seed = 1; seed <= seeds; ++seed) {
       PlanningProblem problem = s.problem(world);
       problem.seed = static_cast<std::uint64_t>(seed);
@@ -54,7 +54,7 @@ TEST(GapfOutcome, OnPaperComplexTheLocalStageAloneReachesTheGoal) {
     }
     std::printf("[ figures  ] paper-complex, global %s, fallback off: the local stage reached the goal in %d/%d seeds\n",
                 global, reached, seeds);
-    EXPECT_GE(reached, 48) << global;
+    EXPECT_GE(reached, 96) << global;
   }
 }
 
