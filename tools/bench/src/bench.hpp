@@ -81,7 +81,10 @@ PathCheck checkPath(const BenchScenario& s, const std::vector<planning::Waypoint
 // MotionValidator -> World::isSegmentFree, both with the safety radius).
 std::vector<std::string> omplPlannerNames();  // "ompl-rrtconnect", "ompl-rrtconnect+simplify", ...
 bool isAnytime(const std::string& ompl_name);  // RRT*, Informed RRT*, BIT*: they use the whole budget
-planning::PlanResult solveOmpl(const std::string& name, const BenchScenario& s, std::uint64_t seed, double time_limit_s);
+// cpu_time: the limit is the thread's CPU time (as the bench's --cpu-time timing), not wall time,
+// so that a loaded machine does not shorten an anytime planner's budget.
+planning::PlanResult solveOmpl(const std::string& name, const BenchScenario& s, std::uint64_t seed, double time_limit_s,
+                               bool cpu_time = false);
 
 struct BenchOptions {
   double time_limit_s = 10.0;      // our planners and RRTConnect: give up after this

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   app.add_option("--time-limit", opt.time_limit_s, "Give-up time of our planners and RRTConnect [s]")->each([&](const std::string&) { limit_set = true; });
   app.add_option("--budget", opt.anytime_budget_s, "Fixed budget of RRT*, Informed RRT*, BIT* [s]")->each([&](const std::string&) { budget_set = true; });
   app.add_option("--out", out_dir, "Output folder (trials.csv, summary.csv, summary.md, <scenario>.png)")->capture_default_str();
-  app.add_flag("--cpu-time", opt.cpu_time, "Time trials by thread CPU time (steadier on a shared machine) instead of wall time");
+  app.add_flag("--cpu-time", opt.cpu_time, "Time trials, and the OMPL planners' limits and budgets, by the worker thread's CPU time (steadier on a shared machine) instead of wall time");
   app.add_flag("--quick", quick, "CI smoke run: 2 trials, 1 per random world, small budgets");
   CLI11_PARSE(app, argc, argv);
   log::setLevel(log::Level::Warn);
@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
     std::string md = "# gapf-bench results\n\n";
     md += "Machine: " + std::to_string(std::thread::hardware_concurrency()) + " logical CPUs, " + cpuModel() + "; " +
           std::to_string(jobs) + " worker process(es); wall time " + num("%.1f", wall) + " s. Times are " +
-          (opt.cpu_time ? std::string("the worker thread's CPU time") : std::string("wall-clock (steady_clock)")) +
+          (opt.cpu_time ? std::string("the worker thread's CPU time (also the OMPL planners' limits and budgets)") : std::string("wall-clock (steady_clock)")) +
           " per trial, from constructing the planner to its returned path, the same for every planner; our planners and RRTConnect stop after " + num("%g", opt.time_limit_s) +
           " s, RRT*/Informed RRT*/BIT* run their fixed budget " + budget_label + ". Lengths and clearances are over trials " +
           "that reached the goal with a path the independent checker accepts.\n";

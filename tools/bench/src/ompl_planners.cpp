@@ -13,6 +13,7 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <chrono>
+#include <ctime>
 #include <stdexcept>
 
 namespace gapf::bench {
@@ -65,7 +66,8 @@ bool isAnytime(const std::string& name) {
   return name == "ompl-rrtstar" || name == "ompl-informed-rrtstar" || name == "ompl-bitstar";
 }
 
-planning::PlanResult solveOmpl(const std::string& name, const BenchScenario& s, std::uint64_t seed, double time_limit_s) {
+planning::PlanResult solveOmpl(const std::string& name, const BenchScenario& s, std::uint64_t seed, double time_limit_s,
+                               bool cpu_time) {
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   // OMPL 1.5 seeds every RNG instance from one process-wide seed generator. setSeed after the
   // first RNG existed logs an error but does reseed that generator, so creating every OMPL
@@ -107,7 +109,15 @@ planning::PlanResult solveOmpl(const std::string& name, const BenchScenario& s, 
   // The inline (unthreaded) timed condition, as our planners' StopCondition: ss.solve(double)
   // with a limit of 1 s or more starts a thread that polls the clock every millisecond, and
   // joining it added 0.3-7 ms of wall time to sub-millisecond RRTConnect solves.
-  const ob::PlannerStatus status = ss.solve(ob::timedPlannerTerminationCondition(time_limit_s));
+  auto threadCpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  const double cpu_end = threadCpu() + time_limit_s;
+  const ob::PlannerStatus status =
+      cpu_time ? ss.solve(ob::PlannerTerminationCondition([&] { return threadCpu() > cpu_end; }))
+               : ss.solve(ob::timedPlannerTerminationCondition(time_limit_s));
   const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION && ss.haveExactSolutionPath();
   if (ss.haveSolutionPath()) {
     if (exact && name == "ompl-rrtconnect+simplify") ss.simplifySolution();  // simplifyMax

@@ -35,7 +35,7 @@ TrialRecord runTrial(const BenchScenario& s, const std::string& planner, std::ui
   double make_s = 0.0;  // of which constructing the planner (diagnostics)
   try {
     if (planner.rfind("ompl-", 0) == 0) {
-      r = solveOmpl(planner, s, seed, isAnytime(planner) ? opt.anytime_budget_s : opt.time_limit_s);
+      r = solveOmpl(planner, s, seed, isAnytime(planner) ? opt.anytime_budget_s : opt.time_limit_s, opt.cpu_time);
     } else {
       auto p = planning::makePlanner(planner, s.configs);
       make_s = clockSeconds(opt.cpu_time) - start_s;
