@@ -95,7 +95,9 @@ struct SearchTree {
 struct PlanStatistics {
   std::uint64_t iterations = 0;
   std::uint64_t local_minimum_escapes = 0;   // sub-goal switches (G-APF)
-  std::uint64_t direction_corrections = 0;   // Eq. 13 weighted steps actually taken
+  // Steps taken along an Eq. 13 blend whose turn exceeded angle_small (m = m_medium or m_large);
+  // the small-angle blends (m_small) and blends replaced by the plain force step are not counted.
+  std::uint64_t direction_corrections = 0;
   std::uint64_t rejected_samples = 0;        // IRRT potential-test rejections
   // G-APF: the local stage failed and the path was finished along the global path (SPEC
   // "Sub-goals"); the metres that came from each stage are metresByStage(path).
