@@ -1,6 +1,7 @@
 #include "apf_stepper.hpp"
 
 #include "gapf/planning/primitive_world.hpp"
+#include "potential_near.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,7 +18,8 @@ ApfStepper::ApfStepper(const World& world, const ApfConfig& cfg, double safety_r
     : world_(world), cfg_(cfg), radius_(safety_radius),
       // Only PrimitiveWorld's near set is exact (every obstacle within range, exact surface
       // distances); the voxel world's comes from a bounded distance transform.
-      exact_near_set_(dynamic_cast<const PrimitiveWorld*>(&world) != nullptr) {
+      exact_near_set_(dynamic_cast<const PrimitiveWorld*>(&world) != nullptr),
+      primitive_(dynamic_cast<const PrimitiveWorld*>(&world)) {
   path_.push_back({start, Stage::Start});
   target_distance_.push_back(std::numeric_limits<double>::infinity());
 }
@@ -40,6 +42,30 @@ Vec3 ApfStepper::directionWeighted(const Vec3& force_dir, double target_distance
   return blended.normalized();
 }
 
+namespace {
+// [m] a superset query reaches this much further and serves every step within this of its centre
+// (5 steps of 0.2 m): one BVH traversal instead of five, the same near sets.
+constexpr double kNearReuse = 1.0;
+}  // namespace
+
+void ApfStepper::nearSet(const Vec3& x) {
+  const double range = world_.maxThreatDistance() + radius_;
+  if (!((x - near_centre_).norm() <= kNearReuse)) {
+    // 1e-6 beyond the triangle inequality's bound, so rounding never drops an obstacle at the edge.
+    primitive_->nearObstacles(x, range + kNearReuse + 1e-6, scratch_);
+    near_superset_.clear();
+    for (const NearObstacle& o : scratch_) near_superset_.push_back(o.index);
+    near_centre_ = x;
+  }
+  // Exactly what nearObstacles(x, range) lists: the same exact distances, in index order.
+  scratch_.clear();
+  const auto& obstacles = primitive_->obstacles();
+  for (const int i : near_superset_) {
+    const SurfaceDistance sd = surfaceDistance(obstacles[static_cast<size_t>(i)], x);
+    if (sd.distance <= range) scratch_.push_back({i, sd.distance, sd.direction, obstacles[static_cast<size_t>(i)].cls, primitive_->threatDistanceOf(i)});
+  }
+}
+
 StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
   const Vec3 x = position();
   const double d_goal = (goal - x).norm();
@@ -48,7 +74,13 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
     target_distance_.push_back(0.0);
     return StepOutcome::ReachedGoal;
   }
-  const ForceField field = totalForce(world_, x, goal, radius_, cfg_.potential, scratch_);
+  ForceField field;
+  if (primitive_) {
+    nearSet(x);
+    field = forceFromNear(x, goal, radius_, cfg_.potential, scratch_);
+  } else {
+    field = totalForce(world_, x, goal, radius_, cfg_.potential, scratch_);
+  }
   const Vec3 force = field.total();
   const double magnitude = force.norm();
   if (!(magnitude > cfg_.min_force)) return StepOutcome::ZeroForce;

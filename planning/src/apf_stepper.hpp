@@ -3,6 +3,7 @@
 #include "gapf/planning/config.hpp"
 #include "gapf/planning/planner.hpp"
 #include "gapf/planning/potential.hpp"
+#include "gapf/planning/primitive_world.hpp"
 
 #include <limits>
 #include <vector>
@@ -52,6 +53,12 @@ class ApfStepper {
   std::vector<Waypoint> path_;
   Vec3 prev_dir_ = Vec3::Zero();
   std::vector<NearObstacle> scratch_;
+  // PrimitiveWorld only: the obstacles within query range + kNearReuse of near_centre_, a superset
+  // of every near set within kNearReuse of it (triangle inequality), so steps there need no BVH query.
+  const PrimitiveWorld* primitive_ = nullptr;
+  std::vector<int> near_superset_;
+  Vec3 near_centre_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  void nearSet(const Vec3& x);
   std::uint64_t corrections_ = 0;
   size_t window_start_ = 0;
   // Distance to the step's target after each path point (infinity before the window start).

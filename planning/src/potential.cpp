@@ -1,5 +1,7 @@
 #include "gapf/planning/potential.hpp"
 
+#include "potential_near.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -53,18 +55,27 @@ double inflatedDistance(const NearObstacle& o, double safety_radius) { return o.
 
 ForceField totalForce(const World& world, const Vec3& p, const Vec3& goal, double safety_radius,
                       const PotentialConfig& cfg, std::vector<NearObstacle>& scratch) {
+  world.nearObstacles(p, world.maxThreatDistance() + safety_radius, scratch);
+  return detail::forceFromNear(p, goal, safety_radius, cfg, scratch);
+}
+
+ForceField detail::forceFromNear(const Vec3& p, const Vec3& goal, double safety_radius, const PotentialConfig& cfg,
+                                 const std::vector<NearObstacle>& scratch) {
   ForceField f;
   f.attractive = attractiveForce(p, goal, cfg);
-  world.nearObstacles(p, world.maxThreatDistance() + safety_radius, scratch);
   const double d_goal = (goal - p).norm();
   const Vec3 to_goal = d_goal > 0.0 ? Vec3((goal - p) / d_goal) : Vec3::Zero();
+  // Eq. 9's phi and its derivative depend on d_goal only: once per call, not per obstacle (the
+  // same values as repulsiveForceAway / repulsiveForceToGoal compute).
+  const double phi = cfg.goal_weighting ? goalWeight(d_goal) : 0.0;
+  const double dphi = cfg.goal_weighting ? goalWeightDerivative(d_goal) : 0.0;
   for (const NearObstacle& o : scratch) {
     const double d = inflatedDistance(o, safety_radius);
     if (d > o.threat_distance) continue;
     if (cfg.goal_weighting) {
       // Eq. 10: F_rep = F_rep1 + F_rep2.
-      f.repulsive += repulsiveForceAway(d, o.threat_distance, d_goal, o.direction, cfg);
-      f.repulsive += repulsiveForceToGoal(d, o.threat_distance, d_goal, to_goal, cfg);
+      f.repulsive += repulsiveForce(d, o.threat_distance, o.direction, cfg) * phi;
+      f.repulsive += repulsivePotential(d, o.threat_distance, cfg) * dphi * to_goal;
     } else {
       f.repulsive += repulsiveForce(d, o.threat_distance, o.direction, cfg);
     }
@@ -77,9 +88,10 @@ double totalPotential(const World& world, const Vec3& p, const Vec3& goal, doubl
   const double d_goal = (goal - p).norm();
   double u = attractivePotential(d_goal, cfg);
   world.nearObstacles(p, world.maxThreatDistance() + safety_radius, scratch);
+  const double phi = cfg.goal_weighting ? goalWeight(d_goal) : 0.0;  // Eq. 9, once per call
   for (const NearObstacle& o : scratch) {
     const double d = inflatedDistance(o, safety_radius);
-    u += cfg.goal_weighting ? weightedRepulsivePotential(d, o.threat_distance, d_goal, cfg)
+    u += cfg.goal_weighting ? repulsivePotential(d, o.threat_distance, cfg) * phi
                             : repulsivePotential(d, o.threat_distance, cfg);
   }
   return u;

@@ -122,6 +122,11 @@ thread_local struct {
   const void* world = nullptr;
   size_t k = 0;
 } last_blocker;
+// The same for clearance queries: the leaf slot of the obstacle nearest to the last query point.
+thread_local struct {
+  const PrimitiveWorld* world = nullptr;
+  size_t k = 0;
+} last_nearest;
 
 }  // namespace
 
@@ -206,25 +211,51 @@ void PrimitiveWorld::nearObstacles(const Vec3& p_W, double range, std::vector<Ne
 double PrimitiveWorld::clearance(const Vec3& p_W) const {
   double best = std::numeric_limits<double>::infinity();
   if (nodes_.empty()) return best;
+  // Consecutive queries are coherent (a path sampled every few centimetres): the obstacle nearest
+  // to the last point starts the bound, so the traversal prunes from the first box. The result is
+  // the same minimum over the same exact distances; only the work to find it shrinks.
+  size_t hint = leaf_boxes_.size();
+  if (last_nearest.world == this && last_nearest.k < leaf_boxes_.size()) {
+    hint = last_nearest.k;
+    best = surfaceDistance(obstacles_[static_cast<size_t>(order_[hint])], p_W).distance;
+  }
+  size_t best_k = hint;
+  // Each stack entry carries its box's squared distance, computed once when it is pushed.
   int stack[64];
+  double stack_d2[64];
   int top = 0;
+  stack_d2[top] = squaredDistanceToBox(nodes_[0].box, p_W);
   stack[top++] = 0;
   while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    const double box_d2 = squaredDistanceToBox(n.box, p_W);
+    --top;
+    const Node& n = nodes_[stack[top]];
+    const double box_d2 = stack_d2[top];
     if (box_d2 > 0.0 && box_d2 >= best * best) continue;
     if (n.left < 0) {
       for (int k = n.begin; k < n.end; ++k) {
+        if (static_cast<size_t>(k) == hint) continue;  // already counted
         const double d2 = squaredDistanceToBox(leaf_boxes_[static_cast<size_t>(k)], p_W);
         if (d2 > 0.0 && d2 >= best * best) continue;  // its box, hence the obstacle, is no nearer
-        best = std::min(best, surfaceDistance(obstacles_[order_[k]], p_W).distance);
+        const double d = surfaceDistance(obstacles_[order_[k]], p_W).distance;
+        if (d < best) {
+          best = d;
+          best_k = static_cast<size_t>(k);
+        }
       }
     } else {
       // Visit the nearer child first (pushed last) so the bound tightens early.
-      const bool left_nearer = squaredDistanceToBox(nodes_[n.left].box, p_W) <= squaredDistanceToBox(nodes_[n.right].box, p_W);
+      const double dl = squaredDistanceToBox(nodes_[n.left].box, p_W);
+      const double dr = squaredDistanceToBox(nodes_[n.right].box, p_W);
+      const bool left_nearer = dl <= dr;
+      stack_d2[top] = left_nearer ? dr : dl;
       stack[top++] = left_nearer ? n.right : n.left;
+      stack_d2[top] = left_nearer ? dl : dr;
       stack[top++] = left_nearer ? n.left : n.right;
     }
+  }
+  if (best_k < leaf_boxes_.size()) {
+    last_nearest.world = this;
+    last_nearest.k = best_k;
   }
   return best;
 }
