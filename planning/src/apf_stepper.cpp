@@ -158,9 +158,14 @@ bool ApfStepper::stalled() const {
   const double moved = (path_[n].p_W - path_[n - window].p_W).norm();
   if (moved < expected) return true;
   // Closest approach to the target before the window vs. within it.
-  const auto begin = target_distance_.begin() + static_cast<std::ptrdiff_t>(window_start_);
-  const auto split = target_distance_.begin() + static_cast<std::ptrdiff_t>(n - window + 1);
-  const double before = *std::min_element(begin, split);
+  const size_t split_index = n - window + 1;
+  const auto split = target_distance_.begin() + static_cast<std::ptrdiff_t>(split_index);
+  if (before_start_ != window_start_ || before_end_ > split_index) {
+    before_start_ = before_end_ = window_start_;
+    before_min_ = std::numeric_limits<double>::infinity();
+  }
+  for (; before_end_ < split_index; ++before_end_) before_min_ = std::min(before_min_, target_distance_[before_end_]);
+  const double before = before_min_;
   const double within = *std::min_element(split, target_distance_.end());
   return std::isfinite(before) && before - within < expected;
 }

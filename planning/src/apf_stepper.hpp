@@ -33,6 +33,7 @@ class ApfStepper {
   // Forget the stall history (after switching goals).
   void resetStallWindow() {
     window_start_ = path_.size() - 1;
+    before_start_ = static_cast<size_t>(-1);
     target_distance_.assign(path_.size(), std::numeric_limits<double>::infinity());
   }
 
@@ -61,6 +62,11 @@ class ApfStepper {
   void nearSet(const Vec3& x);
   std::uint64_t corrections_ = 0;
   size_t window_start_ = 0;
+  // stalled()'s closest approach before the window, kept up to date instead of rescanned at every
+  // step: the minimum of target_distance_[before_start_, before_end_).
+  mutable size_t before_start_ = static_cast<size_t>(-1);
+  mutable size_t before_end_ = 0;
+  mutable double before_min_ = 0.0;
   // Distance to the step's target after each path point (infinity before the window start).
   std::vector<double> target_distance_;
 };

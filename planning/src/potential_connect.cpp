@@ -162,6 +162,14 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       }
       Vec3 x;
       for (int i = 0; i < 3; ++i) x[i] = rng.uniform(box.min[i], box.max[i]);
+      // After a first route: a sample outside the prolate spheroid with foci start and goal and
+      // transverse diameter best_length cannot lie on a shorter route (informed sampling's bound,
+      // Gammell et al.), so it is rejected before any obstacle query or tree search. Both roots
+      // are foci and the spheroid is convex, so the candidate's trees stay inside it.
+      if (candidate > 0 && (x - problem.start_W).norm() + (x - problem.goal_W).norm() >= best_length) {
+        ++out.rejected;
+        continue;
+      }
       // Alg. 2's test towards this tree's target, lazily: U >= U_att, so a sample whose attractive
       // term alone is not below U(X_new) is rejected without an obstacle query.
       if (a->failures < cfg.max_rejections) {

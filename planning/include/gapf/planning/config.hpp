@@ -91,7 +91,7 @@ struct ConnectConfig {
   bool clearance_retry = false;
   double min_step = 0.2;        // [m] no retry is shorter than this
   int max_rejections = 20;      // as RrtConfig: consecutive failures before samples skip the test
-  int candidates = 3;           // global paths compared after shortcutting
+  int candidates = 2;           // global paths compared after shortcutting (issue 12: 2, with the informed bound)
   // The candidates after the first share a budget of this many times the iterations (samples)
   // the first took; one that runs out ends the search with the best so far. Bounds the extra
   // cost in worlds where connecting is hard (voxel mazes), by counts, so runs stay deterministic.
