@@ -2,7 +2,6 @@
 #include "gapf/planning/planners.hpp"
 #include "potential_connect.hpp"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -10,9 +9,6 @@
 
 namespace gapf::planning {
 namespace {
-
-// Guide points per block of the local stage's progress scan.
-constexpr size_t kBlock = 16;
 
 // The global path resampled at <= spacing, so that sub-goals are dense along it.
 std::vector<Vec3> resample(const std::vector<Waypoint>& path, double spacing) {
@@ -90,23 +86,6 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
   // Stage 2: IAPF with sub-goals from the global path (Alg. 3).
   const std::vector<Vec3> guide = resample(global.path, cfg_.subgoal_spacing);
   const int last = static_cast<int>(guide.size()) - 1;
-  const double spacing2 = cfg_.subgoal_spacing * cfg_.subgoal_spacing;
-  // Blocks of kBlock consecutive guide points: their centroid and the distance from it beyond which
-  // no point of the block is within subgoal_spacing (max point distance + spacing, padded).
-  struct Block {
-    Vec3 centre;
-    double reach;
-  };
-  std::vector<Block> blocks((guide.size() + kBlock - 1) / kBlock);
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const size_t end = std::min(guide.size(), (b + 1) * kBlock);
-    Vec3 c = Vec3::Zero();
-    for (size_t j = b * kBlock; j < end; ++j) c += guide[j];
-    c /= static_cast<double>(end - b * kBlock);
-    double r = 0.0;
-    for (size_t j = b * kBlock; j < end; ++j) r = std::max(r, (guide[j] - c).norm());
-    blocks[b] = {c, (r + cfg_.subgoal_spacing) * (1.0 + 1e-9) + 1e-9};
-  }
   detail::ApfStepper walker(world, cfg_.iapf, radius, problem.start_W);
   int progress = 0;       // furthest guide index reached so far
   int subgoal = -1;       // active sub-goal index, -1 = heading for the final goal
@@ -155,18 +134,10 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
       break;
     }
     const Vec3 x = walker.position();
-    // The furthest guide point within subgoal_spacing. This scan runs over the rest of the guide
-    // at every step, so whole blocks of it are skipped when their bounding sphere is beyond the
-    // spacing (padded: rounding never skips a point that counts); the rest compares squared distances.
-    for (int j = progress + 1; j <= last;) {
-      const size_t b = static_cast<size_t>(j) / kBlock;
-      if (j % static_cast<int>(kBlock) == 0 && (blocks[b].centre - x).norm() > blocks[b].reach) {
-        j += static_cast<int>(kBlock);
-        continue;
-      }
+    // Squared distances: this scan runs over the whole guide at every step.
+    const double spacing2 = cfg_.subgoal_spacing * cfg_.subgoal_spacing;
+    for (int j = progress + 1; j <= last; ++j)
       if ((guide[static_cast<size_t>(j)] - x).squaredNorm() <= spacing2) progress = j;
-      ++j;
-    }
 
     if (subgoal >= 0) {
       // Ours: restore the final goal once it is in line of sight. Restoring it right after the
