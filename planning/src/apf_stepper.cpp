@@ -1,5 +1,8 @@
 #include "apf_stepper.hpp"
 
+#include "gapf/planning/primitive_world.hpp"
+#include "potential_near.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -12,7 +15,11 @@ double angleBetween(const Vec3& a, const Vec3& b) {
 }
 
 ApfStepper::ApfStepper(const World& world, const ApfConfig& cfg, double safety_radius, const Vec3& start)
-    : world_(world), cfg_(cfg), radius_(safety_radius) {
+    : world_(world), cfg_(cfg), radius_(safety_radius),
+      // Only PrimitiveWorld's near set is exact (every obstacle within range, exact surface
+      // distances); the voxel world's comes from a bounded distance transform.
+      exact_near_set_(dynamic_cast<const PrimitiveWorld*>(&world) != nullptr),
+      primitive_(dynamic_cast<const PrimitiveWorld*>(&world)) {
   path_.push_back({start, Stage::Start});
   target_distance_.push_back(std::numeric_limits<double>::infinity());
 }
@@ -35,6 +42,30 @@ Vec3 ApfStepper::directionWeighted(const Vec3& force_dir, double target_distance
   return blended.normalized();
 }
 
+namespace {
+// [m] a superset query reaches this much further and serves every step within this of its centre
+// (5 steps of 0.2 m): one BVH traversal instead of five, the same near sets.
+constexpr double kNearReuse = 1.0;
+}  // namespace
+
+void ApfStepper::nearSet(const Vec3& x) {
+  const double range = world_.maxThreatDistance() + radius_;
+  if (!((x - near_centre_).norm() <= kNearReuse)) {
+    // 1e-6 beyond the triangle inequality's bound, so rounding never drops an obstacle at the edge.
+    primitive_->nearObstacles(x, range + kNearReuse + 1e-6, scratch_);
+    near_superset_.clear();
+    for (const NearObstacle& o : scratch_) near_superset_.push_back(o.index);
+    near_centre_ = x;
+  }
+  // Exactly what nearObstacles(x, range) lists: the same exact distances, in index order.
+  scratch_.clear();
+  const auto& obstacles = primitive_->obstacles();
+  for (const int i : near_superset_) {
+    const SurfaceDistance sd = surfaceDistance(obstacles[static_cast<size_t>(i)], x);
+    if (sd.distance <= range) scratch_.push_back({i, sd.distance, sd.direction, obstacles[static_cast<size_t>(i)].cls, primitive_->threatDistanceOf(i)});
+  }
+}
+
 StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
   const Vec3 x = position();
   const double d_goal = (goal - x).norm();
@@ -43,26 +74,42 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
     target_distance_.push_back(0.0);
     return StepOutcome::ReachedGoal;
   }
-  const ForceField field = totalForce(world_, x, goal, radius_, cfg_.potential, scratch_);
+  ForceField field;
+  if (primitive_) {
+    nearSet(x);
+    field = forceFromNear(x, goal, radius_, cfg_.potential, scratch_);
+  } else {
+    field = totalForce(world_, x, goal, radius_, cfg_.potential, scratch_);
+  }
   const Vec3 force = field.total();
   const double magnitude = force.norm();
   if (!(magnitude > cfg_.min_force)) return StepOutcome::ZeroForce;
   const Vec3 force_dir = force / magnitude;
 
-  bool corrected = false;
+  // The force's near set bounds the clearance around x: no obstacle is nearer than the nearest
+  // listed one, nor than the query range. A step shorter than that margin is free without a
+  // segment query (1-Lipschitz distance); otherwise the exact check decides, so answers are the same.
+  double near_clearance = world_.maxThreatDistance() + radius_;
+  for (const NearObstacle& o : scratch_) near_clearance = std::min(near_clearance, o.distance);
   const Aabb box = world_.bounds();
+  auto safeStep = [&](const Vec3& to) {
+    if (exact_near_set_ && near_clearance - (to - x).norm() > radius_ + 1e-9 && box.contains(x) && box.contains(to))
+      return true;
+    return safe(x, to);
+  };
+  bool corrected = false;
   // Ours: a step that would leave the bounds is clamped onto them (the bounds are no obstacle, but
   // nothing outside them is free).
   auto advance = [&](const Vec3& d) { return Vec3((x + cfg_.step * d).cwiseMax(box.min).cwiseMin(box.max)); };
   Vec3 dir = directionWeighted(force_dir, d_goal, corrected);
   Vec3 next = advance(dir);
-  if (!safe(x, next)) {
+  if (!safeStep(next)) {
     // A weighted step that would breach the safety radius is replaced by the plain force step.
     corrected = false;
     dir = force_dir;
     next = advance(dir);
   }
-  if (!safe(x, next)) {
+  if (!safeStep(next)) {
     // Ours: slide along the nearest surface (drop the component into it) before giving up, so a
     // fixed step length cannot carry the UAV through the safety radius.
     world_.nearObstacles(x, cfg_.step + radius_ + 1.0, scratch_);
@@ -111,9 +158,14 @@ bool ApfStepper::stalled() const {
   const double moved = (path_[n].p_W - path_[n - window].p_W).norm();
   if (moved < expected) return true;
   // Closest approach to the target before the window vs. within it.
-  const auto begin = target_distance_.begin() + static_cast<std::ptrdiff_t>(window_start_);
-  const auto split = target_distance_.begin() + static_cast<std::ptrdiff_t>(n - window + 1);
-  const double before = *std::min_element(begin, split);
+  const size_t split_index = n - window + 1;
+  const auto split = target_distance_.begin() + static_cast<std::ptrdiff_t>(split_index);
+  if (before_start_ != window_start_ || before_end_ > split_index) {
+    before_start_ = before_end_ = window_start_;
+    before_min_ = std::numeric_limits<double>::infinity();
+  }
+  for (; before_end_ < split_index; ++before_end_) before_min_ = std::min(before_min_, target_distance_[before_end_]);
+  const double before = before_min_;
   const double within = *std::min_element(split, target_distance_.end());
   return std::isfinite(before) && before - within < expected;
 }

@@ -3,6 +3,7 @@
 #include "gapf/planning/config.hpp"
 #include "gapf/planning/planner.hpp"
 #include "gapf/planning/potential.hpp"
+#include "gapf/planning/primitive_world.hpp"
 
 #include <limits>
 #include <vector>
@@ -32,6 +33,7 @@ class ApfStepper {
   // Forget the stall history (after switching goals).
   void resetStallWindow() {
     window_start_ = path_.size() - 1;
+    before_start_ = static_cast<size_t>(-1);
     target_distance_.assign(path_.size(), std::numeric_limits<double>::infinity());
   }
 
@@ -48,11 +50,23 @@ class ApfStepper {
   const World& world_;
   ApfConfig cfg_;
   double radius_;
+  bool exact_near_set_;  // nearObstacles lists every obstacle in range (a step inside it needs no check)
   std::vector<Waypoint> path_;
   Vec3 prev_dir_ = Vec3::Zero();
   std::vector<NearObstacle> scratch_;
+  // PrimitiveWorld only: the obstacles within query range + kNearReuse of near_centre_, a superset
+  // of every near set within kNearReuse of it (triangle inequality), so steps there need no BVH query.
+  const PrimitiveWorld* primitive_ = nullptr;
+  std::vector<int> near_superset_;
+  Vec3 near_centre_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  void nearSet(const Vec3& x);
   std::uint64_t corrections_ = 0;
   size_t window_start_ = 0;
+  // stalled()'s closest approach before the window, kept up to date instead of rescanned at every
+  // step: the minimum of target_distance_[before_start_, before_end_).
+  mutable size_t before_start_ = static_cast<size_t>(-1);
+  mutable size_t before_end_ = 0;
+  mutable double before_min_ = 0.0;
   // Distance to the step's target after each path point (infinity before the window start).
   std::vector<double> target_distance_;
 };

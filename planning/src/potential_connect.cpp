@@ -67,8 +67,18 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
     return out;
   }
 
+  // The last evaluation, kept: a sample within `range` of its tree becomes the new node itself,
+  // whose U(X_new) Alg. 2 needs next, so the same Eq. 5 sum is not done twice.
+  struct {
+    Vec3 p = Vec3::Constant(std::numeric_limits<double>::quiet_NaN()), target = Vec3::Zero();
+    double u = 0.0;
+  } memo;
   auto potential = [&](const Vec3& p, const Vec3& target) {
-    return totalPotential(world, p, target, radius, cfg.potential, scratch);
+    if (p == memo.p && target == memo.target) return memo.u;
+    memo.p = p;
+    memo.target = target;
+    memo.u = totalPotential(world, p, target, radius, cfg.potential, scratch);
+    return memo.u;
   };
   // One step of `tree` towards x: up to `range`, else (when `adaptive`) within the clearance
   // sphere of the near node. Segments are always checked exactly.
@@ -85,7 +95,8 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       return Extend::Reached;
     }
     double step = std::min(d, range);
-    Vec3 x_new = x_near + delta * (step / d);
+    // Reaching x: the node is x itself (x_near + delta need not round back to it).
+    Vec3 x_new = step == d ? x : Vec3(x_near + delta * (step / d));
     if (!world.isSegmentFree(x_near, x_new, radius)) {
       if (!adaptive) return Extend::Trapped;
       // Blocked: retry within the clearance sphere of the near node (surface distance minus the
@@ -151,6 +162,14 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       }
       Vec3 x;
       for (int i = 0; i < 3; ++i) x[i] = rng.uniform(box.min[i], box.max[i]);
+      // After a first route: a sample outside the prolate spheroid with foci start and goal and
+      // transverse diameter best_length cannot lie on a shorter route (informed sampling's bound,
+      // Gammell et al.), so it is rejected before any obstacle query or tree search. Both roots
+      // are foci and the spheroid is convex, so the candidate's trees stay inside it.
+      if (candidate > 0 && (x - problem.start_W).norm() + (x - problem.goal_W).norm() >= best_length) {
+        ++out.rejected;
+        continue;
+      }
       // Alg. 2's test towards this tree's target, lazily: U >= U_att, so a sample whose attractive
       // term alone is not below U(X_new) is rejected without an obstacle query.
       if (a->failures < cfg.max_rejections) {
