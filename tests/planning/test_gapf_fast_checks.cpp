@@ -2,7 +2,7 @@
 // and boxes (and the last-blocker hint) against dense sampling of the brute-force distance, the
 // linear scan of small trees against the k-d tree, and the clearance a post-processed plan reports
 // (the raw path's is skipped) against the clearance of the path it returns.
-#include "../../planning/src/nearest_index.hpp"
+#include "gapf/planning/nearest_index.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/scenario.hpp"
 #include "gapf/planning/planners.hpp"
