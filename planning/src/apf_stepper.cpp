@@ -134,9 +134,14 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
 void ApfStepper::walkStraight(const Vec3& target, Stage stage) {
   const Vec3 from = position();
   const double length = (target - from).norm();
-  // Capped like the guide's resampling: a huge straight flight must not overflow the int.
+  // The points only subdivide a free straight segment, so fewer of them give the same polyline.
+  // Capped like the guide's resampling (a huge flight must not overflow the int), and so that the
+  // whole path stays under kMaxPathPoints: the fallback along a guide across a 1e11 m box must
+  // not exhaust memory (it did, at 13 GB, before this cap).
+  constexpr double kMaxPathPoints = 1e6;
+  const double room = std::max(1.0, kMaxPathPoints - static_cast<double>(path_.size()));
   const double count = std::ceil(length / cfg_.step);
-  const int n = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
+  const int n = static_cast<int>(std::clamp(count, 1.0, std::min(1e5, room)));
   for (int k = 1; k <= n; ++k) path_.push_back({from + (target - from) * (double(k) / n), stage});
   target_distance_.resize(path_.size(), std::numeric_limits<double>::infinity());
   prev_dir_ = Vec3::Zero();

@@ -10,10 +10,8 @@
 #include <chrono>
 
 using namespace gapf;
+using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
-using gapf::Aabb;  // common types (gapf/common/obstacle.hpp)
-using gapf::Obstacle;
-using gapf::Shape;
 
 namespace {
 

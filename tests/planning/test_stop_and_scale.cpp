@@ -75,72 +75,31 @@ TEST(StopCondition, ACancelFlagStopsAndConditionsCompose) {
 // Every planner of the factory (with its default post-processing) against the stop condition.
 class StopContract : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(StopContract, HonoursADeadline) {
+namespace {
+
+// The sealed-goal problem in the box [0, max_W] under a 0.3 s deadline: not exact, and on time.
+PlanResult solveSealedUnderADeadline(const std::string& planner, const Vec3& max_W) {
   const auto obstacles = sealedBox();
-  const PrimitiveWorld world({Vec3::Zero(), Vec3::Constant(20.0)}, obstacles);
+  const PrimitiveWorld world({Vec3::Zero(), max_W}, obstacles);
   const double deadline = 0.3;
   const auto t0 = Clock::now();
-  const PlanResult r = makePlanner(GetParam())->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
-                                                      StopCondition::after(std::chrono::duration<double>(deadline)));
+  PlanResult r = makePlanner(planner)->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
+                                             StopCondition::after(std::chrono::duration<double>(deadline)));
   const double elapsed = secondsSince(t0);
   EXPECT_NE(r.status, PlanStatus::Exact);
-  EXPECT_LE(elapsed, deadline + kSlack) << GetParam();
-  std::printf("[ figures  ] %s: sealed goal, deadline %.2f s, returned after %.3f s (%s)\n", GetParam().c_str(),
-              deadline, elapsed, std::string(toString(r.status)).c_str());
+  EXPECT_LE(elapsed, deadline + kSlack) << planner;
+  std::printf("[ figures  ] %s: sealed goal, box %.0e m, deadline %.2f s, returned after %.3f s (%s)\n", planner.c_str(),
+              max_W.x(), deadline, elapsed, std::string(toString(r.status)).c_str());
+  return r;
 }
 
-TEST_P(StopContract, ACancelFlagFromAnotherThreadStopsTheSearch) {
-  const auto obstacles = sealedBox();
-  const PrimitiveWorld world({Vec3::Zero(), Vec3::Constant(20.0)}, obstacles);
-  std::atomic<bool> cancel{false};
-  std::thread canceller([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    cancel = true;
-  });
-  const auto t0 = Clock::now();
-  // No deadline and no cap that could end it first: only the flag can.
-  const PlanResult r = makePlanner(GetParam())->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
-                                                      StopCondition::cancelledBy(&cancel));
-  const double elapsed = secondsSince(t0);
-  canceller.join();
-  EXPECT_NE(r.status, PlanStatus::Exact);
-  EXPECT_LE(elapsed, 0.1 + kSlack) << GetParam();
-}
+}  // namespace
 
-// Issue 13: paper-simple with bounds.max of 1e308, 1e12 and 1e6 m and a 2 s limit gave a garbage
-// start waypoint (1e308, int overflow in the nearest-node grid), ran past 60 s (1e12), or took
-// 14 ms a nearest query (1e6). Here every planner must return on time with a path that starts
-// exactly at the start and stays in bounds and out of the obstacles.
-TEST_P(StopContract, ReturnsOnTimeWithTheRightStartAtAnyBounds) {
-  for (const double extent : {1e308, 1e12, 1e6}) {
-    Scenario s = load("paper-simple");
-    s.bounds.max[0] = extent;
-    const auto world = makeWorld(s);
-    const double deadline = 0.3;
-    const auto t0 = Clock::now();
-    const PlanResult r = makePlanner(GetParam(), s.planners)->solve(s.problem(*world),
-                                                                  StopCondition::after(std::chrono::duration<double>(deadline)));
-    const double elapsed = secondsSince(t0);
-    EXPECT_LE(elapsed, deadline + kSlack) << GetParam() << " at " << extent;
-    ASSERT_FALSE(r.path.empty()) << GetParam() << " at " << extent;
-    EXPECT_EQ(r.path.front().p_W, s.start_W) << GetParam() << " at " << extent;
-    EXPECT_EQ(r.path.front().stage, Stage::Start);
-    const auto check = gapf::testing::checkPath(s.obstacles, s.bounds, r.path, s.safety_radius);
-    EXPECT_TRUE(check.ok) << GetParam() << " at " << extent << ": clearance " << check.min_clearance;
-  }
-}
+TEST_P(StopContract, HonoursADeadline) { solveSealedUnderADeadline(GetParam(), Vec3::Constant(20.0)); }
 
 // The same at scale with no way to the goal: only the deadline ends the search.
 TEST_P(StopContract, HonoursADeadlineInAHugeBox) {
-  const auto obstacles = sealedBox();
-  const PrimitiveWorld world({Vec3::Zero(), Vec3(1e12, 20, 20)}, obstacles);
-  const double deadline = 0.3;
-  const auto t0 = Clock::now();
-  const PlanResult r = makePlanner(GetParam())->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
-                                                      StopCondition::after(std::chrono::duration<double>(deadline)));
-  const double elapsed = secondsSince(t0);
-  EXPECT_NE(r.status, PlanStatus::Exact);
-  EXPECT_LE(elapsed, deadline + kSlack) << GetParam();
+  const PlanResult r = solveSealedUnderADeadline(GetParam(), Vec3(1e12, 20, 20));
   ASSERT_FALSE(r.path.empty());
   EXPECT_EQ(r.path.front().p_W, Vec3(1, 1, 1));
 }

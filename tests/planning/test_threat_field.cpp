@@ -10,10 +10,8 @@
 
 namespace {
 
+using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
-using gapf::Aabb;  // common types (gapf/common/obstacle.hpp)
-using gapf::Obstacle;
-using gapf::Shape;
 using gapf::Vec3;
 
 // Two unit cubes on the x axis, 5 m apart: the query point sees the first at 1.5 m, the second
