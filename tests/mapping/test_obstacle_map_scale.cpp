@@ -84,7 +84,10 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
   for (int i = 0; i < 1000; ++i) {
     Vec3 p;
     if (i % 2 == 0) {
-      p = Vec3(uniform(rng, 0, 1000), uniform(rng, 0, 1000), uniform(rng, 0, 120));
+      const double z = uniform(rng, 0, 120);  // named draws, z first (GCC's order; see scatter_world.cpp)
+      const double y = uniform(rng, 0, 1000);
+      const double x = uniform(rng, 0, 1000);
+      p = Vec3(x, y, z);
     } else {
       const gapf::Aabb ob = obstacles[rng() % obstacles.size()].bounds().inflated(3.0);
       for (int a = 0; a < 3; ++a) p[a] = std::clamp(uniform(rng, ob.min[a], ob.max[a]), box.min[a], box.max[a]);

@@ -61,13 +61,19 @@ BenchScenario makeRandomScenario(std::size_t n, std::uint64_t seed, double fill)
       o.shape = Shape::Sphere;
       o.cls = ObstacleClass::Tree;
       o.radius = std::max(0.05, std::cbrt(volume_each / (4.0 / 3.0 * M_PI)) - safety);
-      o.p_W = Vec3(uniform(0, extent.x()), uniform(0, extent.y()), uniform(0, extent.z())) + bounds.min;
+      // Named draws, z first: argument evaluation order is unspecified (GCC drew z, y, x).
+      const double z = uniform(0, extent.z());
+      const double y = uniform(0, extent.y());
+      const double x = uniform(0, extent.x());
+      o.p_W = Vec3(x, y, z) + bounds.min;
     } else {
       o.shape = Shape::Column;
       o.cls = column_classes[rng() % 3];
       o.height = uniform(0.3, 1.0) * extent.z();
       o.radius = std::max(0.05, std::sqrt(volume_each / (M_PI * o.height)) - safety);
-      o.p_W = Vec3(uniform(0, extent.x()), uniform(0, extent.y()), 0.0) + Vec3(bounds.min.x(), bounds.min.y(), bounds.min.z());
+      const double y = uniform(0, extent.y());  // named draws, y first (GCC's order)
+      const double x = uniform(0, extent.x());
+      o.p_W = Vec3(x, y, 0.0) + Vec3(bounds.min.x(), bounds.min.y(), bounds.min.z());
     }
     // Start and goal stay free with room to move off them.
     if (gapf::surfaceDistance(o, start).distance < safety + 1.0 || gapf::surfaceDistance(o, goal).distance < safety + 1.0) continue;

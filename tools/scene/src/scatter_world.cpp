@@ -40,7 +40,13 @@ std::vector<gapf::Obstacle> scatterWorld(int count, double size, std::uint64_t s
       default:
         o.shape = gapf::Shape::Box;
         o.cls = ObstacleClass::Building;
-        o.half_extents = Vec3(uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 10.0), uniform(rng, 3.0, 12.0));
+        // Named draws, z first: function arguments have no evaluation order, so the former
+        // Vec3(uniform(..), uniform(..), uniform(..)) drew differently under GCC and clang. GCC
+        // drew z, y, x, so this keeps its worlds (and the figures quoted from them).
+        const double hz = uniform(rng, 3.0, 12.0);
+        const double hy = uniform(rng, 3.0, 10.0);
+        const double hx = uniform(rng, 3.0, 10.0);
+        o.half_extents = Vec3(hx, hy, hz);
         o.p_W = Vec3(x, y, o.half_extents.z());
     }
     out.push_back(o);
