@@ -31,9 +31,7 @@ int runPlan(const PlanOptions& opt) {
   planning::Scenario scenario = planning::loadScenario(opt.scenario);
   if (!opt.planner.empty()) scenario.planner = opt.planner;
   if (planning::findPlanner(scenario.planner) == nullptr) {
-    std::string known;
-    for (const auto& n : planning::plannerNames()) known += (known.empty() ? "" : ", ") + n;
-    throw InputError("unknown planner '" + scenario.planner + "' (known: " + known + ")",
+    throw InputError(planning::unknownPlannerMessage(scenario.planner),
                      {opt.planner.empty() ? opt.scenario : std::string("--planner"), 0, opt.planner.empty() ? "planner" : ""});
   }
   if (opt.seed) scenario.seed = *opt.seed;

@@ -41,6 +41,12 @@ std::vector<std::string> plannerNames() {
   return names;
 }
 
+std::string unknownPlannerMessage(const std::string& name) {
+  std::string known;
+  for (const auto& n : plannerNames()) known += (known.empty() ? "" : ", ") + n;
+  return "unknown planner '" + name + "' (known: " + known + ")";
+}
+
 const PathProcessingConfig& pathProcessingFor(const std::string& planner, const PathProcessingConfigs& c) {
   const PlannerEntry* e = findPlanner(planner);
   if (e == nullptr) throw std::invalid_argument("no path-processing settings for planner '" + planner + "'");
@@ -53,11 +59,7 @@ PathProcessingConfig& pathProcessingFor(const std::string& planner, PathProcessi
 
 std::unique_ptr<Planner> makePlanner(const std::string& name, const PlannerConfigs& configs) {
   const PlannerEntry* entry = findPlanner(name);
-  if (entry == nullptr) {
-    std::string known;
-    for (const auto& n : plannerNames()) known += (known.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown planner '" + name + "' (known: " + known + ")");
-  }
+  if (entry == nullptr) throw std::invalid_argument(unknownPlannerMessage(name));
   auto planner = entry->make(configs);
   // Post-processing wraps the planner (path_processing.hpp), so no planner's own code changes.
   const PathProcessingConfig& post = configs.post.*entry->post;

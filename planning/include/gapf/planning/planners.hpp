@@ -69,6 +69,8 @@ const PlannerEntry* findPlanner(const std::string& name);
 // default has both. Throws std::invalid_argument for an unknown name, listing the known ones.
 std::unique_ptr<Planner> makePlanner(const std::string& name, const PlannerConfigs& configs = {});
 std::vector<std::string> plannerNames();
+// "unknown planner '<name>' (known: apf, iapf, ...)": makePlanner's message, and the CLI's.
+std::string unknownPlannerMessage(const std::string& name);
 
 namespace detail {
 // Shared by every planner: checks the problem (throws std::invalid_argument for misuse such as
