@@ -54,12 +54,14 @@ void visitParams(ParamVisitor& v, ConnectConfig& c) {
   v("short_step", c.short_step, Range{0.0, std::numeric_limits<double>::infinity(), false, "0: off"},
     "[m] a blocked extension is also retried this long (0 = off)");
   v("clearance_retry", c.clearance_retry, "retry a blocked extension within the near node's clearance sphere");
-  v("max_rejections", c.max_rejections, kNonNegative, "as rrt: consecutive failures before samples skip the potential test");
+  v("max_rejections", c.max_rejections, kNonNegative, "consecutive failures before samples skip the potential test (rrt: 20)");
   v("candidates", c.candidates, kAtLeastOne, "global paths compared after shortcutting");
   v("extra_iterations_factor", c.extra_iterations_factor, kNonNegative,
     "the candidates after the first share this many times the first one's iterations");
   v("extra_candidates_max_iterations", c.extra_candidates_max_iterations, kNonNegative,
     "extra candidates only when the first took at most this many iterations (0 = no limit)");
+  v("good_enough_ratio", c.good_enough_ratio, Range{1.0, std::numeric_limits<double>::infinity(), false, "1: always search"},
+    "no extra candidate once the best is within this ratio of the straight-line distance");
   v("max_nodes", c.max_nodes, kNonNegative, "per tree");
   visitParams(v, c.potential);
 }

@@ -218,6 +218,8 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
         const double extra = cfg.extra_iterations_factor * static_cast<double>(iteration + 1 - first_iteration);
         extra_end = extra >= 1e18 ? extra_end : iteration + 1 + static_cast<std::uint64_t>(extra);
       }
+      // Satisficing: a path this close to the straight line leaves too little to gain.
+      if (length <= cfg.good_enough_ratio * (problem.goal_W - problem.start_W).norm()) out_of_extra = true;
       if (length < best_length) {
         best_length = length;
         out.path = std::move(cut);

@@ -13,6 +13,15 @@ constexpr int kLeafSize = 4;
 // Sphere tracing along a segment stops refining below this step: a collision thinner than this
 // could be missed, which is far below any map's accuracy.
 constexpr double kMinTraceStep = 1e-4;
+// The near grid answers queries up to the largest threat distance plus this: the potential's
+// range (threat distance + safety radius) and the walker's superset (one more metre), for safety
+// radii up to 1 m.
+constexpr double kNearGridPad = 2.0;
+// Its size limits: cells, listed entries (4 bytes each), and the longest list a query walks
+// before the BVH is the cheaper way (dense worlds; there the grid only answers sparse cells).
+constexpr double kNearGridMaxCells = 65536.0;
+constexpr std::size_t kNearGridMaxEntries = std::size_t{1} << 20;
+constexpr int kNearGridCrowded = 48;
 
 double squaredDistanceToBox(const Aabb& box, const Vec3& p) {
   const Vec3 d = (box.min - p).cwiseMax(p - box.max).cwiseMax(0.0);
@@ -148,6 +157,75 @@ PrimitiveWorld::PrimitiveWorld(const Aabb& bounds, std::vector<Obstacle> obstacl
   }
   leaf_boxes_.reserve(order_.size());
   for (int i : order_) leaf_boxes_.push_back(obstacles_[static_cast<size_t>(i)].bounds());
+  boxes_.reserve(obstacles_.size());
+  for (const Obstacle& o : obstacles_) boxes_.push_back(o.bounds());
+  buildNearGrid();
+}
+
+void PrimitiveWorld::buildNearGrid() {
+  if (obstacles_.empty()) return;
+  const double range = max_rho_ + kNearGridPad;
+  const Vec3 extent = bounds_.max - bounds_.min;
+  // Cells of half the range where that fits the cell budget, else as many as it allows.
+  const double fit = std::cbrt(extent.prod() / kNearGridMaxCells);
+  double cell = std::max(0.5 * range, fit);
+  if (!std::isfinite(cell) || !(cell > 0.0)) return;
+  Eigen::Vector3i n;
+  // Flat boxes (a kilometre square, tens of metres high) round up past the budget: coarser cells.
+  for (int attempt = 0;; ++attempt, cell *= 1.25) {
+    if (attempt == 64) return;
+    for (int i = 0; i < 3; ++i) n[i] = static_cast<int>(std::clamp(std::ceil(extent[i] / cell), 1.0, 2.0 * kNearGridMaxCells));
+    if (static_cast<double>(n.x()) * n.y() * n.z() <= 2.0 * kNearGridMaxCells) break;
+  }
+  // The same floor-and-clamp for listing and for queries, so a point inside an obstacle's grown
+  // box always lands in a cell that lists it.
+  auto lohi = [&](const Aabb& grown, Eigen::Vector3i& lo, Eigen::Vector3i& hi) {
+    for (int i = 0; i < 3; ++i) {
+      const double a = std::floor((grown.min[i] - bounds_.min[i]) / cell);
+      const double b = std::floor((grown.max[i] - bounds_.min[i]) / cell);
+      lo[i] = static_cast<int>(std::clamp(a, 0.0, double(n[i] - 1)));
+      hi[i] = static_cast<int>(std::clamp(b, 0.0, double(n[i] - 1)));
+    }
+  };
+  const std::size_t total = static_cast<std::size_t>(n.x()) * static_cast<std::size_t>(n.y()) * static_cast<std::size_t>(n.z());
+  std::vector<std::uint32_t> count(total + 1, 0);
+  std::size_t entries = 0;
+  Eigen::Vector3i lo, hi;
+  auto cellId = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * n.y() + y) * n.x() + x; };
+  for (const Aabb& box : boxes_) {
+    lohi(box.inflated(range), lo, hi);
+    entries += static_cast<std::size_t>(hi.x() - lo.x() + 1) * (hi.y() - lo.y() + 1) * (hi.z() - lo.z() + 1);
+    if (entries > kNearGridMaxEntries) return;  // too dense for the memory budget: BVH only
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) ++count[cellId(x, y, z) + 1];
+  }
+  for (std::size_t c = 0; c < total; ++c) count[c + 1] += count[c];
+  cell_obstacles_.assign(entries, -1);
+  std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
+  for (size_t i = 0; i < boxes_.size(); ++i) {  // ascending index: every list comes out sorted
+    lohi(boxes_[i].inflated(range), lo, hi);
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) cell_obstacles_[fill[cellId(x, y, z)]++] = static_cast<int>(i);
+  }
+  cell_begin_ = std::move(count);
+  cell_ = cell;
+  cells_ = n;
+  near_grid_range_ = range;
+}
+
+const int* PrimitiveWorld::nearCell(const Vec3& p, int& count) const {
+  if (cells_.x() == 0 || !bounds_.contains(p)) return nullptr;
+  std::size_t id = 0;
+  for (int i = 2; i >= 0; --i) {
+    const double c = std::clamp(std::floor((p[i] - bounds_.min[i]) / cell_), 0.0, double(cells_[i] - 1));
+    id = id * static_cast<std::size_t>(cells_[i]) + static_cast<std::size_t>(c);
+  }
+  const std::uint32_t begin = cell_begin_[id], end = cell_begin_[id + 1];
+  count = static_cast<int>(end - begin);
+  if (count > kNearGridCrowded) return nullptr;
+  return cell_obstacles_.data() + begin;
 }
 
 int PrimitiveWorld::build(int begin, int end) {
@@ -183,6 +261,18 @@ void PrimitiveWorld::nearObstacles(const Vec3& p_W, double range, std::vector<Ne
   out.clear();
   if (nodes_.empty()) return;
   const double range2 = range * range;
+  int listed = 0;
+  const int* cell = range <= near_grid_range_ ? nearCell(p_W, listed) : nullptr;
+  if (cell) {
+    // The cell lists every candidate, in index order: the same tests as the BVH's leaves below.
+    for (int k = 0; k < listed; ++k) {
+      const int i = cell[k];
+      if (squaredDistanceToBox(boxes_[static_cast<size_t>(i)], p_W) > range2) continue;
+      const SurfaceDistance sd = surfaceDistance(obstacles_[static_cast<size_t>(i)], p_W);
+      if (sd.distance <= range) out.push_back({i, sd.distance, sd.direction, obstacles_[i].cls, rho_[i]});
+    }
+    return;
+  }
   int stack[64];
   int top = 0;
   stack[top++] = 0;

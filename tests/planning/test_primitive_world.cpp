@@ -74,6 +74,41 @@ TEST(PrimitiveWorld, NearObstaclesEqualsBruteForceOn1000Obstacles) {
   }
 }
 
+// Short-range queries go through the near grid (cells listing the obstacles near them); it must
+// answer exactly what a scan of every obstacle answers, in sparse, crowded and flat kilometre
+// worlds, at cell boundaries and on the bounds' faces.
+TEST(PrimitiveWorld, NearGridAnswersEqualAFullScan) {
+  struct Case { int n; Aabb bounds; double size; };
+  const Case cases[] = {
+      {26, {Vec3::Zero(), Vec3::Constant(30.0)}, 30.0},
+      {3000, {Vec3::Zero(), Vec3::Constant(60.0)}, 60.0},  // crowded cells fall back to the BVH
+      {400, {Vec3::Zero(), Vec3(2000.0, 2000.0, 40.0)}, 2000.0},  // flat: coarser cells
+  };
+  for (const Case& c : cases) {
+    const auto obstacles = randomObstacles(c.n, c.size, 7);
+    const PrimitiveWorld world(c.bounds, obstacles);
+    const double range = world.maxThreatDistance() + 0.3;
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<NearObstacle> near;
+    for (int q = 0; q < 3000; ++q) {
+      Vec3 p = c.bounds.min + Vec3(u(rng), u(rng), u(rng)).cwiseProduct(c.bounds.max - c.bounds.min);
+      if (q % 10 == 0) p = p.array().round();        // on cell and grid boundaries
+      if (q % 17 == 0) p.x() = c.bounds.max.x();       // on a face of the bounds
+      const double r = q % 3 == 0 ? range + 1.0 : range * u(rng);
+      world.nearObstacles(p, r, near);
+      std::vector<int> expected, got;
+      for (int i = 0; i < c.n; ++i)
+        if (surfaceDistance(obstacles[static_cast<size_t>(i)], p).distance <= r) expected.push_back(i);
+      for (const auto& o : near) {
+        got.push_back(o.index);
+        EXPECT_EQ(o.distance, surfaceDistance(obstacles[static_cast<size_t>(o.index)], p).distance);
+      }
+      ASSERT_EQ(got, expected) << c.n << " obstacles, query " << q;
+    }
+  }
+}
+
 TEST(PrimitiveWorld, PointAndSegmentCollisionEqualBruteForce) {
   const auto obstacles = randomObstacles(300, 40.0, 7);
   const PrimitiveWorld world({Vec3::Zero(), Vec3::Constant(40.0)}, obstacles);

@@ -89,7 +89,7 @@ struct ConnectConfig {
   // maze), and on the SPEC worlds it bought 0.75 m of paper-complex mean length for 1.3-1.6x time.
   bool clearance_retry = false;
   double min_step = 0.2;        // [m] no retry is shorter than this
-  int max_rejections = 20;      // as RrtConfig: consecutive failures before samples skip the test
+  int max_rejections = 5;       // consecutive failures before samples skip the test (RrtConfig: 20; measured, planning/README.md)
   int candidates = 2;           // global paths compared after shortcutting (issue 12: 2, with the informed bound)
   // The candidates after the first share a budget of this many times the iterations (samples)
   // the first took; one that runs out ends the search with the best so far. Bounds the extra
@@ -101,6 +101,10 @@ struct ConnectConfig {
   // voxel mazes) the extras would triple the global stage's time for a shorter guide. 0 = no
   // limit. Counts, so runs stay deterministic.
   std::uint64_t extra_candidates_max_iterations = 1000;
+  // Satisficing, as OMPL's cost threshold: no extra candidate is searched once the best one is
+  // within this ratio of the start-goal distance (no route can be shorter than the straight line,
+  // so at most this much is left to gain). 1 = always search.
+  double good_enough_ratio = 1.1;
   std::uint64_t max_nodes = 200000;  // per tree
   PotentialConfig potential{};
 };

@@ -4,6 +4,7 @@
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/planning/world.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace gapf::planning {
@@ -31,6 +32,10 @@ class PrimitiveWorld final : public World {
     int begin = 0, end = 0;     // leaf: range in order_
   };
   int build(int begin, int end);
+  void buildNearGrid();
+  // The obstacles (indices, ascending) that can be within kNearGridRange of a point in `p`'s
+  // cell, or nullptr where the grid does not answer (no grid, outside it, a crowded cell).
+  const int* nearCell(const Vec3& p, int& count) const;
   bool segmentHitsObstacle(const Obstacle& o, const Vec3& a, const Vec3& b, double radius) const;
 
   Aabb bounds_;
@@ -40,6 +45,16 @@ class PrimitiveWorld final : public World {
   std::vector<Node> nodes_;
   std::vector<int> order_;  // obstacle indices, grouped by leaf
   std::vector<Aabb> leaf_boxes_;  // bounds of obstacle order_[k] at k (the segment test's filter)
+  // Short-range near queries (the potential's, at max threat distance + safety radius) through a
+  // uniform grid over the bounds: each cell lists every obstacle whose bounding box, grown by
+  // near_grid_range_, meets the cell, so one lookup replaces the BVH descent. Empty where the grid
+  // would cost too much memory; answers are the BVH's either way (planning/README.md).
+  double near_grid_range_ = 0.0;   // queries up to this range use the grid
+  double cell_ = 0.0;              // [m] cell edge
+  Eigen::Vector3i cells_ = Eigen::Vector3i::Zero();
+  std::vector<std::uint32_t> cell_begin_;  // CSR offsets into cell_obstacles_, one per cell + 1
+  std::vector<int> cell_obstacles_;
+  std::vector<Aabb> boxes_;  // bounds of obstacle i at i
 };
 
 }  // namespace gapf::planning
