@@ -14,12 +14,27 @@ double angleBetween(const Vec3& a, const Vec3& b) {
   return std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0));
 }
 
+namespace {
+constexpr double kPi = 3.141592653589793;
+// cos(angle) for a threshold in [0, pi], where acos is decreasing; NaN (always undecided) otherwise.
+double thresholdCosine(double angle) { return angle >= 0.0 && angle <= kPi ? std::cos(angle) : std::nan(""); }
+}  // namespace
+
+bool angleAbove(double cos_da, double angle, double cos_angle) {
+  // acos is accurate to an ulp or so, and |d acos / dc| >= 1: a cosine 1e-12 from the threshold's
+  // is on the same side as its acos. Only the band between (or a NaN threshold) takes the acos.
+  if (cos_da < cos_angle - 1e-12) return true;
+  if (cos_da > cos_angle + 1e-12) return false;
+  return std::acos(cos_da) > angle;
+}
+
 ApfStepper::ApfStepper(const World& world, const ApfConfig& cfg, double safety_radius, const Vec3& start)
     : world_(world), cfg_(cfg), radius_(safety_radius),
       // Only PrimitiveWorld's near set is exact (every obstacle within range, exact surface
       // distances); the voxel world's comes from a bounded distance transform.
       exact_near_set_(dynamic_cast<const PrimitiveWorld*>(&world) != nullptr),
-      primitive_(dynamic_cast<const PrimitiveWorld*>(&world)) {
+      primitive_(dynamic_cast<const PrimitiveWorld*>(&world)),
+      cos_angle_small_(thresholdCosine(cfg.angle_small)), cos_angle_large_(thresholdCosine(cfg.angle_large)) {
   path_.push_back({start, Stage::Start});
   target_distance_.push_back(std::numeric_limits<double>::infinity());
 }
@@ -29,16 +44,20 @@ Vec3 ApfStepper::directionWeighted(const Vec3& force_dir, double target_distance
   // Ours: near the target the (0.9, 0.1) blend's turning circle (~2 m at L = 0.2 m) would make
   // the walker orbit it, so Eq. 13 is switched off within weighting_off_within.
   if (!cfg_.direction_weighting || prev_dir_.isZero() || target_distance <= cfg_.weighting_off_within) return force_dir;
-  const double da = angleBetween(prev_dir_, force_dir);
+  // The angle da between the headings (angleBetween's), compared with the thresholds through its
+  // cosine: the same decisions without an acos per step (angleAbove).
+  const double na = prev_dir_.norm(), nb = force_dir.norm();
+  const double cos_da = na == 0.0 || nb == 0.0 ? 1.0 : std::clamp(prev_dir_.dot(force_dir) / (na * nb), -1.0, 1.0);
+  const bool above_small = angleAbove(cos_da, cfg_.angle_small, cos_angle_small_);
   double m = cfg_.m_small;  // Eq. 13: (m, m') = (0.5, 0.5) when da <= pi/6
-  if (da > cfg_.angle_large) {
+  if (angleAbove(cos_da, cfg_.angle_large, cos_angle_large_)) {
     m = cfg_.m_large;
-  } else if (da > cfg_.angle_small) {
+  } else if (above_small) {
     m = cfg_.m_medium;
   }
   const Vec3 blended = m * prev_dir_ + (1.0 - m) * force_dir;
   if (blended.norm() < 1e-9) return force_dir;  // exactly opposite headings: keep the force
-  corrected = da > cfg_.angle_small;
+  corrected = above_small;
   return blended.normalized();
 }
 
@@ -54,13 +73,22 @@ void ApfStepper::nearSet(const Vec3& x) {
     // 1e-6 beyond the triangle inequality's bound, so rounding never drops an obstacle at the edge.
     primitive_->nearObstacles(x, range + kNearReuse + 1e-6, scratch_);
     near_superset_.clear();
-    for (const NearObstacle& o : scratch_) near_superset_.push_back(o.index);
+    near_superset_distance_.clear();
+    for (const NearObstacle& o : scratch_) {
+      near_superset_.push_back(o.index);
+      near_superset_distance_.push_back(o.distance);
+    }
     near_centre_ = x;
   }
-  // Exactly what nearObstacles(x, range) lists: the same exact distances, in index order.
+  // Exactly what nearObstacles(x, range) lists: the same exact distances, in index order. The
+  // signed surface distance is 1-Lipschitz, so an obstacle farther than range + |x - centre| from
+  // the centre is out of range at x: skipped without its distance (1e-9 above every rounding).
   scratch_.clear();
   const auto& obstacles = primitive_->obstacles();
-  for (const int i : near_superset_) {
+  const double out_of_range = range + (x - near_centre_).norm() + 1e-9;
+  for (size_t k = 0; k < near_superset_.size(); ++k) {
+    if (near_superset_distance_[k] > out_of_range) continue;
+    const int i = near_superset_[k];
     const SurfaceDistance sd = surfaceDistance(obstacles[static_cast<size_t>(i)], x);
     if (sd.distance <= range) scratch_.push_back({i, sd.distance, sd.direction, obstacles[static_cast<size_t>(i)].cls, primitive_->threatDistanceOf(i)});
   }

@@ -30,11 +30,13 @@ class ApfStepper {
   // Cuts the path back to its first `n` points (dropping a dead end).
   void truncate(size_t n);
 
-  // Forget the stall history (after switching goals).
+  // Forget the stall history (after switching goals). stalled() reads target_distance_ only from
+  // window_start_ on, so only that last entry is reset: O(1), not O(path) at every sub-goal move.
   void resetStallWindow() {
     window_start_ = path_.size() - 1;
     before_start_ = static_cast<size_t>(-1);
-    target_distance_.assign(path_.size(), std::numeric_limits<double>::infinity());
+    target_distance_.resize(path_.size());
+    target_distance_.back() = std::numeric_limits<double>::infinity();
   }
 
   const std::vector<Waypoint>& path() const { return path_; }
@@ -58,8 +60,10 @@ class ApfStepper {
   // of every near set within kNearReuse of it (triangle inequality), so steps there need no BVH query.
   const PrimitiveWorld* primitive_ = nullptr;
   std::vector<int> near_superset_;
+  std::vector<double> near_superset_distance_;  // each one's surface distance from near_centre_
   Vec3 near_centre_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   void nearSet(const Vec3& x);
+  double cos_angle_small_, cos_angle_large_;  // Eq. 13's thresholds as cosines (angleAbove)
   std::uint64_t corrections_ = 0;
   size_t window_start_ = 0;
   // stalled()'s closest approach before the window, kept up to date instead of rescanned at every
@@ -73,5 +77,8 @@ class ApfStepper {
 
 // Angle between two non-zero vectors, in [0, pi].
 double angleBetween(const Vec3& a, const Vec3& b);
+// acos(cos_da) > angle, decided from the cosines where they are clearly apart (cos_angle =
+// cos(angle), or NaN to always take the acos); cos_da in [-1, 1].
+bool angleAbove(double cos_da, double angle, double cos_angle);
 
 }  // namespace gapf::planning::detail

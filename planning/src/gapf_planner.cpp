@@ -2,29 +2,18 @@
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 #include "potential_connect.hpp"
+#include "subgoal_guide.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace gapf::planning {
 namespace {
-
-// The global path resampled at <= spacing, so that sub-goals are dense along it.
-std::vector<Vec3> resample(const std::vector<Waypoint>& path, double spacing) {
-  std::vector<Vec3> out{path.front().p_W};
-  for (size_t i = 1; i < path.size(); ++i) {
-    const Vec3& a = path[i - 1].p_W;
-    const Vec3& b = path[i].p_W;
-    // Capped, so that a huge free segment (a straight line across a 1e12 m box) cannot overflow
-    // the int or exhaust memory; such a guide is just coarser.
-    const double count = std::ceil((b - a).norm() / spacing);
-    const int n = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
-    for (int k = 1; k <= n; ++k) out.push_back(a + (b - a) * (double(k) / n));
-  }
-  return out;
-}
 
 double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -76,24 +65,34 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
   }
 
   // Stage 2: IAPF with sub-goals from the global path (Alg. 3).
-  const std::vector<Vec3> guide = resample(global.path, cfg_.subgoal_spacing);
-  const int last = static_cast<int>(guide.size()) - 1;
+  // The global path resampled at <= subgoal_spacing, so that sub-goals are dense along it.
+  const detail::SubgoalGuide guide_index(global.path, cfg_.subgoal_spacing);
+  const std::vector<Vec3>& guide = guide_index.points();
+  const int last = guide_index.last();
   detail::ApfStepper walker(world, cfg_.iapf, radius, problem.start_W);
   int progress = 0;       // furthest guide index reached so far
   int subgoal = -1;       // active sub-goal index, -1 = heading for the final goal
 
-  // Nearest guide point ahead of `progress` that X sees along a free segment; -1 if none.
+  // Nearest guide point ahead of `progress` that X sees along a free segment (the first such
+  // index among equally near ones); -1 if none. The points are tried nearest first, so the first
+  // free segment decides and the farther points need no segment check.
+  std::vector<std::pair<double, int>> by_distance;
   auto visibleAhead = [&](const Vec3& x) {
-    int best = -1;
-    double best_d = std::numeric_limits<double>::infinity();
+    by_distance.clear();
     for (int j = progress + 1; j <= last; ++j) {
       const double d = (guide[static_cast<size_t>(j)] - x).norm();
-      if (d < best_d && world.isSegmentFree(x, guide[static_cast<size_t>(j)], radius)) {
-        best = j;
-        best_d = d;
-      }
+      if (d < std::numeric_limits<double>::infinity()) by_distance.push_back({d, j});
     }
-    return best;
+    // A min-heap on (distance, index): only as many points are ordered as are tried.
+    const auto farther = [](const std::pair<double, int>& a, const std::pair<double, int>& b) { return a > b; };
+    std::make_heap(by_distance.begin(), by_distance.end(), farther);
+    while (!by_distance.empty()) {
+      std::pop_heap(by_distance.begin(), by_distance.end(), farther);
+      const int j = by_distance.back().second;
+      by_distance.pop_back();
+      if (world.isSegmentFree(x, guide[static_cast<size_t>(j)], radius)) return j;
+    }
+    return -1;
   };
   // Ours: when even the sub-goal attraction stalls, fly straight to a visible guide point,
   // cutting the walk back to the last point that sees one if needed. The walked path and the
@@ -126,10 +125,9 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
       break;
     }
     const Vec3 x = walker.position();
-    // Squared distances: this scan runs over the whole guide at every step.
-    const double spacing2 = cfg_.subgoal_spacing * cfg_.subgoal_spacing;
-    for (int j = progress + 1; j <= last; ++j)
-      if ((guide[static_cast<size_t>(j)] - x).squaredNorm() <= spacing2) progress = j;
+    // The furthest guide point within subgoal_spacing of X: the same index as testing every
+    // point ahead, found segment by segment (subgoal_guide.hpp) instead of over the whole guide.
+    progress = guide_index.furthestWithin(x, progress, cfg_.subgoal_spacing * cfg_.subgoal_spacing);
 
     if (subgoal >= 0) {
       // Ours: restore the final goal once it is in line of sight. Restoring it right after the

@@ -27,12 +27,15 @@ Vec3 repulsiveForce(double d, double rho, const Vec3& away, const PotentialConfi
   return (2.0 * cfg.c * cfg.k_rep / (d * d)) * (1.0 / d - 1.0 / rho) * away;
 }
 
-double goalWeight(double d_goal) { return 1.0 / (1.0 + std::exp(-d_goal)) - 0.5; }
+namespace {
+// Eq. 9's phi and its derivative from e = exp(-d_goal), so that one exp can serve both.
+double goalWeightFromExp(double e) { return 1.0 / (1.0 + e) - 0.5; }
+double goalWeightDerivativeFromExp(double e) { return e / ((1.0 + e) * (1.0 + e)); }
+}  // namespace
 
-double goalWeightDerivative(double d_goal) {
-  const double e = std::exp(-d_goal);
-  return e / ((1.0 + e) * (1.0 + e));
-}
+double goalWeight(double d_goal) { return goalWeightFromExp(std::exp(-d_goal)); }
+
+double goalWeightDerivative(double d_goal) { return goalWeightDerivativeFromExp(std::exp(-d_goal)); }
 
 double weightedRepulsivePotential(double d, double rho, double d_goal, const PotentialConfig& cfg) {
   return repulsivePotential(d, rho, cfg) * goalWeight(d_goal);
@@ -65,14 +68,20 @@ ForceField detail::forceFromNear(const Vec3& p, const Vec3& goal, double safety_
   f.attractive = attractiveForce(p, goal, cfg);
   const double d_goal = (goal - p).norm();
   const Vec3 to_goal = d_goal > 0.0 ? Vec3((goal - p) / d_goal) : Vec3::Zero();
-  // Eq. 9's phi and its derivative depend on d_goal only: once per call, not per obstacle (the
-  // same values as repulsiveForceAway / repulsiveForceToGoal compute).
-  const double phi = cfg.goal_weighting ? goalWeight(d_goal) : 0.0;
-  const double dphi = cfg.goal_weighting ? goalWeightDerivative(d_goal) : 0.0;
+  // Eq. 9's phi and its derivative depend on d_goal only: once per call, not per obstacle, and
+  // only when an obstacle is within its threat distance; one exp(-d_goal) serves both.
+  double phi = 0.0, dphi = 0.0;
+  bool weights = false;
   for (const NearObstacle& o : scratch) {
     const double d = inflatedDistance(o, safety_radius);
     if (d > o.threat_distance) continue;
     if (cfg.goal_weighting) {
+      if (!weights) {
+        const double e = std::exp(-d_goal);
+        phi = goalWeightFromExp(e);
+        dphi = goalWeightDerivativeFromExp(e);
+        weights = true;
+      }
       // Eq. 10: F_rep = F_rep1 + F_rep2.
       f.repulsive += repulsiveForce(d, o.threat_distance, o.direction, cfg) * phi;
       f.repulsive += repulsivePotential(d, o.threat_distance, cfg) * dphi * to_goal;
