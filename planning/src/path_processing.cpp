@@ -55,6 +55,11 @@ void relax(const CollisionWorld& world, std::vector<Waypoint>& path, double radi
 
 std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spacing) {
   if (path.size() < 2) return path;
+  // Capped in total too: many huge segments (G-APF's fallback along a 1e11 m guide, 1e6 points)
+  // would exhaust memory even with each segment capped; such a path is shortcut as it is.
+  double total = 0.0;
+  for (size_t i = 1; i < path.size(); ++i) total += std::ceil((path[i].p_W - path[i - 1].p_W).norm() / spacing);
+  if (!(total <= 1e6)) return path;
   std::vector<Waypoint> out{path.front()};
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec3& a = path[i - 1].p_W;
