@@ -69,7 +69,8 @@ constexpr double kNearReuse = 1.0;
 
 void ApfStepper::nearSet(const Vec3& x) {
   const double range = world_.maxThreatDistance() + radius_;
-  if (!((x - near_centre_).norm() <= kNearReuse)) {
+  double from_centre = (x - near_centre_).norm();
+  if (!(from_centre <= kNearReuse)) {
     // 1e-6 beyond the triangle inequality's bound, so rounding never drops an obstacle at the edge.
     primitive_->nearObstacles(x, range + kNearReuse + 1e-6, scratch_);
     near_superset_.clear();
@@ -79,13 +80,14 @@ void ApfStepper::nearSet(const Vec3& x) {
       near_superset_distance_.push_back(o.distance);
     }
     near_centre_ = x;
+    from_centre = 0.0;
   }
   // Exactly what nearObstacles(x, range) lists: the same exact distances, in index order. The
   // signed surface distance is 1-Lipschitz, so an obstacle farther than range + |x - centre| from
   // the centre is out of range at x: skipped without its distance (1e-9 above every rounding).
   scratch_.clear();
   const auto& obstacles = primitive_->obstacles();
-  const double out_of_range = range + (x - near_centre_).norm() + 1e-9;
+  const double out_of_range = range + from_centre + 1e-9;
   for (size_t k = 0; k < near_superset_.size(); ++k) {
     if (near_superset_distance_[k] > out_of_range) continue;
     const int i = near_superset_[k];

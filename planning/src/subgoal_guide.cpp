@@ -15,7 +15,9 @@ SubgoalGuide::SubgoalGuide(const std::vector<Waypoint>& path, double spacing) {
     // The tolerance of furthestWithin's bounds: far above the rounding of the points (and of the
     // bounds' own arithmetic), 1e-9 relative to the coordinates.
     const double tol = 1e-9 * (1.0 + a.norm() + b.norm() + (b - a).norm());
-    runs_.push_back({static_cast<int>(points_.size()), n, a, b - a, a.cwiseMin(b), a.cwiseMax(b), (b - a).norm(), tol});
+    const double length = (b - a).norm();
+    runs_.push_back({static_cast<int>(points_.size()), n, a, b - a, a.cwiseMin(b), a.cwiseMax(b), length,
+                     length > 1e-12 ? 1.0 / length : 0.0, tol});
     for (int k = 1; k <= n; ++k) points_.push_back(a + (b - a) * (double(k) / n));
   }
 }
@@ -38,10 +40,10 @@ int SubgoalGuide::furthestWithin(const Vec3& x, int from, double r2) const {
       // The line's closest approach to x and the half-width of the band within r of it (both
       // widened by the tolerance), so a point the exact test accepts is never skipped.
       const Vec3 q = x - run->a;
-      const double t0 = q.dot(run->d) / (run->length * run->length);
-      const double perp = (q - t0 * run->d).norm();
-      if (!(perp <= reach)) continue;
-      const double half = (std::sqrt(reach * reach - perp * perp) + tol) / run->length;
+      const double t0 = q.dot(run->d) * (run->inv_length * run->inv_length);
+      const double perp2 = (q - t0 * run->d).squaredNorm();
+      if (!(perp2 <= reach * reach)) continue;
+      const double half = (std::sqrt(reach * reach - perp2) + tol) * run->inv_length;
       // One index of slack on either side for the rounding of t -> k.
       const double n = run->n;
       k_lo = std::max(k_lo, static_cast<int>(std::clamp(std::floor((t0 - half) * n) - 1.0, 0.0, n)));

@@ -29,7 +29,7 @@ class SubgoalGuide {
   struct Run {
     int first = 0, n = 0;
     Vec3 a = Vec3::Zero(), d = Vec3::Zero(), lo = Vec3::Zero(), hi = Vec3::Zero();
-    double length = 0.0, tol = 0.0;
+    double length = 0.0, inv_length = 0.0, tol = 0.0;
   };
   std::vector<Vec3> points_;
   std::vector<Run> runs_;
