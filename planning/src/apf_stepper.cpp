@@ -35,6 +35,9 @@ ApfStepper::ApfStepper(const World& world, const ApfConfig& cfg, double safety_r
       exact_near_set_(dynamic_cast<const PrimitiveWorld*>(&world) != nullptr),
       primitive_(dynamic_cast<const PrimitiveWorld*>(&world)),
       cos_angle_small_(thresholdCosine(cfg.angle_small)), cos_angle_large_(thresholdCosine(cfg.angle_large)) {
+  // A walk takes a few hundred steps (about 300 on paper-complex): no regrowth on the way.
+  path_.reserve(1024);
+  target_distance_.reserve(1024);
   path_.push_back({start, Stage::Start});
   target_distance_.push_back(std::numeric_limits<double>::infinity());
 }
