@@ -1,5 +1,7 @@
 #include "gapf/planning/planner.hpp"
 
+#include "path_clearance.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -111,6 +113,10 @@ int sampleCount(double length, double spacing) {
 
 double pathClearance(const CollisionWorld& world, const std::vector<Waypoint>& path, double spacing) {
   if (path.empty()) return 0.0;
+  // Primitive obstacles: the exact minimum per segment (issue 12: faster, and never above the
+  // true minimum, where the samples below can be by up to about spacing / 2).
+  if (const auto* primitives = dynamic_cast<const PrimitiveWorld*>(&world))
+    return detail::primitivePathClearance(*primitives, path);
   double best = world.clearance(path.front().p_W);
   // Samples every `spacing` metres, but skips ahead where the clearance proves that no point can
   // be below the smallest value found so far: clearance is 1-Lipschitz, so every point within
