@@ -2,6 +2,8 @@
 
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
+#include "gapf/planning/primitive_world.hpp"
+#include "gapf/planning/segment_distance.hpp"
 #include "defer_clearance.hpp"
 
 #include <algorithm>
@@ -21,13 +23,62 @@ double turningAngle(const Vec3& a, const Vec3& p, const Vec3& b) {
   return std::acos(std::clamp(u.dot(v) / (nu * nv), -1.0, 1.0));
 }
 
-// Elastic relaxation (see the header); `radius` already includes the margin.
+// p lies on the segment a-b (within 1e-9 m of it, far below the clearance margin).
+bool onSegment(const Vec3& a, const Vec3& p, const Vec3& b) {
+  const Vec3 ab = b - a, ap = p - a;
+  const double ab2 = ab.squaredNorm(), along = ap.dot(ab);
+  return ab2 > 0.0 && along >= 0.0 && along <= ab2 && ap.cross(ab).squaredNorm() < 1e-18 * ab2;
+}
+
+// The two checks of a relaxation move of p to q between a and b: are a-q and q-b free? q lies in
+// the triangle a-p-b, so every obstacle either segment could come within `radius` of is within
+// max(|a-p|, |b-p|) + radius of p. In a PrimitiveWorld those few are gathered once per point
+// (nearObstacles) and each segment is decided against them exactly (segment_distance.hpp),
+// instead of two traversals of the whole hierarchy per tried q (issue 12: the traversals were
+// most of the relaxation's time). Other worlds: CollisionWorld::isSegmentFree.
+class MoveCheck {
+ public:
+  MoveCheck(const CollisionWorld& world, double radius)
+      : world_(world), primitives_(dynamic_cast<const PrimitiveWorld*>(&world)), radius_(radius) {}
+
+  void around(const Vec3& a, const Vec3& p, const Vec3& b) {
+    if (!primitives_) return;
+    const double reach = std::sqrt(std::max((a - p).squaredNorm(), (b - p).squaredNorm()));
+    primitives_->nearObstacles(p, reach + radius_, near_);
+  }
+
+  bool free(const Vec3& a, const Vec3& q, const Vec3& b) const {
+    if (!primitives_) return world_.isSegmentFree(a, q, radius_) && world_.isSegmentFree(q, b, radius_);
+    if (!primitives_->bounds().contains(q)) return false;  // a and b are path points, inside
+    const std::vector<Obstacle>& obstacles = primitives_->obstacles();
+    for (const NearObstacle& e : near_) {
+      const Obstacle& o = obstacles[static_cast<size_t>(e.index)];
+      if (segmentWithin(o, a, q, radius_) || segmentWithin(o, q, b, radius_)) return false;
+    }
+    return true;
+  }
+
+ private:
+  const CollisionWorld& world_;
+  const PrimitiveWorld* primitives_;
+  double radius_;
+  std::vector<NearObstacle> near_;
+};
+
+// Elastic relaxation (see the header); `radius` already includes the margin. Sweeps alternate
+// direction (issue 12): a forward sweep carries a move along the path in one sweep (each point
+// sees its moved predecessor) but back by one point only; alternating carries both ways, which
+// made paths shorter for the same number of sweeps (planning/README.md, fifth pass).
 void relax(const CollisionWorld& world, std::vector<Waypoint>& path, double radius, int iterations, const StopCondition* stop) {
   if (path.size() < 3) return;
+  MoveCheck check(world, radius);
+  const size_t n = path.size();
   for (int it = 0; it < iterations; ++it) {
     if (stop && stop->expired()) return;
     double moved = 0.0;
-    for (size_t k = 1; k + 1 < path.size(); ++k) {
+    const bool backwards = it % 2 == 1;
+    for (size_t i = 1; i + 1 < n; ++i) {
+      const size_t k = backwards ? n - 1 - i : i;
       const Vec3& a = path[k - 1].p_W;
       const Vec3& b = path[k + 1].p_W;
       const Vec3 p = path[k].p_W;
@@ -37,9 +88,10 @@ void relax(const CollisionWorld& world, std::vector<Waypoint>& path, double radi
       const Vec3 ab = b - a;
       const double ab2 = ab.squaredNorm();
       if (ab2 < 1e-18 || (p - a).cross(ab).squaredNorm() < 1e-18 * ab2) continue;
+      check.around(a, p, b);
       for (double t : {1.0, 0.5, 0.25}) {
         const Vec3 q = p + t * (target - p);
-        if (world.isSegmentFree(a, q, radius) && world.isSegmentFree(q, b, radius)) {
+        if (check.free(a, q, b)) {
           moved = std::max(moved, (q - p).norm());
           path[k].p_W = q;
           path[k].shortcut = true;
@@ -122,9 +174,15 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
     relax(world, out, radius, cfg.relax_iterations, stop);
     // Drop the points the relaxation left redundant: one pass, a point goes when the last kept
     // point sees the next one (O(n) short checks, where a greedy pass would scan to the end).
+    // A point on the segment from the last kept point to the next one goes unchecked (issue 12:
+    // the straight runs the relaxation left, about half the points): that segment is the last
+    // kept point's segment to it, free (checked when the points before it went, or a path
+    // segment), joined to the path's next segment.
     std::vector<Waypoint> kept{out.front()};
     for (size_t k = 1; k + 1 < out.size(); ++k)
-      if (!world.isSegmentFree(kept.back().p_W, out[k + 1].p_W, radius)) kept.push_back(out[k]);
+      if (!onSegment(kept.back().p_W, out[k].p_W, out[k + 1].p_W) &&
+          !world.isSegmentFree(kept.back().p_W, out[k + 1].p_W, radius))
+        kept.push_back(out[k]);
     kept.push_back(out.back());
     out = std::move(kept);
   }

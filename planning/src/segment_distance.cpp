@@ -40,15 +40,21 @@ double signedDistance(const Obstacle& o, const Vec3& p) {
 // Minimum of the convex f(t) = signed distance at a + t d over t in [lo, hi]. Golden-section
 // search keeps a minimiser inside [lo, hi]; f is |d|-Lipschitz in t, so the best value seen is at
 // most |d| (hi - lo) above the minimum: stop when that is below the tolerance.
-double goldenMin(const Obstacle& o, const Vec3& a, const Vec3& d, double lo, double hi) {
+// With a `decide` threshold it may stop early, once the answer to "minimum <= decide?" is
+// known: at a value <= decide, or at a certified lower bound above it.
+double goldenMin(const Obstacle& o, const Vec3& a, const Vec3& d, double lo, double hi,
+                 double decide = std::numeric_limits<double>::quiet_NaN()) {
   auto f = [&](double t) { return signedDistance(o, a + t * d); };
   const double lipschitz = d.norm();
   double best = std::min(f(lo), f(hi));
-  if (!(hi > lo)) return best;
+  if (!(hi > lo) || best <= decide) return best;
   constexpr double kInvPhi = 0.6180339887498949;
   double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
   double f1 = f(x1), f2 = f(x2);
   for (int it = 0; it < 200 && (hi - lo) * lipschitz > kSegmentDistanceTolerance; ++it) {
+    const double m = std::min(f1, f2);
+    if (m <= decide) return m;
+    if (m - (hi - lo) * lipschitz > decide) return m - (hi - lo) * lipschitz;
     if (f1 <= f2) {
       hi = x2;
       x2 = x1;
@@ -72,7 +78,7 @@ double sphereSegment(const Obstacle& o, const Vec3& a, const Vec3& d) {
   return sphereSigned(o, a + t * d);
 }
 
-double columnSegment(const Obstacle& o, const Vec3& a, const Vec3& d) {
+double columnSegment(const Obstacle& o, const Vec3& a, const Vec3& d, double decide) {
   const double z0 = o.p_W.z(), z1 = z0 + o.height;
   // [tlo, thi]: where the segment is within the column's height.
   double tlo = 0.0, thi = 1.0;
@@ -103,21 +109,21 @@ double columnSegment(const Obstacle& o, const Vec3& a, const Vec3& d) {
       // minimum may lie beyond, over the rim (distance to the axis still falling).
       const bool stuck_low = A > 1e-24 && t == tlo && tlo > 0.0 && A * tlo + (qx * d.x() + qy * d.y()) > 0.0;
       const bool stuck_high = A > 1e-24 && t == thi && thi < 1.0 && A * thi + (qx * d.x() + qy * d.y()) < 0.0;
-      if (stuck_low) return std::min(value, goldenMin(o, a, d, 0.0, tlo));
-      if (stuck_high) return std::min(value, goldenMin(o, a, d, thi, 1.0));
+      if (stuck_low) return std::min(value, goldenMin(o, a, d, 0.0, tlo, decide));
+      if (stuck_high) return std::min(value, goldenMin(o, a, d, thi, 1.0, decide));
       return value;
     }
-    return goldenMin(o, a, d, 0.0, 1.0);  // enters (or touches) the column
+    return goldenMin(o, a, d, 0.0, 1.0, decide);  // enters (or touches) the column
   }
   if (std::abs(d.z()) < 1e-15) {
     // Level, above or below: the height offset is constant, the radial one smallest at the
     // closest approach to the axis.
     return columnSigned(o, a + closestToAxis(0.0, 1.0) * d);
   }
-  return goldenMin(o, a, d, 0.0, 1.0);  // over a cap and its rim
+  return goldenMin(o, a, d, 0.0, 1.0, decide);  // over a cap and its rim
 }
 
-double boxSegment(const Obstacle& o, const Vec3& a, const Vec3& d) {
+double boxSegment(const Obstacle& o, const Vec3& a, const Vec3& d, double decide) {
   // Outside, the squared distance is sum_i max(|x_i(t)| - h_i, 0)^2: on each piece between the
   // parameters where a coordinate crosses a face plane (at most six) a quadratic in t, minimal at
   // its vertex clamped to the piece.
@@ -161,20 +167,30 @@ double boxSegment(const Obstacle& o, const Vec3& a, const Vec3& d) {
   }
   // Entering (or touching) the box: the signed distance inside is no quadratic; rounding can leave
   // a crossing point a hair outside, hence the tolerance.
-  if (best <= kSegmentDistanceTolerance) return goldenMin(o, a, d, 0.0, 1.0);
+  if (best <= kSegmentDistanceTolerance) return goldenMin(o, a, d, 0.0, 1.0, decide);
   return best;
 }
 
 }  // namespace
 
-double segmentSurfaceDistance(const Obstacle& o, const Vec3& a_W, const Vec3& b_W) {
+namespace {
+double segmentDistance(const Obstacle& o, const Vec3& a_W, const Vec3& b_W, double decide) {
   const Vec3 d = b_W - a_W;
   switch (o.shape) {
     case Shape::Sphere: return sphereSegment(o, a_W, d);
-    case Shape::Column: return columnSegment(o, a_W, d);
-    case Shape::Box: return boxSegment(o, a_W, d);
+    case Shape::Column: return columnSegment(o, a_W, d, decide);
+    case Shape::Box: return boxSegment(o, a_W, d, decide);
   }
-  return goldenMin(o, a_W, d, 0.0, 1.0);
+  return goldenMin(o, a_W, d, 0.0, 1.0, decide);
+}
+}  // namespace
+
+double segmentSurfaceDistance(const Obstacle& o, const Vec3& a_W, const Vec3& b_W) {
+  return segmentDistance(o, a_W, b_W, std::numeric_limits<double>::quiet_NaN());
+}
+
+bool segmentWithin(const Obstacle& o, const Vec3& a_W, const Vec3& b_W, double radius) {
+  return segmentDistance(o, a_W, b_W, radius) <= radius;
 }
 
 namespace detail {

@@ -21,4 +21,8 @@ inline constexpr double kSegmentDistanceTolerance = 1e-9;
 // enters the obstacle). a == b gives the point's distance.
 double segmentSurfaceDistance(const Obstacle& o, const Vec3& a_W, const Vec3& b_W);
 
+// segmentSurfaceDistance(o, a, b) <= radius, decided with less work where the search can stop
+// early (a value at or below radius, or a certified bound above it).
+bool segmentWithin(const Obstacle& o, const Vec3& a_W, const Vec3& b_W, double radius);
+
 }  // namespace gapf::planning
