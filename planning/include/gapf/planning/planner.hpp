@@ -136,7 +136,10 @@ inline Stage segmentStage(const Waypoint& from, const Waypoint& to) {
 // Metres of the path per stage: each segment counts for the stage of the waypoint it ends at (the
 // goal's segment for the stage of the waypoint before it, which produced the step in).
 std::vector<std::pair<Stage, double>> metresByStage(const std::vector<Waypoint>& path);
-// Smallest surface distance along the polyline, sampled at <= `spacing` metres.
+// Smallest surface distance along the polyline (+infinity without obstacles, 0 for no path). In
+// a PrimitiveWorld the exact minimum over each segment (segment_distance.hpp; `spacing` unused);
+// in other worlds sampled at <= `spacing` metres, skipping ahead where the clearance proves no
+// lower value can be (sphere tracing), so at most about spacing / 2 above the true minimum.
 double pathClearance(const CollisionWorld& world, const std::vector<Waypoint>& path, double spacing = 0.05);
 
 }  // namespace gapf::planning
