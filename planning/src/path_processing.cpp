@@ -154,9 +154,11 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
   // Rounds alternate direction: a forward pass leaves each corner on the tangent from the point
   // before it, the backward pass then slides it along that tangent to where the point after it
   // sees it (around a single obstacle: the apex of the two tangents, in two rounds).
+  // The rounds stop at the first that does not shorten (issue 12: waiting for a second idle
+  // round in the other direction cost ~2.5 us per paper-complex path and won 0.1 mm on average).
   double length = pathLength(out);
   int idle = 0;
-  for (int round = 1; round < cfg.shortcut_rounds && out.size() > 2 && idle < 2; ++round) {
+  for (int round = 1; round < cfg.shortcut_rounds && out.size() > 2 && idle < 1; ++round) {
     if (stop && stop->expired()) return out;
     std::vector<Waypoint> next = resamplePath(out, cfg.densify_spacing);
     if (round % 2) std::reverse(next.begin(), next.end());
