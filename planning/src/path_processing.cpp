@@ -65,20 +65,14 @@ class MoveCheck {
   std::vector<NearObstacle> near_;
 };
 
-// Elastic relaxation (see the header); `radius` already includes the margin. Sweeps alternate
-// direction (issue 12): a forward sweep carries a move along the path in one sweep (each point
-// sees its moved predecessor) but back by one point only; alternating carries both ways, which
-// made paths shorter for the same number of sweeps (planning/README.md, fifth pass).
+// Elastic relaxation (see the header); `radius` already includes the margin.
 void relax(const CollisionWorld& world, std::vector<Waypoint>& path, double radius, int iterations, const StopCondition* stop) {
   if (path.size() < 3) return;
   MoveCheck check(world, radius);
-  const size_t n = path.size();
   for (int it = 0; it < iterations; ++it) {
     if (stop && stop->expired()) return;
     double moved = 0.0;
-    const bool backwards = it % 2 == 1;
-    for (size_t i = 1; i + 1 < n; ++i) {
-      const size_t k = backwards ? n - 1 - i : i;
+    for (size_t k = 1; k + 1 < path.size(); ++k) {
       const Vec3& a = path[k - 1].p_W;
       const Vec3& b = path[k + 1].p_W;
       const Vec3 p = path[k].p_W;
@@ -177,7 +171,7 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
     // Drop the points the relaxation left redundant: one pass, a point goes when the last kept
     // point sees the next one (O(n) short checks, where a greedy pass would scan to the end).
     // A point on the segment from the last kept point to the next one goes unchecked (issue 12:
-    // the straight runs the relaxation left, about half the points): that segment is the last
+    // the straight runs the relaxation left): that segment is the last
     // kept point's segment to it, free (checked when the points before it went, or a path
     // segment), joined to the path's next segment.
     std::vector<Waypoint> kept{out.front()};

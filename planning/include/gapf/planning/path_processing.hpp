@@ -15,12 +15,12 @@
 //     sees), repeated up to shortcut_rounds times on the resampled result, alternately backwards
 //     and forwards, while it gets shorter (the points on a round's new segments let the next cut
 //     its corners further; around one obstacle it reaches the apex of the two tangents), then
-//     relax_iterations sweeps of elastic relaxation, alternately forwards and backwards (each
-//     interior point moves towards the midpoint of its neighbours, by 1, 1/2 or 1/4 of the way,
-//     when both new segments are free: |a-p|+|p-b| is convex in p, so each move shortens the path;
-//     in a PrimitiveWorld the two segments are decided exactly against the obstacles near the
-//     point), then one pass that drops each point the relaxation made redundant (the last kept
-//     point sees the next one; a point on that segment goes without a check).
+//     relax_iterations sweeps of elastic relaxation (each interior point moves towards
+//     the midpoint of its neighbours, by 1, 1/2 or 1/4 of the way, when both new segments are free:
+//     |a-p|+|p-b| is convex in p, so each move shortens the path; in a PrimitiveWorld the two
+//     segments are decided exactly against the obstacles near the point), then one pass that
+//     drops each point the relaxation made redundant (the last kept point sees the next one; a
+//     point on that segment goes without a check).
 //  2. smooth: smooth_iterations rounds of Chaikin corner cutting: a corner p between a and b that
 //     turns by more than min_corner_angle becomes p + (a-p)/4, p + (b-p)/4 when the cut segment
 //     is free. A corner wrapped tightly around an obstacle cannot be cut, so smoothing never trades
