@@ -1,6 +1,8 @@
 #include "apf_stepper.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
+#include "gapf/planning/primitive_world.hpp"
+#include "gapf/planning/segment_distance.hpp"
 #include "potential_connect.hpp"
 #include "subgoal_guide.hpp"
 
@@ -111,6 +113,26 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
     return false;
   };
 
+  // The final goal's line of sight, tested at every step in sub-goal mode. On a PrimitiveWorld a
+  // blocked line certifies itself for a while: when obstacle O comes within d < radius of the
+  // segment x-goal, every segment x'-goal with |x' - x| < radius - d is blocked by O too (moving
+  // an end by delta moves no point of the segment by more than delta, and distance is
+  // 1-Lipschitz), so those steps need no check; the answers are the exact check's.
+  const auto* primitive = dynamic_cast<const PrimitiveWorld*>(&world);
+  Vec3 blocked_at = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  double blocked_within = 0.0;
+  auto goalInSight = [&](const Vec3& x) {
+    if (primitive == nullptr) return world.isSegmentFree(x, problem.goal_W, radius);
+    if ((x - blocked_at).norm() < blocked_within) return false;
+    if (!world.bounds().contains(x) || !world.bounds().contains(problem.goal_W)) return false;
+    const int o = primitive->segmentBlocker(x, problem.goal_W, radius);
+    if (o < 0) return true;
+    const double d = segmentSurfaceDistance(primitive->obstacles()[static_cast<size_t>(o)], x, problem.goal_W);
+    blocked_at = x;
+    blocked_within = radius - d - 1e-9;  // never above the true margin (d is never below the true minimum)
+    return false;
+  };
+
   result.status = PlanStatus::LocalMinimum;
   std::uint64_t iteration = global.stats.iterations;
   std::uint64_t steps = 0;
@@ -132,7 +154,7 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
     if (subgoal >= 0) {
       // Ours: restore the final goal once it is in line of sight. Restoring it right after the
       // first sub-goal (Alg. 3 read literally) sends the walker straight back into the trap.
-      if (world.isSegmentFree(x, problem.goal_W, radius)) {
+      if (goalInSight(x)) {
         subgoal = -1;
         walker.resetStallWindow();
       } else {

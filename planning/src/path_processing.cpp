@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace gapf::planning {
@@ -103,25 +104,33 @@ std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spa
   if (path.size() < 2) return path;
   // Capped in total too: many huge segments (G-APF's fallback along a 1e11 m guide, 1e6 points)
   // would exhaust memory even with each segment capped; such a path is shortcut as it is.
+  // Each segment's count is computed once, and the output reserved (rounds resample often).
+  std::vector<int> counts(path.size());
   double total = 0.0;
-  for (size_t i = 1; i < path.size(); ++i) total += std::ceil((path[i].p_W - path[i - 1].p_W).norm() / spacing);
+  for (size_t i = 1; i < path.size(); ++i) {
+    const double count = std::ceil((path[i].p_W - path[i - 1].p_W).norm() / spacing);
+    total += count;
+    // Capped: a degenerate huge segment must not overflow the int or exhaust memory.
+    counts[i] = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
+  }
   if (!(total <= 1e6)) return path;
-  std::vector<Waypoint> out{path.front()};
+  std::vector<Waypoint> out;
+  out.reserve(static_cast<size_t>(total) + path.size());
+  out.push_back(path.front());
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec3& a = path[i - 1].p_W;
     const Vec3& b = path[i].p_W;
-    // Capped: a degenerate huge segment must not overflow the int or exhaust memory.
-    const double count = std::ceil((b - a).norm() / spacing);
-    const int n = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
+    const int n = counts[i];
     // Points on the segment into path[i] belong to the stage that produced that segment.
-    for (int k = 1; k < n; ++k) out.push_back({a + (b - a) * (double(k) / n), segmentStage(path[i - 1], path[i]), true});
+    const Stage stage = segmentStage(path[i - 1], path[i]);
+    for (int k = 1; k < n; ++k) out.push_back({a + (b - a) * (double(k) / n), stage, true});
     out.push_back(path[i]);
   }
   return out;
 }
 
 std::vector<Waypoint> shortcutGreedy(const CollisionWorld& world, const std::vector<Waypoint>& path, double radius,
-                                     const StopCondition* stop) {
+                                     const StopCondition* stop, size_t stride) {
   if (path.size() < 3) return path;
   std::vector<Waypoint> out{path.front()};
   const size_t last = path.size() - 1;
@@ -135,7 +144,19 @@ std::vector<Waypoint> shortcutGreedy(const CollisionWorld& world, const std::vec
     // The furthest later point seen from path[i]; the next point always qualifies (the segment to
     // it is part of the input path, which the caller guarantees free).
     size_t j = last;
-    while (j > i + 1 && !world.isSegmentFree(path[i].p_W, path[j].p_W, radius)) --j;
+    auto sees = [&](size_t k) { return world.isSegmentFree(path[i].p_W, path[k].p_W, radius); };
+    if (stride > 1) {
+      while (j > i + stride && !sees(j)) j -= stride;
+      if (j > i + stride || sees(j)) {
+        // path[j] is visible: the furthest visible point before the strided one after it.
+        size_t k = std::min(last, j + stride - 1);
+        while (k > j && !sees(k)) --k;
+        out.push_back(path[k]);
+        i = k;
+        continue;
+      }
+    }
+    while (j > i + 1 && !sees(j)) --j;
     out.push_back(path[j]);
     i = j;
   }
@@ -147,7 +168,14 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
   validate(cfg);
   if (path.size() < 3) return path;
   const double radius = safety_radius + cfg.clearance_margin;
-  std::vector<Waypoint> out = shortcutGreedy(world, resamplePath(path, cfg.densify_spacing), radius, stop);
+  // The first round's input may be much denser than densify_spacing (an IAPF walk in 0.2 m
+  // steps): its scans stride over points to about that spacing (issue 12: paper-complex, post
+  // 34 -> 28 us per path, mean length 45.81 -> 45.87 m, 200 seeds).
+  const std::vector<Waypoint> dense = resamplePath(path, cfg.densify_spacing);
+  const double mean_step = pathLength(dense) / static_cast<double>(dense.size() - 1);
+  const double ratio = mean_step > 0.0 ? std::floor(cfg.densify_spacing / mean_step) : 1.0;
+  const size_t stride = static_cast<size_t>(std::clamp(ratio, 1.0, 64.0));
+  std::vector<Waypoint> out = shortcutGreedy(world, dense, radius, stop, stride);
   // Repeated rounds: the points of a round's result that lie on its new segments let the next
   // round cut the corners further (each round only shortens; stop when it no longer does).
   // Rounds alternate direction: a forward pass leaves each corner on the tangent from the point

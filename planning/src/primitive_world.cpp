@@ -429,13 +429,17 @@ bool PrimitiveWorld::segmentHitsObstacle(const Obstacle& o, const Vec3& a, const
 bool PrimitiveWorld::isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radius) const {
   // The bounds are convex: both ends inside means the whole segment is.
   if (!bounds_.contains(a_W) || !bounds_.contains(b_W)) return false;
-  if (nodes_.empty()) return true;
+  return segmentBlocker(a_W, b_W, radius) < 0;
+}
+
+int PrimitiveWorld::segmentBlocker(const Vec3& a_W, const Vec3& b_W, double radius) const {
+  if (nodes_.empty()) return -1;
   const Segment seg(a_W, b_W);
   if (last_blocker.world == this && last_blocker.k < leaf_boxes_.size()) {
     const Aabb& box = leaf_boxes_[last_blocker.k];
-    if (segmentTouchesBox(seg, box.min, box.max, radius) &&
-        segmentHitsObstacle(obstacles_[static_cast<size_t>(order_[last_blocker.k])], a_W, b_W, radius))
-      return false;
+    const int i = order_[last_blocker.k];
+    if (segmentTouchesBox(seg, box.min, box.max, radius) && segmentHitsObstacle(obstacles_[static_cast<size_t>(i)], a_W, b_W, radius))
+      return i;
   }
   int stack[64];
   int top = 0;
@@ -450,7 +454,7 @@ bool PrimitiveWorld::isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radi
         if (segmentHitsObstacle(obstacles_[order_[k]], a_W, b_W, radius)) {
           last_blocker.world = this;
           last_blocker.k = static_cast<size_t>(k);
-          return false;
+          return order_[k];
         }
       }
     } else {
@@ -458,7 +462,7 @@ bool PrimitiveWorld::isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radi
       stack[top++] = n.right;
     }
   }
-  return true;
+  return -1;
 }
 
 }  // namespace gapf::planning

@@ -104,7 +104,7 @@ struct ConnectConfig {
   // Satisficing, as OMPL's cost threshold: no extra candidate is searched once the best one is
   // within this ratio of the start-goal distance (no route can be shorter than the straight line,
   // so at most this much is left to gain). 1 = always search.
-  double good_enough_ratio = 1.1;
+  double good_enough_ratio = 1.25;
   std::uint64_t max_nodes = 200000;  // per tree
   PotentialConfig potential{};
 };

@@ -34,9 +34,12 @@
 
 namespace gapf::planning {
 
-// Greedy furthest-visible shortcut of the (already resampled) polyline.
+// Greedy furthest-visible shortcut of the (already resampled) polyline. With stride > 1 the scan
+// back from the end tests every stride-th point, then the points up to the next strided one
+// after the first visible: on a densely sampled path (an IAPF walk, 0.2 m steps) a visible point
+// between two blocked strided ones can be missed, for stride times fewer checks.
 std::vector<Waypoint> shortcutGreedy(const CollisionWorld& world, const std::vector<Waypoint>& path, double radius,
-                                     const StopCondition* stop = nullptr);
+                                     const StopCondition* stop = nullptr, size_t stride = 1);
 // Step 1 above (resample, greedy, relax, greedy).
 std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vector<Waypoint>& path, double safety_radius,
                                    const PathProcessingConfig& cfg, const StopCondition* stop = nullptr);

@@ -22,6 +22,9 @@ class PrimitiveWorld final : public World {
   bool isFree(const Vec3& p_W, double radius) const override;
   bool isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radius) const override;
   double clearance(const Vec3& p_W) const override;
+  // The index of an obstacle within `radius` of the segment, or -1 if none is (the bounds are not
+  // tested: isSegmentFree is both). Lets a caller bound how long a blocked line stays blocked.
+  int segmentBlocker(const Vec3& a_W, const Vec3& b_W, double radius) const;
   void nearObstacles(const Vec3& p_W, double range, std::vector<NearObstacle>& out) const override;
   double maxThreatDistance() const override { return max_rho_; }
 
