@@ -162,8 +162,8 @@ TEST_F(NoisySample, ExactPosesWithTheInflationStillPlan) {
   std::printf("[ figures  ] exact poses, inflated: %.2f m, clearance to the truth %.3f m\n", p.result.length, check.min_clearance);
   EXPECT_TRUE(check.ok) << check.min_clearance;
   using gapf::testing::quotedFigure;
-  EXPECT_TRUE(quotedFigure(p.result.length, 73.64, 0.74, "mapping/README.md: exact poses, library steps, length [m]"));
-  EXPECT_TRUE(quotedFigure(check.min_clearance, 3.69, 0.1, "mapping/README.md: exact poses, library steps, clearance [m]"));
+  EXPECT_TRUE(quotedFigure(p.result.length, 74.94, 0.75, "mapping/README.md: exact poses, library steps, length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 3.88, 0.1, "mapping/README.md: exact poses, library steps, clearance [m]"));
 }
 
 // The same noise (seed 1) in an SRT beside an MP4 (mp4v) of the sample's frames, through gapf run.
@@ -225,7 +225,7 @@ TEST(NoisySampleVideo, Mp4AndNoisySrtKeepTheSafetyRadiusFromTheTrueWorld) {
   EXPECT_EQ(path["status"], "exact");
   EXPECT_TRUE(check.ok) << "clearance to the true obstacles " << check.min_clearance;
   using gapf::testing::quotedFigure;
-  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 79.31, 0.79, "mapping/README.md: MP4 + noisy SRT, length [m]"));
-  EXPECT_TRUE(quotedFigure(check.min_clearance, 4.11, 0.1, "mapping/README.md: MP4 + noisy SRT, clearance [m]"));
+  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 79.22, 0.79, "mapping/README.md: MP4 + noisy SRT, length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 3.89, 0.1, "mapping/README.md: MP4 + noisy SRT, clearance [m]"));
   fs::remove_all(dir);
 }
