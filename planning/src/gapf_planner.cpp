@@ -2,7 +2,6 @@
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
-#include "gapf/planning/segment_distance.hpp"
 #include "potential_connect.hpp"
 #include "subgoal_guide.hpp"
 
@@ -114,8 +113,8 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
   };
 
   // The final goal's line of sight, tested at every step in sub-goal mode. On a PrimitiveWorld a
-  // blocked line certifies itself for a while: when obstacle O comes within d < radius of the
-  // segment x-goal, every segment x'-goal with |x' - x| < radius - d is blocked by O too (moving
+  // blocked line certifies itself for a while: when a point of the segment x-goal is at d < radius
+  // from obstacle O, every segment x'-goal with |x' - x| < radius - d is blocked by O too (moving
   // an end by delta moves no point of the segment by more than delta, and distance is
   // 1-Lipschitz), so those steps need no check; the answers are the exact check's.
   const auto* primitive = dynamic_cast<const PrimitiveWorld*>(&world);
@@ -127,9 +126,18 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
     if (!world.bounds().contains(x) || !world.bounds().contains(problem.goal_W)) return false;
     const int o = primitive->segmentBlocker(x, problem.goal_W, radius);
     if (o < 0) return true;
-    const double d = segmentSurfaceDistance(primitive->obstacles()[static_cast<size_t>(o)], x, problem.goal_W);
+    // Any point of the segment bounds its distance to O from above, which is all the margin
+    // needs: the point nearest to O's centre (a column: to its axis) is a cheap, good one.
+    const Obstacle& blocker = primitive->obstacles()[static_cast<size_t>(o)];
+    const Vec3 seg = problem.goal_W - x;
+    Vec3 to_centre = blocker.p_W - x;
+    Vec3 dir = seg;
+    if (blocker.shape == Shape::Column) to_centre.z() = dir.z() = 0.0;
+    const double dd = dir.squaredNorm();
+    const double t = dd > 0.0 ? std::clamp(to_centre.dot(dir) / dd, 0.0, 1.0) : 0.0;
+    const double d = surfaceDistance(blocker, x + t * seg).distance;
     blocked_at = x;
-    blocked_within = radius - d - 1e-9;  // never above the true margin (d is never below the true minimum)
+    blocked_within = radius - d - 1e-9;
     return false;
   };
 
