@@ -49,7 +49,7 @@ void visitParams(ParamVisitor& v, RrtConfig& c) {
 
 void visitParams(ParamVisitor& v, ConnectConfig& c) {
   v("range", c.range, Range{0.0, std::numeric_limits<double>::infinity(), false, "0: 20% of the bounds' longest side"},
-    "[m] longest extension; 0 = 20% of the bounds' longest side (OMPL's default)");
+    "[m] longest extension; 0 = 20% of the bounds' longest side");
   v("min_step", c.min_step, kPositive, "[m] no retried extension is shorter than this");
   v("short_step", c.short_step, Range{0.0, std::numeric_limits<double>::infinity(), false, "0: off"},
     "[m] a blocked extension is also retried this long (0 = off)");

@@ -12,7 +12,7 @@
 namespace gapf::planning::detail {
 namespace {
 
-// Longest extension when ConnectConfig::range is 0: OMPL's default (20% of the longest side),
+// Longest extension when ConnectConfig::range is 0: 20% of the longest side (OMPL takes 20% of the diagonal),
 // capped so that one segment check stays cheap in voxel worlds and huge boxes.
 constexpr double kMaxDefaultRange = 1000.0;
 // Points of the global path are resampled at this before the candidate's greedy shortcut.

@@ -77,7 +77,7 @@ inline RrtConfig defaultIrrtConfig() {
 // connects greedily. Up to `candidates` global paths are grown (the RNG runs on, so they differ)
 // and the shortest after a greedy shortcut is kept as the guide.
 struct ConnectConfig {
-  double range = 0.0;           // [m] longest extension; 0 = 20% of the bounds' longest side (OMPL's default)
+  double range = 0.0;           // [m] longest extension; 0 = 20% of the bounds' longest side
   // [m] a blocked extension is retried within the near node's clearance sphere, and with
   // short_step > 0 also this long (IRRT's 1 m is the natural choice). Off by default: measured
   // (50 seeds) it halves the global stage's time at 10,000 obstacles but lengthens G-APF's
@@ -89,7 +89,7 @@ struct ConnectConfig {
   // maze), and on the SPEC worlds it bought 0.75 m of paper-complex mean length for 1.3-1.6x time.
   bool clearance_retry = false;
   double min_step = 0.2;        // [m] no retry is shorter than this
-  int max_rejections = 5;       // consecutive failures before samples skip the test (RrtConfig: 20; measured, planning/README.md)
+  int max_rejections = 5;       // consecutive failures before samples skip the test (RrtConfig: 20; issue 12's fifth pass, planning/README.md)
   int candidates = 2;           // global paths compared after shortcutting (issue 12: 2, with the informed bound)
   // The candidates after the first share a budget of this many times the iterations (samples)
   // the first took; one that runs out ends the search with the best so far. Bounds the extra
