@@ -100,6 +100,11 @@ void relax(const CollisionWorld& world, std::vector<Waypoint>& path, double radi
 
 }  // namespace
 
+int resampleCount(double length, double spacing) {
+  const double count = std::ceil(length / spacing);
+  return count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
+}
+
 std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spacing) {
   if (path.size() < 2) return path;
   // Capped in total too: many huge segments (G-APF's fallback along a 1e11 m guide, 1e6 points)
@@ -108,10 +113,9 @@ std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spa
   std::vector<int> counts(path.size());
   double total = 0.0;
   for (size_t i = 1; i < path.size(); ++i) {
-    const double count = std::ceil((path[i].p_W - path[i - 1].p_W).norm() / spacing);
-    total += count;
-    // Capped: a degenerate huge segment must not overflow the int or exhaust memory.
-    counts[i] = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
+    const double length = (path[i].p_W - path[i - 1].p_W).norm();
+    total += std::ceil(length / spacing);
+    counts[i] = resampleCount(length, spacing);
   }
   if (!(total <= 1e6)) return path;
   std::vector<Waypoint> out;
@@ -155,6 +159,7 @@ std::vector<Waypoint> shortcutGreedy(const CollisionWorld& world, const std::vec
         i = k;
         continue;
       }
+      if (j > i + 1) --j;  // path[j] was just seen to be hidden
     }
     while (j > i + 1 && !sees(j)) --j;
     out.push_back(path[j]);

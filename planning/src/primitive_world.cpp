@@ -1,5 +1,7 @@
 #include "gapf/planning/primitive_world.hpp"
 
+#include "golden_section.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -401,29 +403,12 @@ bool PrimitiveWorld::segmentHitsObstacle(const Obstacle& o, const Vec3& a, const
   // over the rest [t, length] brackets its minimum; with bracket width w around the best point,
   // min >= f(best) - w (1-Lipschitz), which decides exactly: hit once f(best) <= radius, free once
   // f(best) - w > radius.
-  constexpr double kInvPhi = 0.6180339887498949;
-  double lo = t, hi = length;
-  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-  double f1 = f(x1), f2 = f(x2);
-  for (int it = 0; it < 200; ++it) {
-    const double best = std::min(f1, f2);
-    if (best <= radius) return true;
-    if (best - (hi - lo) > radius) return false;
-    if (f1 <= f2) {
-      hi = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = hi - kInvPhi * (hi - lo);
-      f1 = f(x1);
-    } else {
-      lo = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = lo + kInvPhi * (hi - lo);
-      f2 = f(x2);
-    }
-  }
-  return std::min({f1, f2, f(lo), f(hi)}) <= radius + kMinTraceStep;  // touching within 0.1 mm
+  // No tolerance stop: only the decision or the iteration cap ends it (a bracket of width 0
+  // decides).
+  const detail::GoldenSearch r =
+      detail::goldenSection(f, t, length, 1.0, radius, -std::numeric_limits<double>::infinity(), 200);
+  if (r.decision >= 0) return r.decision == 1;
+  return std::min({r.value, f(r.lo), f(r.hi)}) <= radius + kMinTraceStep;  // touching within 0.1 mm
 }
 
 bool PrimitiveWorld::isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radius) const {

@@ -1,5 +1,6 @@
 #include "gapf/planning/segment_distance.hpp"
 
+#include "golden_section.hpp"
 #include "path_clearance.hpp"
 
 #include <algorithm>
@@ -45,31 +46,10 @@ double signedDistance(const Obstacle& o, const Vec3& p) {
 double goldenMin(const Obstacle& o, const Vec3& a, const Vec3& d, double lo, double hi,
                  double decide = std::numeric_limits<double>::quiet_NaN()) {
   auto f = [&](double t) { return signedDistance(o, a + t * d); };
-  const double lipschitz = d.norm();
-  double best = std::min(f(lo), f(hi));
+  const double best = std::min(f(lo), f(hi));
   if (!(hi > lo) || best <= decide) return best;
-  constexpr double kInvPhi = 0.6180339887498949;
-  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-  double f1 = f(x1), f2 = f(x2);
-  for (int it = 0; it < 200 && (hi - lo) * lipschitz > kSegmentDistanceTolerance; ++it) {
-    const double m = std::min(f1, f2);
-    if (m <= decide) return m;
-    if (m - (hi - lo) * lipschitz > decide) return m - (hi - lo) * lipschitz;
-    if (f1 <= f2) {
-      hi = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = hi - kInvPhi * (hi - lo);
-      f1 = f(x1);
-    } else {
-      lo = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = lo + kInvPhi * (hi - lo);
-      f2 = f(x2);
-    }
-  }
-  return std::min({best, f1, f2});
+  const detail::GoldenSearch r = detail::goldenSection(f, lo, hi, d.norm(), decide, kSegmentDistanceTolerance, 200);
+  return r.decision >= 0 ? r.value : std::min(best, r.value);
 }
 
 double sphereSegment(const Obstacle& o, const Vec3& a, const Vec3& d) {

@@ -1,5 +1,7 @@
 #include "subgoal_guide.hpp"
 
+#include "gapf/planning/path_processing.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -10,8 +12,7 @@ SubgoalGuide::SubgoalGuide(const std::vector<Waypoint>& path, double spacing) {
   for (size_t i = 1; i < path.size(); ++i) {
     const Vec3& a = path[i - 1].p_W;
     const Vec3& b = path[i].p_W;
-    const double count = std::ceil((b - a).norm() / spacing);
-    const int n = count >= 1e5 ? 100000 : std::max(1, static_cast<int>(count));
+    const int n = resampleCount((b - a).norm(), spacing);
     // The tolerance of furthestWithin's bounds: far above the rounding of the points (and of the
     // bounds' own arithmetic), 1e-9 relative to the coordinates.
     const double tol = 1e-9 * (1.0 + a.norm() + b.norm() + (b - a).norm());

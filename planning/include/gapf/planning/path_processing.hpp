@@ -52,6 +52,10 @@ std::vector<Waypoint> processPath(const CollisionWorld& world, const std::vector
 // The polyline resampled so that no segment is longer than `spacing` (new points: the stage of the
 // segment's end point, shortcut = true).
 std::vector<Waypoint> resamplePath(const std::vector<Waypoint>& path, double spacing);
+// The pieces resamplePath (and G-APF's sub-goal guide) cut a segment of `length` into: ceil(length
+// / spacing), at least 1, capped at 1e5 so that a huge free segment (a straight line across a
+// 1e12 m box) neither overflows the int nor exhausts memory; such a segment is just coarser.
+int resampleCount(double length, double spacing);
 
 // The post-processing configured for a factory planner name ("gapf", "apf_pso", ...).
 const PathProcessingConfig& pathProcessingFor(const std::string& planner, const PathProcessingConfigs& configs);
