@@ -204,8 +204,13 @@ bool ApfStepper::stalled() const {
   }
   for (; before_end_ < split_index; ++before_end_) before_min_ = std::min(before_min_, target_distance_[before_end_]);
   const double before = before_min_;
-  const double within = *std::min_element(split, target_distance_.end());
-  return std::isfinite(before) && before - within < expected;
+  if (!std::isfinite(before)) return false;
+  // Stalled when before - min(window) < expected. Rounded subtraction is monotone, so that is
+  // before - w < expected for every w in the window: scanned from the newest point, which on a
+  // walk that progresses is the nearest and ends the scan at once.
+  for (auto it = target_distance_.end(); it != split;)
+    if (!(before - *--it < expected)) return false;
+  return true;
 }
 
 }  // namespace gapf::planning::detail

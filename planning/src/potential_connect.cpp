@@ -15,8 +15,14 @@ namespace {
 // Longest extension when ConnectConfig::range is 0: 20% of the longest side (OMPL takes 20% of the diagonal),
 // capped so that one segment check stays cheap in voxel worlds and huge boxes.
 constexpr double kMaxDefaultRange = 1000.0;
-// Points of the global path are resampled at this before the candidate's greedy shortcut.
-constexpr double kShortcutSpacing = 0.0;
+// Points of the global path are resampled at this before the candidate's greedy shortcut: the
+// tree path's corners alone leave the cut longer than the route it stands for, which sends
+// routes that are already short to a second candidate (issue 12, sixth pass: 2 m took
+// paper-complex from 44 to 34 seeds of 100 with a second candidate, planning/README.md).
+constexpr double kShortcutSpacing = 2.0;
+// ... and at no more points than this (coarser on long paths): the greedy scan is quadratic in
+// the worst case, and a kilometre route must not make it the global stage's cost.
+constexpr double kMaxShortcutPoints = 512.0;
 // New shortcut segments keep this much beyond the safety radius (as PathProcessingConfig).
 constexpr double kShortcutMargin = 1e-3;
 
@@ -206,7 +212,8 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       for (const Vec3& p : joined) path.push_back({p, Stage::Irrt});
       label(path);
       // Compare candidates after a greedy shortcut (the cheap part of the post-processing).
-      std::vector<Waypoint> cut = shortcutGreedy(world, kShortcutSpacing > 0 ? resamplePath(path, kShortcutSpacing) : path, radius + kShortcutMargin, &stop);
+      const double spacing = std::max(kShortcutSpacing, pathLength(path) / kMaxShortcutPoints);
+      std::vector<Waypoint> cut = shortcutGreedy(world, resamplePath(path, spacing), radius + kShortcutMargin, &stop);
       for (Waypoint& w : cut) w.shortcut = false;
       label(cut);
       const double length = pathLength(cut);

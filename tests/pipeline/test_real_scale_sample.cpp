@@ -117,7 +117,7 @@ TEST(RealScaleSample, EndToEndAgainstItsTruth) {
   EXPECT_EQ(score.found, 88) << "data/README-real-scale.md: 88 of 89 found";
   EXPECT_EQ(score.in_view, 89u) << "data/README-real-scale.md: 89 in view";
   EXPECT_TRUE(quotedFigure(score.median_error_m, 1.57, 0.05, "data/README-real-scale.md: median fused error [m]"));
-  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 482.5, 4.8, "data/README-real-scale.md: path length [m]"));
-  EXPECT_TRUE(quotedFigure(check.min_clearance, 2.50, 0.1, "data/README-real-scale.md: clearance to the truth [m]"));
+  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 483.8, 4.8, "data/README-real-scale.md: path length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 4.56, 0.1, "data/README-real-scale.md: clearance to the truth [m]"));
   fs::remove_all(tmp);
 }

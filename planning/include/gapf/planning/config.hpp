@@ -89,7 +89,7 @@ struct ConnectConfig {
   // maze), and on the SPEC worlds it bought 0.75 m of paper-complex mean length for 1.3-1.6x time.
   bool clearance_retry = false;
   double min_step = 0.2;        // [m] no retry is shorter than this
-  int max_rejections = 5;       // consecutive failures before samples skip the test (RrtConfig: 20; issue 12's fifth pass, planning/README.md)
+  int max_rejections = 3;       // consecutive failures before samples skip the test (RrtConfig: 20; issue 12, sixth pass, planning/README.md)
   int candidates = 2;           // global paths compared after shortcutting (issue 12: 2, with the informed bound)
   // The candidates after the first share a budget of this many times the iterations (samples)
   // the first took; one that runs out ends the search with the best so far. Bounds the extra
