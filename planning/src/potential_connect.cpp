@@ -42,7 +42,9 @@ struct Tree {
   }
 };
 
-enum class Extend { Reached, Advanced, Trapped };
+// Rejected: the segment was free but `accept` (Alg. 2's potential test) refused the node.
+enum class Extend { Reached, Advanced, Trapped, Rejected };
+constexpr auto kAcceptAll = [] { return true; };
 
 }  // namespace
 
@@ -89,14 +91,16 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
   // One step of `tree` towards x: up to `range`, else (when `adaptive`) within the clearance
   // sphere of the near node. Segments are always checked exactly.
   // `from` >= 0: step from that node (the connect loop's last one, which is the nearest to its
-  // fixed target after the first step) instead of querying the index.
-  auto extend = [&](Tree& tree, const Vec3& x, bool adaptive, int& id, int from = -1) {
+  // fixed target after the first step) instead of querying the index. `accept` decides a free
+  // step before its node is added (the grow step's potential test; see the loop).
+  auto extend = [&](Tree& tree, const Vec3& x, bool adaptive, int& id, int from, auto&& accept) {
     const int near = from >= 0 ? from : tree.index.nearest(x);
     if (near < 0) return Extend::Trapped;
     const Vec3 x_near = tree.nodes[static_cast<size_t>(near)];
     const Vec3 delta = x - x_near;
     const double d = delta.norm();
     if (d < 1e-9) {
+      if (!accept()) return Extend::Rejected;
       id = near;
       return Extend::Reached;
     }
@@ -123,6 +127,7 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       }
       if (!found) return Extend::Trapped;
     }
+    if (!accept()) return Extend::Rejected;
     id = tree.add(x_new, near);
     return step == d ? Extend::Reached : Extend::Advanced;
   };
@@ -177,18 +182,22 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
         continue;
       }
       // Alg. 2's test towards this tree's target, lazily: U >= U_att, so a sample whose attractive
-      // term alone is not below U(X_new) is rejected without an obstacle query.
-      if (a->failures < cfg.max_rejections) {
-        const double u_att = attractivePotential((x - a->target).norm(), cfg.potential);
-        if (u_att >= a->u_last || potential(x, a->target) >= a->u_last) {
-          ++a->failures;
-          ++out.rejected;
-          continue;
-        }
-      }
-      int grown = -1;
-      if (extend(*a, x, retry, grown) == Extend::Trapped) {
+      // term alone is not below U(X_new) is rejected without an obstacle query. Eq. 5 in full is
+      // evaluated only once the extension's segment is known to be free: the sample is kept iff
+      // both pass, so the order changes no decision, and in clutter most extensions are blocked
+      // (issue 12, sixth pass: at 10,000 obstacles a segment check costs a third of an Eq. 5 sum).
+      const bool test = a->failures < cfg.max_rejections;
+      if (test && attractivePotential((x - a->target).norm(), cfg.potential) >= a->u_last) {
         ++a->failures;
+        ++out.rejected;
+        continue;
+      }
+      auto passes = [&] { return !test || potential(x, a->target) < a->u_last; };
+      int grown = -1;
+      const Extend grow = extend(*a, x, retry, grown, -1, passes);
+      if (grow == Extend::Trapped || grow == Extend::Rejected) {
+        ++a->failures;
+        if (grow == Extend::Rejected) ++out.rejected;
         continue;
       }
       a->failures = 0;
@@ -198,7 +207,7 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       int reached = -1;
       Extend e = Extend::Advanced;
       for (std::uint64_t k = 1; e == Extend::Advanced; ++k) {
-        e = extend(*b, x_new, false, reached, k == 1 ? -1 : reached);
+        e = extend(*b, x_new, false, reached, k == 1 ? -1 : reached, kAcceptAll);
         if (k % 64 == 0 && stop.expired()) break;
       }
       if (e != Extend::Reached) continue;

@@ -15,7 +15,7 @@ struct GlobalPath {
   std::vector<Waypoint> path;                  // start..goal (Stage::Irrt inside); partial on failure
   SearchTree tree;                              // both trees of the kept candidate, for plots
   std::uint64_t iterations = 0;                 // samples drawn, over every candidate
-  std::uint64_t rejected = 0;                   // potential-test rejections
+  std::uint64_t rejected = 0;  // samples refused by the potential test (by its attractive bound, or in full once their extension was free) or the informed bound
   std::uint64_t candidates = 0;                 // candidates that connected
   std::string message;
 };
