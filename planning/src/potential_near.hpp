@@ -7,8 +7,9 @@
 
 namespace gapf::planning::detail {
 
-// `near` must list exactly the obstacles within maxThreatDistance() + safety_radius of p, sorted
-// by index, as World::nearObstacles returns them.
+// `near` must list, sorted by index, every obstacle within its own threat distance + safety_radius
+// of p, with exact distances (World::nearObstacles at maxThreatDistance() + safety_radius lists
+// a superset); the others add nothing to the sums.
 ForceField forceFromNear(const Vec3& p, const Vec3& goal, double safety_radius, const PotentialConfig& cfg,
                          const std::vector<NearObstacle>& near);
 
