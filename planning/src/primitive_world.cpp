@@ -47,7 +47,7 @@ struct Segment {
 
 // Slab test: does the segment touch the box [lo - pad, hi + pad]? Only ever a filter in front of
 // an exact test, so the multiplication's last-bit rounding is covered by a 1e-9 relative margin.
-bool segmentTouchesBox(const Segment& s, const Vec3& lo, const Vec3& hi, double pad) {
+__attribute__((always_inline)) inline bool segmentTouchesBox(const Segment& s, const Vec3& lo, const Vec3& hi, double pad) {
   double t0 = 0.0, t1 = 1.0;
   for (int i = 0; i < 3; ++i) {
     const double l = lo[i] - pad, h = hi[i] + pad;
