@@ -70,7 +70,7 @@ namespace {
 constexpr double kNearReuse = 1.0;
 }  // namespace
 
-void ApfStepper::nearSet(const Vec3& x) {
+double ApfStepper::nearSet(const Vec3& x) {
   const double range = world_.maxThreatDistance() + radius_;
   double from_centre = (x - near_centre_).norm();
   if (!(from_centre <= kNearReuse)) {
@@ -78,36 +78,35 @@ void ApfStepper::nearSet(const Vec3& x) {
     primitive_->nearObstacles(x, range + kNearReuse + 1e-6, scratch_);
     near_superset_.clear();
     near_superset_distance_.clear();
-    near_superset_reach_.clear();
     for (const NearObstacle& o : scratch_) {
       near_superset_.push_back(o.index);
       near_superset_distance_.push_back(o.distance);
-      near_superset_reach_.push_back(o.threat_distance + radius_ + 1e-9);
     }
     near_centre_ = x;
     from_centre = 0.0;
   }
-  // Exactly what nearObstacles(x, range) lists: the same exact distances, in index order. The
-  // signed surface distance is 1-Lipschitz, so an obstacle farther than range + |x - centre| from
-  // the centre is out of range at x: skipped without its distance (1e-9 above every rounding).
-  // An obstacle beyond its own threat distance (+ the safety radius) at x exerts no force (Eq. 8):
-  // one the same bound puts there is left out of the list, and its bound joins near_bound_ so
-  // that step()'s clearance margin stays a true lower bound. The force is the same sum.
+  // What nearObstacles(x, range) lists, less the obstacles that cannot push: the same exact
+  // distances, in index order. The signed surface distance is 1-Lipschitz, so an obstacle farther
+  // than range + |x - centre| from the centre is out of range at x: skipped without its distance
+  // (1e-9 above every rounding). One that the same bound puts beyond its own threat distance (+ the
+  // safety radius) exerts no force (Eq. 8) and is left out too; the smallest such bound is
+  // returned, so that step()'s clearance margin stays a true lower bound. The force is the same sum.
   scratch_.clear();
-  near_bound_ = range;
+  double unlisted = range;
   const auto& obstacles = primitive_->obstacles();
   const double out_of_range = range + from_centre + 1e-9;
   for (size_t k = 0; k < near_superset_.size(); ++k) {
     const double at_centre = near_superset_distance_[k];
     if (at_centre > out_of_range) continue;
-    if (at_centre > near_superset_reach_[k] + from_centre) {
-      near_bound_ = std::min(near_bound_, at_centre - from_centre - 1e-9);
+    const int i = near_superset_[k];
+    if (at_centre > primitive_->threatDistanceOf(i) + radius_ + 1e-9 + from_centre) {
+      unlisted = std::min(unlisted, at_centre - from_centre - 1e-9);
       continue;
     }
-    const int i = near_superset_[k];
     const SurfaceDistance sd = surfaceDistance(obstacles[static_cast<size_t>(i)], x);
     if (sd.distance <= range) scratch_.push_back({i, sd.distance, sd.direction, obstacles[static_cast<size_t>(i)].cls, primitive_->threatDistanceOf(i)});
   }
+  return unlisted;
 }
 
 StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
@@ -119,8 +118,9 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
     return StepOutcome::ReachedGoal;
   }
   ForceField field;
+  double unlisted = world_.maxThreatDistance() + radius_;  // no unlisted obstacle is nearer than this
   if (primitive_) {
-    nearSet(x);
+    unlisted = nearSet(x);
     field = forceFromNear(x, goal, radius_, cfg_.potential, scratch_);
   } else {
     field = totalForce(world_, x, goal, radius_, cfg_.potential, scratch_);
@@ -131,9 +131,9 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
   const Vec3 force_dir = force / magnitude;
 
   // The force's near set bounds the clearance around x: no obstacle is nearer than the nearest
-  // listed one, nor than the query range. A step shorter than that margin is free without a
-  // segment query (1-Lipschitz distance); otherwise the exact check decides, so answers are the same.
-  double near_clearance = primitive_ ? near_bound_ : world_.maxThreatDistance() + radius_;
+  // listed one, nor than the unlisted ones' bound. A step shorter than that margin is free without
+  // a segment query (1-Lipschitz distance); otherwise the exact check decides, so answers are the same.
+  double near_clearance = unlisted;
   for (const NearObstacle& o : scratch_) near_clearance = std::min(near_clearance, o.distance);
   const Aabb box = world_.bounds();
   auto safeStep = [&](const Vec3& to) {

@@ -61,10 +61,10 @@ class ApfStepper {
   const PrimitiveWorld* primitive_ = nullptr;
   std::vector<int> near_superset_;
   std::vector<double> near_superset_distance_;  // each one's surface distance from near_centre_
-  std::vector<double> near_superset_reach_;     // each one's threat distance + safety radius (+1e-9)
-  double near_bound_ = 0.0;  // lower bound on the distance to the superset's obstacles nearSet left out
   Vec3 near_centre_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-  void nearSet(const Vec3& x);
+  // Fills scratch_ with the obstacles that can push at x; returns a lower bound on the distance
+  // to every obstacle it did not list.
+  double nearSet(const Vec3& x);
   double cos_angle_small_, cos_angle_large_;  // Eq. 13's thresholds as cosines (angleAbove)
   std::uint64_t corrections_ = 0;
   size_t window_start_ = 0;
