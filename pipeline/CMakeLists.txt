@@ -15,4 +15,5 @@ target_link_libraries(gapf PRIVATE gapf::pipeline gapf::warnings)
 # <prefix>/share/gapf); resources.cpp falls back to the configured data folder.
 install(TARGETS gapf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 set_property(SOURCE src/resources.cpp APPEND PROPERTY COMPILE_DEFINITIONS
-             GAPF_INSTALL_FULL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")
+             GAPF_INSTALL_FULL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}"
+             GAPF_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

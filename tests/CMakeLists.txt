@@ -2,7 +2,6 @@
 # (so one broken file does not take the others down), linked with that folder's libraries.
 # Tests log at error level (tests/support/test_main.cpp).
 set(GAPF_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
-get_filename_component(GAPF_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 
 add_library(gapf_test_main STATIC support/test_main.cpp)
 target_link_libraries(gapf_test_main PUBLIC GTest::gtest gapf::common)
@@ -10,7 +9,6 @@ target_include_directories(gapf_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sup
 target_compile_definitions(gapf_test_main PUBLIC
   GAPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GAPF_TEST_DATA_DIR="${GAPF_TEST_DATA_DIR}"
-  GAPF_SHARED_DIR="${GAPF_SHARED_DIR}"
   GAPF_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 # Test executables labelled "slow": the accuracy runs of the bundled model and the paper worlds'

@@ -8,6 +8,9 @@
 #ifndef GAPF_INSTALL_FULL_DATADIR  // set by pipeline/CMakeLists.txt for this file
 #define GAPF_INSTALL_FULL_DATADIR "/usr/local/share"
 #endif
+#ifndef GAPF_SOURCE_MODELS_DIR  // set by pipeline/CMakeLists.txt for this file
+#define GAPF_SOURCE_MODELS_DIR ""
+#endif
 
 namespace gapf::pipeline {
 
@@ -20,6 +23,8 @@ std::vector<fs::path> defaultModelCandidates(const fs::path& executable) {
     out.push_back((executable.parent_path() / ".." / "share" / "gapf" / "models" / kBundledModel).lexically_normal());
   const fs::path configured = fs::path(GAPF_INSTALL_FULL_DATADIR) / "gapf" / "models" / kBundledModel;
   if (out.back() != configured) out.push_back(configured);
+  // A binary of the build tree, run from any folder: the checkout it was built from.
+  if (const fs::path source = GAPF_SOURCE_MODELS_DIR; !source.empty()) out.push_back(source / kBundledModel);
   return out;
 }
 

@@ -1,4 +1,4 @@
-// DJI SRT telemetry: every fixture in ../shared/fixtures/dji-srt/ parses (times increasing,
+// DJI SRT telemetry: every fixture in tests/data/dji-srt/ parses (times increasing,
 // lat/lon in range) or fails with a clear message; the format variants of the SPEC parse.
 #include "gapf/common/input_error.hpp"
 #include "gapf/mapping/telemetry.hpp"
@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kDir = fs::path(GAPF_SHARED_DIR) / "fixtures" / "dji-srt";
+const fs::path kDir = fs::path(GAPF_TEST_DATA_DIR) / "dji-srt";
 
 std::string errorOf(const std::function<void()>& f) { return gapf::testing::errorOf<gapf::InputError>(f); }
 

@@ -37,19 +37,20 @@ class ResourcesTest : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST(Resources, CandidatesInOrderSourceTreeThenBesideTheExecutableThenConfigured) {
+TEST(Resources, CandidatesInOrderSourceTreeThenBesideTheExecutableThenConfiguredThenTheBuildsCheckout) {
   const auto c = defaultModelCandidates("/opt/gapf-1/bin/gapf");
-  ASSERT_EQ(c.size(), 3u);
+  ASSERT_EQ(c.size(), 4u);
   EXPECT_EQ(c[0], fs::path("models/gapf-yolov8n.onnx"));  // relative: path.json names it as --model would
   EXPECT_EQ(c[1], fs::path("/opt/gapf-1/share/gapf/models/gapf-yolov8n.onnx"));
   EXPECT_EQ(c[2].filename(), "gapf-yolov8n.onnx");
   EXPECT_TRUE(c[2].is_absolute());
   EXPECT_EQ(c[2].parent_path().parent_path().filename(), "gapf");
+  EXPECT_EQ(c[3], fs::path(GAPF_SOURCE_DIR) / "models" / "gapf-yolov8n.onnx");
 }
 
-TEST(Resources, NoExecutablePathLeavesTheOtherTwo) {
+TEST(Resources, NoExecutablePathLeavesTheOtherThree) {
   const auto c = defaultModelCandidates({});
-  ASSERT_EQ(c.size(), 2u);
+  ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c[0], fs::path("models/gapf-yolov8n.onnx"));
   EXPECT_TRUE(c[1].is_absolute());
 }

@@ -15,7 +15,9 @@ inline constexpr const char* kBundledModel = "gapf-yolov8n.onnx";
 //   1. models/gapf-yolov8n.onnx relative to the working directory (a source checkout; kept
 //      relative, so path.json names it exactly as `--model models/gapf-yolov8n.onnx` would);
 //   2. <executable's folder>/../share/gapf/models/ (an installed prefix, wherever it was moved);
-//   3. the data folder configured at build time (CMAKE_INSTALL_FULL_DATADIR/gapf/models/).
+//   3. the data folder configured at build time (CMAKE_INSTALL_FULL_DATADIR/gapf/models/);
+//   4. models/ of the source tree the binary was built from (absolute), so that a build-tree
+//      binary finds the model from any working directory.
 std::vector<std::filesystem::path> defaultModelCandidates(const std::filesystem::path& executable);
 
 // `model_option` when it is not empty (the user's --model, checked later by the detector);
