@@ -30,7 +30,10 @@ echo "check-install: all $(grep -c '^#include' "$tmp/example/all_headers.cpp") i
 # models/ folder: the default model resolves from <exe>/../share/gapf.
 mv "$prefix" "$tmp/moved"
 frame="$(ls "$root"/data/sample/flight-01/frames/* | head -1)"
-(cd "$tmp" && "$tmp/moved/bin/gapf" --log-level warn detect --input "$frame" >"$tmp/detect.jsonl")
+(cd "$tmp" && "$tmp/moved/bin/gapf" --log-level info detect --input "$frame" >"$tmp/detect.jsonl" 2>"$tmp/detect.log")
+# The build's checkout is the last fallback; the relocated prefix must be found first.
+grep -q "model: $tmp/moved/share/gapf/models/" "$tmp/detect.log" ||
+  { echo "check-install: the default model did not resolve from the relocated prefix" >&2; cat "$tmp/detect.log" >&2; exit 1; }
 grep -q '"detections"' "$tmp/detect.jsonl" || { echo "check-install: gapf detect printed no detections record" >&2; cat "$tmp/detect.jsonl" >&2; exit 1; }
 echo "check-install: relocated gapf detect without --model: $(grep -c . "$tmp/detect.jsonl") record(s)"
 echo "check-install: ok ($(($(date +%s) - t0)) s)"
