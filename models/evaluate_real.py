@@ -261,27 +261,37 @@ def run_gapf(gapf: str, model: str, folder: str, out: str, extra: list[str]) -> 
 
 
 def draw(img: np.ndarray, labels, dets_by_class, missed_by_class, width_out: int) -> np.ndarray:
+    """Detections thick in class colour; labels thin, in class colour when found, red when missed;
+    a legend strip below."""
     s = width_out / img.shape[1] if width_out and width_out < img.shape[1] else 1.0
     if s != 1.0:
         img = cv2.resize(img, (round(img.shape[1] * s), round(img.shape[0] * s)), interpolation=cv2.INTER_AREA)
     else:
         img = img.copy()
-    thick = max(3, round(img.shape[1] / 400))
+    thick = max(4, round(img.shape[1] / 320))
+    thin = max(1, round(img.shape[1] / 1000))
 
     def pt(x, y):
         return (round(x * s), round(y * s))
 
-    for c in CLASSES:  # detections: thick, class colour
+    for c in CLASSES:
         for d in dets_by_class[c]:
             b = d["box"]
             cv2.rectangle(img, pt(b[0], b[1]), pt(b[2], b[3]), COLOURS[c], thick)
-    for c in CLASSES:  # labels: thin; found in class colour, missed in red
+    for c in CLASSES:
         missed = set(missed_by_class[c])
         for i, b in enumerate(labels[c]):
-            col = MISSED if i in missed else COLOURS[c]
-            cv2.rectangle(img, pt(b[0], b[1]), pt(b[2], b[3]), (255, 255, 255), 3)
-            cv2.rectangle(img, pt(b[0], b[1]), pt(b[2], b[3]), col, 1)
-    return img
+            cv2.rectangle(img, pt(b[0], b[1]), pt(b[2], b[3]), MISSED if i in missed else COLOURS[c], thin)
+    h = max(24, img.shape[1] // 50)
+    strip = np.full((h, img.shape[1], 3), 255, np.uint8)
+    scale = h / 40.0
+    x = 8
+    for text, col in [("detections (thick):", (0, 0, 0)), ("tree", COLOURS["tree"]), ("pole", COLOURS["pole"]),
+                      ("sign", COLOURS["sign"]), ("building", COLOURS["building"]),
+                      ("| labels (thin): found in class colour,", (0, 0, 0)), ("missed", MISSED)]:
+        cv2.putText(strip, text, (x, int(h * 0.72)), cv2.FONT_HERSHEY_SIMPLEX, scale, col, max(1, round(2 * scale)), cv2.LINE_AA)
+        x += cv2.getTextSize(text + " ", cv2.FONT_HERSHEY_SIMPLEX, scale, max(1, round(2 * scale)))[0][0]
+    return np.vstack([img, strip])
 
 
 def fmt(v) -> str:

@@ -1,0 +1,154 @@
+// The bundled model on the 4 labelled real DJI photos of tests/data/real-dev/dji-photos, run as
+// `gapf detect` runs it (default DetectorConfig: conf 0.25, NMS IoU 0.45; classes by name), scored
+// with the metric of models/evaluate_real.py (tests/support/real_eval.hpp; definitions in
+// models/REAL-EVAL.md): a regression guard, not a target.
+//
+// Re-measure (after changing the model): build quality_test_real_frames and run it; it prints one
+// "[ figures  ]" line per class. Or run the Python tool, which gives the same counts:
+//   /usr/bin/python3 models/evaluate_real.py tests/data/real-dev/dji-photos
+// then set the floors below just under the measured figures. GAPF_TEST_MODEL=M.onnx runs a
+// candidate model instead of models/gapf-yolov8n.onnx.
+#include "gapf/common/obstacle_class.hpp"
+#include "gapf/detect/detector.hpp"
+#include "real_eval.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+using namespace gapf;
+namespace re = gapf::testing::real_eval;
+
+namespace {
+
+// ---- Floors (the one table to change when the model changes) -------------------------------
+// Recall at IoU 0.3 with the clump rule, per class, over the 4 photos, and the pooled share of
+// labelled tree + building area covered by same-class boxes. Measured on the bundled model
+// (2026-12-21, see models/REAL-EVAL.md): tree 4/45 = 0.089, pole 0/73, sign 3/44 = 0.068,
+// building 0/46; area cover 0.011.
+struct Floor {
+  ObstacleClass cls;
+  double recall;
+};
+constexpr std::array<Floor, 4> kRecallFloors{{
+    {ObstacleClass::Tree, 0.08},
+    {ObstacleClass::Pole, 0.0},
+    {ObstacleClass::Sign, 0.06},
+    {ObstacleClass::Building, 0.0},
+}};
+constexpr double kTreeBuildingAreaCoverFloor = 0.008;
+// ---------------------------------------------------------------------------------------------
+
+const char* const kPhotos[] = {"DJI_0010", "DJI_0012", "DJI_0019", "DJI_0022"};
+
+struct Totals {
+  std::array<re::ClassCounts, re::kClasses> per_class;
+  double tree_building_area_cover = -1;
+};
+
+const Totals& realFrameTotals() {
+  static const Totals totals = [] {
+    Totals t;
+    const std::filesystem::path model = std::getenv("GAPF_TEST_MODEL")
+                                            ? std::filesystem::path(std::getenv("GAPF_TEST_MODEL"))
+                                            : std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+    const detect::Detector detector(model, detect::ClassMap{}, detect::DetectorConfig{});
+    const std::filesystem::path dir = std::filesystem::path(GAPF_TEST_DATA_DIR) / "real-dev/dji-photos";
+    for (const char* stem : kPhotos) {
+      const cv::Mat bgr = cv::imread((dir / (std::string(stem) + ".JPG")).string(), cv::IMREAD_COLOR);
+      if (bgr.empty()) throw std::runtime_error(std::string("cannot read ") + stem);
+      const auto labels = re::readYoloLabels((dir / "labels" / (std::string(stem) + ".txt")).string(), bgr.cols, bgr.rows);
+      std::array<std::vector<re::Box>, re::kClasses> lab;
+      std::array<std::vector<re::Scored>, re::kClasses> det;
+      for (const auto& l : labels) lab[static_cast<size_t>(l.cls)].push_back(l.box);
+      for (const auto& d : detector.detect(bgr)) {
+        if (d.discarded()) continue;
+        det[static_cast<size_t>(*d.obstacle_class)].push_back({{d.box.x1, d.box.y1, d.box.x2, d.box.y2}, d.score});
+      }
+      for (int c = 0; c < re::kClasses; ++c) {
+        const auto k = static_cast<size_t>(c);
+        t.per_class[k] += re::evaluateClass(c, lab[k], det[k], bgr.cols, bgr.rows);
+      }
+    }
+    const auto& tree = t.per_class[0];
+    const auto& bld = t.per_class[3];
+    t.tree_building_area_cover = re::ClassCounts::ratio(tree.covered_area_px + bld.covered_area_px,
+                                                        tree.label_area_px + bld.label_area_px);
+    for (ObstacleClass c : kAllObstacleClasses) {
+      const auto& r = t.per_class[static_cast<size_t>(c)];
+      std::printf("[ figures  ] %-8s labelled %3ld detections %3ld | IoU0.3 %3ld | IoU0.5 %3ld | 0.3+clump %3ld"
+                  " recall %.3f precision %.3f | area %ld of %ld px\n",
+                  std::string(toString(c)).c_str(), r.labelled, r.detections, r.found_iou03, r.found_iou05,
+                  r.found_clump, r.recallClump(), r.precisionClump(), r.covered_area_px, r.label_area_px);
+    }
+    std::printf("[ figures  ] tree+building area cover %.4f\n", t.tree_building_area_cover);
+    return t;
+  }();
+  return totals;
+}
+
+}  // namespace
+
+TEST(RealFrames, LabelsCoverEveryClass) {
+  const Totals& t = realFrameTotals();
+  for (ObstacleClass c : kAllObstacleClasses) EXPECT_GT(t.per_class[static_cast<size_t>(c)].labelled, 0) << toString(c);
+}
+
+TEST(RealFrames, RecallAtIoU03WithClumpRuleStaysAboveTheFloors) {
+  const Totals& t = realFrameTotals();
+  for (const Floor& f : kRecallFloors) {
+    const auto& r = t.per_class[static_cast<size_t>(f.cls)];
+    ASSERT_GT(r.labelled, 0);
+    EXPECT_GE(r.recallClump(), f.recall) << toString(f.cls) << ": " << r.found_clump << " of " << r.labelled;
+  }
+}
+
+TEST(RealFrames, TreeAndBuildingAreaCoverStaysAboveTheFloor) {
+  EXPECT_GE(realFrameTotals().tree_building_area_cover, kTreeBuildingAreaCoverFloor);
+}
+
+// The metric itself, on hand-made boxes (the same cases hold for models/evaluate_real.py).
+TEST(RealEvalMetric, GreedyMatchingIsOneToOneByScore) {
+  const std::vector<re::Box> labels{{0, 0, 100, 100}};
+  const std::vector<re::Scored> dets{{{5, 5, 105, 105}, 0.4}, {{0, 0, 100, 100}, 0.9}};
+  std::vector<int> lab_of;
+  const auto det_of = re::greedyMatch(labels, dets, 0.5, &lab_of);
+  EXPECT_EQ(det_of[0], 1);  // the higher score takes the label
+  EXPECT_EQ(lab_of[0], -1);
+  const auto r = re::evaluateClass(0, labels, dets, 200, 200);
+  EXPECT_EQ(r.found_iou05, 1);
+  EXPECT_EQ(r.correct_iou05, 1);
+  EXPECT_EQ(r.correct_clump, 2);  // the second box is a fragment (90% of it inside the label)
+}
+
+TEST(RealEvalMetric, FragmentsCoveringHalfAClumpFindIt) {
+  const std::vector<re::Box> clump{{0, 0, 100, 100}};
+  // Four 40x40 boxes inside: 64% of the clump, each IoU 0.16.
+  std::vector<re::Scored> frags{{{0, 0, 40, 40}, 0.5}, {{50, 0, 90, 40}, 0.5}, {{0, 50, 40, 90}, 0.5}, {{50, 50, 90, 90}, 0.5}};
+  auto r = re::evaluateClass(0, clump, frags, 200, 200);
+  EXPECT_EQ(r.found_iou03, 0);
+  EXPECT_EQ(r.found_clump, 1);
+  EXPECT_EQ(r.correct_clump, 4);
+  frags.resize(2);  // 32%: not found
+  EXPECT_EQ(re::evaluateClass(0, clump, frags, 200, 200).found_clump, 0);
+  // One box 4x the label's size covers it all but is nobody's fragment.
+  const std::vector<re::Scored> huge{{{0, 0, 200, 200}, 0.9}};
+  r = re::evaluateClass(0, clump, huge, 200, 200);
+  EXPECT_EQ(r.found_clump, 0);
+  EXPECT_EQ(r.correct_clump, 0);
+  EXPECT_EQ(r.label_area_px, 10000);
+  EXPECT_EQ(r.covered_area_px, 10000);
+}
+
+TEST(RealEvalMetric, AreaCoverCountsTheUnionOfBoxesOnce) {
+  const std::vector<re::Box> labels{{0, 0, 10, 10}, {5, 0, 15, 10}};  // union 150 px
+  const std::vector<re::Scored> dets{{{0, 0, 10, 5}, 0.5}, {{0, 0, 10, 5}, 0.4}};  // 50 px, twice
+  const auto r = re::evaluateClass(3, labels, dets, 20, 20);
+  EXPECT_EQ(r.label_area_px, 150);
+  EXPECT_EQ(r.covered_area_px, 50);
+  EXPECT_EQ(re::evaluateClass(1, labels, dets, 20, 20).label_area_px, 0);  // poles: no area figure
+}
