@@ -268,7 +268,7 @@ def draw(img: np.ndarray, labels, dets_by_class, missed_by_class, width_out: int
         img = cv2.resize(img, (round(img.shape[1] * s), round(img.shape[0] * s)), interpolation=cv2.INTER_AREA)
     else:
         img = img.copy()
-    thick = max(4, round(img.shape[1] / 320))
+    thick = max(2, round(img.shape[1] / 320))
     thin = max(1, round(img.shape[1] / 1000))
 
     def pt(x, y):
@@ -282,15 +282,19 @@ def draw(img: np.ndarray, labels, dets_by_class, missed_by_class, width_out: int
         missed = set(missed_by_class[c])
         for i, b in enumerate(labels[c]):
             cv2.rectangle(img, pt(b[0], b[1]), pt(b[2], b[3]), MISSED if i in missed else COLOURS[c], thin)
-    h = max(24, img.shape[1] // 50)
+    items = [("detections (thick):", (0, 0, 0)), ("tree", COLOURS["tree"]), ("pole", COLOURS["pole"]),
+             ("sign", COLOURS["sign"]), ("building", COLOURS["building"]),
+             ("| labels (thin): found in class colour,", (0, 0, 0)), ("missed", MISSED)]
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    full = sum(cv2.getTextSize(t + " ", font, 1.0, 2)[0][0] for t, _ in items)
+    scale = min(1.0, (img.shape[1] - 16) / full)
+    lw = max(1, round(2 * scale))
+    h = int(40 * scale) + 6
     strip = np.full((h, img.shape[1], 3), 255, np.uint8)
-    scale = h / 40.0
     x = 8
-    for text, col in [("detections (thick):", (0, 0, 0)), ("tree", COLOURS["tree"]), ("pole", COLOURS["pole"]),
-                      ("sign", COLOURS["sign"]), ("building", COLOURS["building"]),
-                      ("| labels (thin): found in class colour,", (0, 0, 0)), ("missed", MISSED)]:
-        cv2.putText(strip, text, (x, int(h * 0.72)), cv2.FONT_HERSHEY_SIMPLEX, scale, col, max(1, round(2 * scale)), cv2.LINE_AA)
-        x += cv2.getTextSize(text + " ", cv2.FONT_HERSHEY_SIMPLEX, scale, max(1, round(2 * scale)))[0][0]
+    for text, col in items:
+        cv2.putText(strip, text, (x, int(h * 0.72)), font, scale, col, lw, cv2.LINE_AA)
+        x += cv2.getTextSize(text + " ", font, scale, lw)[0][0]
     return np.vstack([img, strip])
 
 
@@ -311,6 +315,8 @@ def main(argv=None) -> int:
     ap.add_argument("--annotate-width", type=int, default=0, help="downscale annotated images to this width (0: full size)")
     ap.add_argument("--alias", action="append", default=[], metavar="NAME=CLASS",
                     help="also read VOC objects named NAME as CLASS (defaults: alive=tree, dead=tree)")
+    ap.add_argument("--only", action="append", default=[], metavar="STEM",
+                    help="evaluate only these images (file stems; repeatable), e.g. --only OSBS_029 for the held-out tile")
     ap.add_argument("--allow-unlabelled", action="store_true",
                     help="skip images without a label file (with a warning) instead of failing")
     ap.add_argument("--keep-detections", help="keep gapf detect's output in this folder (default: a temporary one)")
@@ -334,6 +340,12 @@ def main(argv=None) -> int:
                         if os.path.isfile(os.path.join(folder, f)) and os.path.splitext(f)[1].lower() in IMAGE_EXT)
         if not images:
             raise InputError(f"{a.folder}: no images")
+        if a.only:
+            stems = {os.path.splitext(f)[0]: f for f in images}
+            unknown = [o for o in a.only if o not in stems]
+            if unknown:
+                raise InputError(f"--only {', '.join(unknown)}: no such image in {a.folder}")
+            images = [stems[o] for o in sorted(set(a.only))]
         sizes, labels = {}, {}
         for f in list(images):
             stem = os.path.splitext(f)[0]
