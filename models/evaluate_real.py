@@ -15,7 +15,8 @@ Usage:
   /usr/bin/python3 models/evaluate_real.py tests/data/real-dev/dji-photos
   /usr/bin/python3 models/evaluate_real.py DIR --model M.onnx --gapf build/pipeline/gapf \
       --json out.json --annotate out/annotated --annotate-width 1600
-Exit codes: 0 done, 2 bad input (message names the file), 3 gapf detect failed.
+Exit codes: 0 done, 2 bad input (message names the file; also when gapf detect exits 2, e.g. for a
+bad model), 3 gapf detect failed otherwise.
 """
 from __future__ import annotations
 
@@ -49,6 +50,12 @@ VOC_ALIASES = {"alive": "tree", "dead": "tree"}
 
 class InputError(Exception):
     pass
+
+
+class GapfError(RuntimeError):
+    def __init__(self, msg: str, returncode: int):
+        super().__init__(msg)
+        self.returncode = returncode
 
 
 # ---------------------------------------------------------------------------------------- labels
@@ -249,7 +256,7 @@ def run_gapf(gapf: str, model: str, folder: str, out: str, extra: list[str]) -> 
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if p.returncode != 0:
         sys.stderr.write(p.stderr)
-        raise RuntimeError(f"`{' '.join(cmd)}` exited {p.returncode}")
+        raise GapfError(f"`{' '.join(cmd)}` exited {p.returncode}", p.returncode)
     with open(os.path.join(out, "summary.json"), encoding="utf-8") as f:
         summary = json.load(f)
     dets = {}
@@ -378,7 +385,10 @@ def main(argv=None) -> int:
         out = tmp.name
     try:
         run = run_gapf(a.gapf, os.path.abspath(a.model), folder, out, extra)
-    except (RuntimeError, OSError, KeyError, json.JSONDecodeError) as e:
+    except GapfError as e:
+        print(f"error: gapf detect: {e}", file=sys.stderr)
+        return 2 if e.returncode == 2 else 3  # 2: gapf rejected the model or an input
+    except (OSError, KeyError, json.JSONDecodeError) as e:
         print(f"error: gapf detect: {e}", file=sys.stderr)
         return 3
 
