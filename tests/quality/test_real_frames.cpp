@@ -28,7 +28,7 @@ namespace {
 // ---- Floors (the one table to change when the model changes) -------------------------------
 // Recall at IoU 0.3 with the clump rule, per class, over the 4 photos, and the pooled share of
 // labelled tree + building area covered by same-class boxes. Measured on the bundled model
-// (2026-12-21, see models/REAL-EVAL.md): tree 4/46 = 0.087, pole 0/78, sign 3/46 = 0.065,
+// (2026-12-21, see models/REAL-EVAL.md): tree 4/46 = 0.087, pole 0/78, sign 3/48 = 0.063,
 // building 0/47; area cover 0.0093.
 struct Floor {
   ObstacleClass cls;
