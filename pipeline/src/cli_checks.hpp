@@ -4,7 +4,13 @@
 // names the option; main() exits 2.
 #include <CLI/CLI.hpp>
 
+#include "gapf/common/atomic_file.hpp"
+
+#include <cstdio>
+
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <string>
 
@@ -30,6 +36,32 @@ inline CLI::Validator finiteIn(double lo, double hi, bool lo_open = false) {
         return {};
       },
       d);
+}
+
+// --seed: decimal digits only, at most 2^64 - 1 (CLI11 alone turns "-1" and 20-digit overflows
+// into 2^64 - 1 silently).
+inline CLI::Validator seedValidator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        const char* end = text.data() + text.size();
+        const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (!digits || ec != std::errc() || ptr != end)
+          return "'" + text + "' is not an integer in [0, 18446744073709551615]";
+        return "";
+      },
+      "UINT64");
+}
+
+// Where a command prints its summary: stderr when its output goes to stdout (`--out -`,
+// /dev/stdout), so that the output stays the file it names.
+inline std::FILE* summaryStream(const std::string& out) {
+  try {
+    return gapf::resolveOutput(out).fd == 1 ? stderr : stdout;
+  } catch (const std::exception&) {
+    return stdout;  // the writer reports the path
+  }
 }
 
 // Largest metre value an option takes: distances beyond 1000 km are typing errors, and far below

@@ -6,6 +6,7 @@
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
+#include "cli_checks.hpp"
 #include "path_document.hpp"
 
 #include <charconv>
@@ -28,6 +29,8 @@ struct PlanOptions {
 };
 
 int runPlan(const PlanOptions& opt) {
+  refuseOutputOverInput(opt.out, {opt.scenario});
+  std::FILE* const so = summaryStream(opt.out);
   planning::Scenario scenario = planning::loadScenario(opt.scenario);
   if (!opt.planner.empty()) scenario.planner = opt.planner;
   if (planning::findPlanner(scenario.planner) == nullptr) {
@@ -47,44 +50,32 @@ int runPlan(const PlanOptions& opt) {
                                       {{"enu", planning::toJson(scenario.start_W)}}, {{"enu", planning::toJson(scenario.goal_W)}},
                                       (scenario.goal_W - scenario.start_W).norm(), &result, opt.tree, opt.timings});
   doc["scenario"] = {{"name", scenario.name}, {"file", opt.scenario}};
+  // The planning volume, which gapf export checks every waypoint against.
+  doc["bounds"] = {{"min", planning::toJson(world->bounds().min)}, {"max", planning::toJson(world->bounds().max)}};
   if (const auto* prim = dynamic_cast<const planning::PrimitiveWorld*>(world.get())) {
     nlohmann::json obstacles = nlohmann::json::array();
     for (size_t i = 0; i < prim->obstacles().size(); ++i)
       obstacles.push_back(planning::obstacleJson(prim->obstacles()[i], prim->threatDistanceOf(static_cast<int>(i))));
     doc["obstacles"] = obstacles;
   }
-  writeFileAtomically(opt.out, doc.dump(2) + "\n");
+  writeFileAtomically(opt.out, doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 
-  std::printf("scenario   %s (%s)\n", scenario.name.c_str(), opt.scenario.c_str());
-  std::printf("planner    %s, seed %llu\n", planner->name().c_str(), static_cast<unsigned long long>(scenario.seed));
-  std::printf("status     %s%s\n", std::string(planning::toString(result.status)).c_str(),
+  std::fprintf(so, "scenario   %s (%s)\n", scenario.name.c_str(), opt.scenario.c_str());
+  std::fprintf(so, "planner    %s, seed %llu\n", planner->name().c_str(), static_cast<unsigned long long>(scenario.seed));
+  std::fprintf(so, "status     %s%s\n", std::string(planning::toString(result.status)).c_str(),
               result.status == planning::PlanStatus::Exact ? "" : " (partial path written)");
-  if (!result.message.empty() && result.status != planning::PlanStatus::Exact) std::printf("detail     %s\n", result.message.c_str());
-  std::printf("length     %.3f m (straight line %.3f m)\n", result.length, (scenario.goal_W - scenario.start_W).norm());
-  std::printf("clearance  %.3f m (safety radius %.2f m)\n", result.min_clearance, scenario.safety_radius);
-  std::printf("waypoints  %zu, local-minimum escapes %llu, direction corrections %llu\n", result.path.size(),
+  if (!result.message.empty() && result.status != planning::PlanStatus::Exact) std::fprintf(so, "detail     %s\n", result.message.c_str());
+  std::fprintf(so, "length     %.3f m (straight line %.3f m)\n", result.length, (scenario.goal_W - scenario.start_W).norm());
+  std::fprintf(so, "clearance  %.3f m (safety radius %.2f m)\n", result.min_clearance, scenario.safety_radius);
+  std::fprintf(so, "waypoints  %zu, local-minimum escapes %llu, direction corrections %llu\n", result.path.size(),
               static_cast<unsigned long long>(result.stats.local_minimum_escapes),
               static_cast<unsigned long long>(result.stats.direction_corrections));
-  if (result.stats.fallback_used) std::printf("fallback   the local stage failed; finished along the global path\n");
-  std::printf("time       %.4f s", result.stats.total_seconds);
-  for (const auto& t : result.stats.stage_times) std::printf("  %s %.4f s", t.stage.c_str(), t.seconds);
-  std::printf("\nwritten    %s\n", opt.out.c_str());
+  if (result.stats.fallback_used) std::fprintf(so, "fallback   the local stage failed; finished along the global path\n");
+  std::fprintf(so, "time       %.4f s", result.stats.total_seconds);
+  for (const auto& t : result.stats.stage_times) std::fprintf(so, "  %s %.4f s", t.stage.c_str(), t.seconds);
+  std::fprintf(so, "\nwritten    %s\n", opt.out.c_str());
   return result.status == planning::PlanStatus::Exact ? 0 : 1;
 }
-
-// --seed: decimal digits only, at most 2^64 - 1 (CLI11 alone turns "-1" and 20-digit overflows
-// into 2^64 - 1 silently, issue 13).
-const CLI::Validator kSeedValidator(
-    [](std::string& text) -> std::string {
-      std::uint64_t v = 0;
-      const char* end = text.data() + text.size();
-      const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
-      const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-      if (!digits || ec != std::errc() || ptr != end)
-        return "'" + text + "' is not an integer in [0, 18446744073709551615]";
-      return "";
-    },
-    "UINT64");
 
 // --time-limit: a finite or infinite number of seconds > 0, as the scenario's stop.time_limit_s.
 const CLI::Validator kTimeLimitValidator(
@@ -108,7 +99,7 @@ void addPlanCommand(CLI::App& app, CommandContext& ctx) {
   std::string names;
   for (const auto& n : planning::plannerNames()) names += (names.empty() ? "" : "|") + n;
   sub->add_option("--planner", opt->planner, "Planner: " + names + " (default: the scenario's, else gapf)");
-  sub->add_option("--seed", opt->seed, "Random seed (default: the scenario's)")->check(kSeedValidator);
+  sub->add_option("--seed", opt->seed, "Random seed (default: the scenario's)")->check(seedValidator());
   sub->add_option("--time-limit", opt->time_limit, "Planning time budget in seconds (default: the scenario's)")
       ->check(kTimeLimitValidator);
   sub->add_option("--out", opt->out, "Output path JSON")->capture_default_str();

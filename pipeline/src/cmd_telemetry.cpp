@@ -4,6 +4,7 @@
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/track.hpp"
+#include "cli_checks.hpp"
 
 #include <cstdio>
 
@@ -33,20 +34,22 @@ int telemetryCommand(const TelemetryOptions& o) {
   }
   std::optional<mapping::HomePoint> home;
   if (!o.home.empty()) home = mapping::parseHomePoint(o.home, "--home");
+  refuseOutputOverInput(o.out, {o.input});
   mapping::TelemetryTrack track = loadTelemetryFile(o.input, settings);
   const auto geo = mapping::geoFrameFor(track, home);
   track.resolve(geo);
   const std::vector<TrackRow> rows = rowsOfTrack(track);
   if (format == "csv") writeFileAtomically(o.out, trackCsv(rows, geo));
-  else if (format == "geojson") writeFileAtomically(o.out, trackGeoJson(rows, geo).dump(1) + "\n");
+  else if (format == "geojson") writeFileAtomically(o.out, trackGeoJson(rows, geo).dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   else writeFileAtomically(o.out, trackKml(rows, geo));
   const auto facts = telemetryJson(track, home, rows);
-  std::printf("%s: %s, %s; %zu poses", o.input.c_str(), track.info.format.c_str(), track.info.dialect.c_str(), track.poses().size());
+  std::FILE* const so = summaryStream(o.out);
+  std::fprintf(so, "%s: %s, %s; %zu poses", o.input.c_str(), track.info.format.c_str(), track.info.dialect.c_str(), track.poses().size());
   if (!track.info.skipped.empty())
-    std::printf(", %zu of %d blocks skipped (first: block %d: %s), %d interpolated", track.info.skipped.size(),
+    std::fprintf(so, ", %zu of %d blocks skipped (first: block %d: %s), %d interpolated", track.info.skipped.size(),
                 track.info.blocks_total, track.info.skipped.front().number, track.info.skipped.front().reason.c_str(),
                 facts["frames_interpolated"].get<int>());
-  std::printf("; altitude %s (%s, ground: %s) -> %s\n", track.info.altitude_field.c_str(),
+  std::fprintf(so, "; altitude %s (%s, ground: %s) -> %s\n", track.info.altitude_field.c_str(),
               facts["altitude_reference"]["reference"].get<std::string>().c_str(),
               facts["altitude_reference"]["ground"].get<std::string>().c_str(), o.out.c_str());
   return 0;
