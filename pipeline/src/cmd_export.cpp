@@ -20,6 +20,7 @@ struct ExportOptions {
   std::string firmware = "px4";
   double tolerance = 0.5;
   bool thin = true;
+  bool allow_partial = false;
   double cruise_speed = 15.0;
   double hover_speed = 5.0;
 };
@@ -35,6 +36,7 @@ int runExport(const ExportOptions& opt) {
   if (!(opt.tolerance >= 0.0)) throw InputError("--tolerance must be >= 0");
   if (!(opt.cruise_speed > 0.0) || !(opt.hover_speed > 0.0)) throw InputError("--cruise-speed and --hover-speed must be > 0");
   cfg.thin = opt.thin;
+  cfg.allow_partial = opt.allow_partial;
   cfg.thinning.tolerance = opt.tolerance;
   cfg.cruise_speed = opt.cruise_speed;
   cfg.hover_speed = opt.hover_speed;
@@ -43,13 +45,15 @@ int runExport(const ExportOptions& opt) {
   if (!opt.raw_path.empty()) attachRawPath(doc, loadPathDocument(opt.raw_path));
   std::filesystem::path out = opt.out;
   if (out.empty()) out = std::filesystem::path(opt.path).replace_extension(std::string(defaultExtension(*format)));
+  refuseOutputOverInput(out, {opt.path, opt.raw_path});
+  std::FILE* const so = summaryStream(out.string());
   const ExportSummary s = exportPath(doc, *format, cfg, out);
-  std::printf("format     %s\n", std::string(toString(s.format)).c_str());
-  std::printf("waypoints  %zu of %zu", s.written_waypoints, s.input_waypoints);
+  std::fprintf(so, "format     %s\n", std::string(toString(s.format)).c_str());
+  std::fprintf(so, "waypoints  %zu of %zu", s.written_waypoints, s.input_waypoints);
   if (*format != ExportFormat::Html && cfg.thin)
-    std::printf(" (thinned at %.3f m; %zu shortcuts refused by the obstacle check)", cfg.thinning.tolerance,
+    std::fprintf(so, " (thinned at %.3f m; %zu shortcuts refused by the obstacle check)", cfg.thinning.tolerance,
                 s.rejected_shortcuts);
-  std::printf("\nwritten    %s\n", s.file.string().c_str());
+  std::fprintf(so, "\nwritten    %s\n", s.file.string().c_str());
   return 0;
 }
 
@@ -67,6 +71,8 @@ void addExportCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--tolerance", opt->tolerance, "Thinning tolerance [m] (Ramer-Douglas-Peucker, obstacle-checked)")
       ->capture_default_str()->check(finiteIn(0.0, 1000.0));
   sub->add_flag("!--no-thin", opt->thin, "Keep every waypoint");
+  sub->add_flag("--allow-partial", opt->allow_partial,
+                "Export a path whose status is not exact (partial, too_few_frames, unobserved, ...), marked partial");
   sub->add_option("--firmware", opt->firmware, "px4 (firmwareType 12) | ardupilot (3), for .plan")->capture_default_str();
   sub->add_option("--cruise-speed", opt->cruise_speed, ".plan cruiseSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
   sub->add_option("--hover-speed", opt->hover_speed, ".plan hoverSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));

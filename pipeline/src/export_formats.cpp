@@ -116,7 +116,10 @@ std::string_view defaultExtension(ExportFormat f) {
 
 Mission buildMission(const PathDocument& doc, const ExportConfig& config) {
   if (doc.waypoints.empty()) throw InputError(doc.source + ": waypoints: the path has no waypoints");
+  checkExportable(doc, config);
   Mission m;
+  m.status = doc.status;
+  m.partial = doc.status != "exact";
   if (config.home) {
     m.home = *config.home;
     if (doc.home && (std::abs(doc.home->lat - m.home.lat) > 1e-9 || std::abs(doc.home->lon - m.home.lon) > 1e-9 ||
@@ -165,7 +168,7 @@ std::string renderQgcPlan(const Mission& mission, const ExportConfig& config) {
                      {"params", json::array({0, 0, 0, nullptr, jdeg(g.lat), jdeg(g.lon), jm(g.alt_rel)})},
                      {"type", "SimpleItem"}});
   }
-  const json plan = {
+  json plan = {
       {"fileType", "Plan"},
       {"version", 1},
       {"groundStation", "QGroundControl"},
@@ -180,6 +183,8 @@ std::string renderQgcPlan(const Mission& mission, const ExportConfig& config) {
         {"plannedHomePosition", json::array({mission.home.lat, mission.home.lon, mission.home.alt})},
         {"vehicleType", kMavTypeQuadrotor},
         {"version", 2}}}};
+  // QGroundControl ignores keys it does not know; a reader of the file sees the mark.
+  if (mission.partial) plan["gapf"] = {{"partial", true}, {"status", mission.status}};
   return plan.dump(4) + "\n";
 }
 
@@ -211,6 +216,7 @@ std::string renderGeoJson(const Mission& mission, const PathDocument& doc) {
                         {"name", doc.name.empty() ? std::string("path") : doc.name},
                         {"planner", doc.planner},
                         {"status", doc.status},
+                        {"partial", mission.partial},
                         {"waypoints", mission.waypoints.size()},
                         {"altitude", "relative to home"},
                         {"stages", stages}}}});
@@ -235,9 +241,13 @@ std::string renderKml(const Mission& mission, const PathDocument& doc) {
   for (ObstacleClass c : kAllObstacleClasses)
     out += "  <Style id=\"" + std::string(toString(c)) + "\"><IconStyle><color>" + std::string(kmlClassColour(c)) +
            "</color></IconStyle></Style>\n";
-  out += "  <Folder>\n    <name>Path</name>\n    <Placemark>\n      <name>" + name + "</name>\n";
-  out += "      <description>" + xmlEscape(doc.planner + " " + doc.status) + ", " + std::to_string(mission.waypoints.size()) +
+  const std::string mark = mission.partial ? " (PARTIAL: " + xmlEscape(mission.status) + ")" : "";
+  out += "  <Folder>\n    <name>Path</name>\n    <Placemark>\n      <name>" + name + mark + "</name>\n";
+  out += "      <description>" + std::string(mission.partial ? "PARTIAL PATH, not a complete mission: " : "") +
+         xmlEscape(doc.planner + " " + doc.status) + ", " + std::to_string(mission.waypoints.size()) +
          " waypoints, altitude relative to home</description>\n";
+  out += "      <ExtendedData><Data name=\"partial\"><value>" + std::string(mission.partial ? "true" : "false") +
+         "</value></Data></ExtendedData>\n";
   out += "      <styleUrl>#path</styleUrl>\n      <LineString>\n        <tessellate>0</tessellate>\n";
   out += "        <altitudeMode>relativeToGround</altitudeMode>\n        <coordinates>\n";
   for (const GeoWaypoint& g : mission.geo) out += "          " + deg(g.lon) + "," + deg(g.lat) + "," + metres(g.alt_rel) + "\n";

@@ -148,6 +148,12 @@ PathDocument parsePathDocument(const json& j, const std::string& source) {
     (std::string(key) == "start" ? doc.start_W : doc.goal_W) = vec3(j.at(key), "enu", std::string(key) + ".", source);
   }
   if (j.contains("home") && !j.at("home").is_null()) doc.home = geoPoint(j.at("home"), "home", source);
+  if (j.contains("bounds")) {
+    if (!j.at("bounds").is_object()) fail(source, "bounds", "must be an object {\"min\": [e, n, u], \"max\": [e, n, u]}");
+    const gapf::Aabb b{vec3(j.at("bounds"), "min", "bounds.", source), vec3(j.at("bounds"), "max", "bounds.", source)};
+    if (!(b.max.array() >= b.min.array()).all()) fail(source, "bounds", "max must not be below min on any axis");
+    doc.bounds = b;
+  }
 
   if (!j.contains("waypoints")) fail(source, "waypoints", "is missing");
   doc.waypoints = waypointList(j, "waypoints", source);

@@ -99,7 +99,7 @@ SequenceMap buildSequenceMap(const SequenceInput& in, const RunConfig& cfg, cons
 void writeMapFiles(const SequenceInput& in, const RunConfig& cfg, const SequenceMap& map, const fs::path& out_dir) {
   mapping::writeObstacleMap(map.obstacles, map.bounds, out_dir / "map.bt", cfg.map_resolution_m, cfg.threat);
   writeFileAtomically(out_dir / "obstacles.json",
-                      json{{"format", "gapf.obstacles"}, {"version", 1}, {"sequence", in.name}, {"obstacles", map.obstacle_list}}.dump(2) + "\n");
+                      json{{"format", "gapf.obstacles"}, {"version", 1}, {"sequence", in.name}, {"obstacles", map.obstacle_list}}.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 double planningMargin(const planning::PrimitiveWorld& world, const Vec3& start, const Vec3& goal, double safety_radius,
@@ -187,13 +187,18 @@ void writeSequenceOutputs(const json& doc, const RunConfig& cfg, const FrameStag
   // the sequence complete.
   if (!cfg.exports.empty()) {
     const PathDocument exported = parsePathDocument(doc, (out_dir / "path.json").string());
+    // A path that is not a complete success does not leave as a mission (gapf export's rule).
+    if (exported.status != "exact")
+      log::warn("sequence '{}': status '{}': its exports are not written (gapf export --allow-partial writes them marked partial)",
+                exported.name, exported.status);
     for (const std::string& name : cfg.exports) {
+      if (exported.status != "exact") break;
       const auto format = parseExportFormat(name);
       exportPath(exported, *format, ExportConfig{}, out_dir / ("path" + std::string(defaultExtension(*format))));
     }
   }
   writeTrackFiles(out_dir, frames.track_rows, poses.geo);
-  writeFileAtomically(out_dir / "path.json", doc.dump(2) + "\n");
+  writeFileAtomically(out_dir / "path.json", doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace gapf::pipeline

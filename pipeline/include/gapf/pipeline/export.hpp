@@ -55,6 +55,7 @@ struct PathDocument {
   double min_clearance_m = 0.0;
   std::optional<Vec3> start_W, goal_W;
   std::optional<GeoPoint> home;  // ENU origin, when the document carries one
+  std::optional<gapf::Aabb> bounds;  // the planning volume ("bounds"), when the document has one
   std::vector<PathWaypoint> waypoints;
   std::vector<PathWaypoint> global_path;  // optional "global_path" (the IRRT path before IAPF)
   // Optional "raw_path": the planner's waypoints before post-processing (shortcutting keeps each
@@ -136,7 +137,15 @@ struct ExportConfig {
   Firmware firmware = Firmware::Px4;
   double cruise_speed = 15.0;  // [m/s] QGC's defaults
   double hover_speed = 5.0;    // [m/s]
+  // A path whose status is not "exact" (partial, too_few_frames, unobserved, ...) is refused
+  // unless this is set; it is then exported marked partial where the format has a field for it.
+  bool allow_partial = false;
 };
+
+// Throws InputError (exit 2) when the document must not leave gapf as a mission: a status other
+// than "exact" without `config.allow_partial` (the message names the status), or a waypoint
+// below the ground or outside the document's planning volume (always). buildMission calls it.
+void checkExportable(const PathDocument& doc, const ExportConfig& config);
 
 // The mission: the (thinned) waypoints and their WGS84 coordinates.
 struct Mission {
@@ -145,6 +154,8 @@ struct Mission {
   std::vector<GeoWaypoint> geo;
   std::size_t input_waypoints = 0;
   std::size_t rejected_shortcuts = 0;
+  std::string status;    // the document's
+  bool partial = false;  // status is not "exact" (exported with --allow-partial)
 };
 
 // Throws InputError if the document has no home and none is given, or no waypoints.
