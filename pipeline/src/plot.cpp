@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace gapf::pipeline {
 namespace {
@@ -162,13 +163,15 @@ double niceStep(double span, int target_lines) {
 
 class Canvas {
  public:
-  Canvas(const Rect2& world, int size_px, int legend_w) {
+  // `min_height`: the legend beside the plot needs it however flat the plot is (a 3 km line
+  // seen from above is a few pixels high).
+  Canvas(const Rect2& world, int size_px, int legend_w, int min_height) {
     const double span = std::max(world.u1 - world.u0, world.v1 - world.v0);
     scale_ = size_px / std::max(span, 1e-3);
-    w_ = static_cast<int>(std::ceil((world.u1 - world.u0) * scale_));
-    h_ = static_cast<int>(std::ceil((world.v1 - world.v0) * scale_));
+    w_ = std::clamp(static_cast<int>(std::ceil((world.u1 - world.u0) * scale_)), 1, size_px);
+    h_ = std::clamp(static_cast<int>(std::ceil((world.v1 - world.v0) * scale_)), 1, size_px);
     world_ = world;
-    img = cv::Mat(kTop + h_ + kBottom, kLeft + w_ + kRight + legend_w, CV_8UC3, kBackground);
+    img = cv::Mat(std::max(kTop + h_ + kBottom, min_height), kLeft + w_ + kRight + legend_w, CV_8UC3, kBackground);
   }
   cv::Point px(double u, double v) const {
     return {static_cast<int>(std::lround((kLeft + (u - world_.u0) * scale_) * kSub)),
@@ -276,6 +279,14 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     world.add(s.cu + s.hu + g, s.cv + s.hv + g);
   }
   if (world.empty()) world.add(0, 0);
+  // At least kMinSpan on each axis: a one-point path or a level line is still a picture.
+  constexpr double kMinSpan = 2.0;
+  for (auto [lo, hi] : {std::pair<double*, double*>{&world.u0, &world.u1}, {&world.v0, &world.v1}})
+    if (*hi - *lo < kMinSpan) {
+      const double mid = 0.5 * (*lo + *hi);
+      *lo = mid - 0.5 * kMinSpan;
+      *hi = mid + 0.5 * kMinSpan;
+    }
   const double pad = 0.03 * std::max({world.u1 - world.u0, world.v1 - world.v0, 1.0});
   world.u0 -= pad;
   world.v0 -= pad;
@@ -283,7 +294,8 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
   world.v1 += pad;
 
   constexpr int kLegendW = 230;
-  Canvas canvas(world, cfg.size_px, kLegendW);
+  constexpr int kLegendEntries = 16;  // every entry below, and the grid line
+  Canvas canvas(world, cfg.size_px, kLegendW, Canvas::kTop + 10 + 24 * kLegendEntries + 16);
   cv::Mat& img = canvas.img;
 
   // Ground the used frames observed (a gapf run document's "coverage"), under everything else;
@@ -408,7 +420,7 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
       cv::rectangle(img, {p.x, p.y - 7}, {p.x + 24, p.y + 7}, classColour(c), -1);
     });
   entry("threat zone (rho, Eq. 7)", [&](cv::Point p) {
-    cv::Mat roi = img(cv::Rect(p.x, p.y - 7, 25, 15));
+    cv::Mat roi = img(cv::Rect(p.x, p.y - 7, 25, 15) & cv::Rect(0, 0, img.cols, img.rows));
     cv::Mat tint(roi.size(), roi.type(), classColour(ObstacleClass::Tree));
     cv::addWeighted(tint, 0.16, roi, 0.84, 0.0, roi);
     cv::rectangle(img, {p.x, p.y - 7}, {p.x + 24, p.y + 7}, classColour(ObstacleClass::Tree), 1);
@@ -451,8 +463,11 @@ PlotFiles plotPath(const PathDocument& doc, const std::filesystem::path& out_dir
   std::string base = stem.empty() ? doc.name : stem;
   if (base.empty()) base = "path";
   PlotFiles files{out_dir / (base + "-top.png"), out_dir / (base + "-side.png")};
-  writePng(files.top, drawView(doc, View::Top, config));
-  writePng(files.side, drawView(doc, View::Side, config));
+  // Both drawn before either is written: a failure leaves neither picture.
+  const cv::Mat top = drawView(doc, View::Top, config);
+  const cv::Mat side = drawView(doc, View::Side, config);
+  writePng(files.top, top);
+  writePng(files.side, side);
   return files;
 }
 
