@@ -102,7 +102,7 @@ std::string detectionsToJson(const FrameRecord& frame, const std::vector<Detecti
            {"layout", toString(model.layout)}}},
          {"thresholds", {{"conf", r4(config.conf_threshold)}, {"iou", r4(config.iou_threshold)}}},
          {"detections", dets}};
-  return j.dump(indent) + "\n";
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 std::string summaryToJson(const std::vector<SummaryFrame>& frames, const std::vector<SkippedFrame>& skipped,
@@ -136,7 +136,7 @@ std::string summaryToJson(const std::vector<SummaryFrame>& frames, const std::ve
                          {"iou", std::round(config.iou_threshold * 1e4) / 1e4}}},
          {"frames", fr},
          {"skipped", sk}};
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace gapf::detect

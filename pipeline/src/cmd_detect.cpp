@@ -1,9 +1,11 @@
 // gapf detect: frames (image | folder of images | video) -> YOLOv8 detections, one JSON per frame.
 #include "gapf/common/input_error.hpp"
+#include "gapf/common/quote.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/detect/detector.hpp"
 #include "gapf/detect/json_io.hpp"
+#include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "cli_checks.hpp"
 #include "image_read.hpp"
@@ -19,6 +21,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 
 namespace gapf::pipeline {
@@ -89,10 +92,13 @@ struct Frame {
 
 class Runner {
  public:
-  Runner(const DetectOptions& opt, const detect::Detector& det) : opt_(opt), det_(det) {}
+  // Files go to `dir` (the staging folder of --out); messages name --out.
+  Runner(const DetectOptions& opt, const detect::Detector& det, fs::path dir) : opt_(opt), det_(det), dir_(std::move(dir)) {}
 
   void process(const Frame& f) {
-    const auto dets = det_.detect(f.bgr);
+    std::vector<detect::Detection> dets;
+    if (const std::string why = frameFailure([&] { dets = det_.detect(f.bgr); }); !why.empty())
+      return skip(f.record.source, f.record.video_frame, "detection failed: " + why);
     detect::SummaryFrame s;
     s.frame = f.record;
     for (const auto& d : dets) (d.discarded() ? s.discarded : s.detections)++;
@@ -100,7 +106,7 @@ class Runner {
       std::cout << detect::detectionsToJson(f.record, dets, det_.info(), det_.config(), -1) << std::flush;
     } else {
       s.json_file = f.stem + ".json";
-      writeOut(fs::path(opt_.out) / s.json_file,
+      writeOut(dir_ / s.json_file,
                           detect::detectionsToJson(f.record, dets, det_.info(), det_.config()));
       if (opt_.annotate) {
         s.annotated_file = "annotated/" + f.stem + ".jpg";
@@ -108,7 +114,7 @@ class Runner {
         if (!cv::imencode(".jpg", annotate(f.bgr, dets), buf)) {
           throw std::runtime_error("cannot encode annotated image for " + f.record.source);
         }
-        writeOut(fs::path(opt_.out) / s.annotated_file,
+        writeOut(dir_ / s.annotated_file,
                  std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
       }
     }
@@ -131,7 +137,7 @@ class Runner {
     // A fatal outcome leaves no summary.json: its presence means the run finished.
     if (frames_.empty()) throw InputError("no frame of " + opt_.input + " could be read (" + std::to_string(skipped_.size()) + " skipped)");
     if (!opt_.out.empty()) {
-      writeOut(fs::path(opt_.out) / "summary.json",
+      writeOut(dir_ / "summary.json",
                detect::summaryToJson(frames_, skipped_, det_.info(), det_.config(), opt_.class_map));
     }
     int total = 0;
@@ -147,7 +153,24 @@ class Runner {
   const detect::Detector& det_;
   std::vector<detect::SummaryFrame> frames_;
   std::vector<detect::SkippedFrame> skipped_;
+  fs::path dir_;
 };
+
+// --out is replaced as a whole (staged, then renamed into place): it must not hold the input,
+// and an existing folder must be an earlier detect output (its summary.json) or empty, so that
+// a mistyped --out never swaps away a folder of other files.
+void checkDetectOut(const DetectOptions& opt) {
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(opt.out, ec);
+  const fs::path in = fs::weakly_canonical(opt.input, ec);
+  if (std::mismatch(out.begin(), out.end(), in.begin(), in.end()).first == out.end())
+    throw InputError("--out " + quoteUserBytes(opt.out, 200) + " holds the input " + quoteUserBytes(opt.input, 200) +
+                     ": the output folder is replaced as a whole; give another folder");
+  if (fs::is_directory(opt.out, ec) && !fs::is_empty(opt.out, ec) && !fs::exists(fs::path(opt.out) / "summary.json", ec))
+    throw InputError("--out " + quoteUserBytes(opt.out, 200) +
+                     " exists and is not a gapf detect output (no summary.json): the output folder is replaced as a "
+                     "whole; give a new or empty folder");
+}
 
 void runImages(const std::vector<fs::path>& files, Runner& run) {
   // Output stems: the file stem, or the whole file name where two inputs share a stem.
@@ -185,7 +208,18 @@ void runVideo(const fs::path& path, Runner& run) {
   const std::string stem = path.stem().string();
   cv::Mat img;
   int n = 0;
-  for (; cap.read(img); ++n) {
+  // A frame the decoder throws on is skipped like an empty one and the stream goes on (a stream
+  // that only throws stops after a run of them).
+  constexpr int kMaxFailuresInARow = 100;
+  for (int failures = 0;; ++n) {
+    bool got = false;
+    if (const std::string why = frameFailure([&] { got = cap.read(img); }); !why.empty()) {
+      run.skip(path.string(), n, "not decodable: " + why);
+      if (++failures >= kMaxFailuresInARow) break;
+      continue;
+    }
+    failures = 0;
+    if (!got) break;
     if (img.empty()) {
       run.skip(path.string(), n, "empty frame");
       continue;
@@ -203,11 +237,14 @@ void runVideo(const fs::path& path, Runner& run) {
   }
 }
 
+int detectInto(const DetectOptions& opt, const fs::path& input, Runner& run);
+
 int runDetect(const DetectOptions& opt) {
   if (opt.annotate && opt.out.empty()) throw InputError("--annotate needs --out DIR");
   const fs::path input(opt.input);
   std::error_code ec;
-  if (!fs::exists(input, ec)) throw InputError("input " + opt.input + " does not exist");
+  if (!fs::exists(input, ec))
+    throw InputError("input " + quoteUserBytes(opt.input, 200) + (ec ? ": " + ec.message() : std::string(" does not exist")));
   detect::ClassMap map;
   if (!opt.class_map.empty()) map = detect::loadClassMap(opt.class_map);
   detect::DetectorConfig cfg;
@@ -223,11 +260,31 @@ int runDetect(const DetectOptions& opt) {
     for (const auto& n : unl) list += (list.empty() ? "" : ", ") + n;
     log::warn("class map {} does not list {} of the model's classes (discarded): {}", opt.class_map, unl.size(), list);
   }
-  Runner run(opt, det);
+  std::optional<StagingFolder> stage;
+  if (!opt.out.empty()) {
+    checkDetectOut(opt);
+    stage = stageFolder(opt.out);
+  }
+  Runner run(opt, det, stage ? stage->staging : fs::path());
+  try {
+    const int code = detectInto(opt, input, run);
+    if (stage) moveFolderIntoPlace(stage->staging, stage->out_dir);
+    return code;
+  } catch (...) {
+    if (stage) fs::remove_all(stage->staging, ec);
+    throw;
+  }
+}
+
+int detectInto(const DetectOptions& opt, const fs::path& input, Runner& run) {
+  std::error_code ec;
   if (fs::is_directory(input, ec)) {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(input)) {
-      if (e.is_regular_file() && isImageFile(e.path())) files.push_back(e.path());
+      // An image name whose status cannot be read (a symlink loop) is listed: reading it fails,
+      // and it is skipped and counted with the reason.
+      std::error_code status_ec;
+      if (isImageFile(e.path()) && (e.is_regular_file(status_ec) || status_ec)) files.push_back(e.path());
     }
     std::sort(files.begin(), files.end());
     if (files.empty()) throw InputError("input folder " + opt.input + " holds no images (jpg, png, bmp, tif, webp)");

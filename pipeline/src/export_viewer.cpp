@@ -43,7 +43,7 @@ using text::htmlEscape;
 // JSON inside <script type="application/json">: no '<' may appear raw (a "</script>" in a name
 // would end the element), and '<' only occurs inside strings, where \u003c is the same text.
 std::string scriptSafeJson(const nlohmann::json& j) {
-  const std::string raw = j.dump();
+  const std::string raw = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   std::string out;
   out.reserve(raw.size());
   for (char c : raw) {

@@ -2,11 +2,25 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iterator>
+#include <new>
 #include <vector>
 
 namespace gapf::pipeline {
+
+std::string frameFailure(const std::function<void()>& work) {
+  try {
+    work();
+    return "";
+  } catch (const cv::Exception& e) {
+    return "OpenCV: " + (e.err.empty() ? std::string(e.what()) : e.err);
+  } catch (const std::bad_alloc&) {
+    return "out of memory";
+  }
+}
 
 bool truncatedJpeg(const std::vector<unsigned char>& b) {
   if (b.size() < 2 || b[0] != 0xFF || b[1] != 0xD8) return false;  // not a JPEG
@@ -21,9 +35,10 @@ bool truncatedJpeg(const std::vector<unsigned char>& b) {
 }
 
 cv::Mat readFrameImage(const std::filesystem::path& file, std::string& why) {
+  errno = 0;
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    why = "cannot read the file";
+    why = std::string("cannot read the file") + (errno != 0 ? std::string(": ") + std::strerror(errno) : std::string());
     return {};
   }
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -35,7 +50,18 @@ cv::Mat readFrameImage(const std::filesystem::path& file, std::string& why) {
     why = "truncated JPEG: no end-of-image marker after the last scan";
     return {};
   }
-  cv::Mat bgr = bytes.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_COLOR);
+  // A decoder refusal (an image above CV_IO_MAX_IMAGE_PIXELS, a corrupt header OpenCV throws
+  // on) or no memory for the pixels is this frame's failure, not the batch's.
+  cv::Mat bgr;
+  try {
+    if (!bytes.empty()) bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    why = "not decodable: " + (e.err.empty() ? std::string("OpenCV error") : e.err);
+    return {};
+  } catch (const std::bad_alloc&) {
+    why = "not decodable: out of memory for its pixels";
+    return {};
+  }
   if (bgr.empty()) why = "not a readable image";
   return bgr;
 }

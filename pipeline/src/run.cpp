@@ -1,4 +1,5 @@
 #include "gapf/common/input_error.hpp"
+#include "gapf/common/quote.hpp"
 #include "gapf/pipeline/run.hpp"
 #include "gapf/pipeline/run_steps.hpp"
 
@@ -37,6 +38,23 @@ using nlohmann::json;
 namespace {
 
 
+// Status queries that never throw: a symlink loop or an unreadable entry in an input folder is
+// no file and no folder here (a frame name among them is still listed, and skipped with the
+// reason when it is read).
+bool isFile(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+bool isDir(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec);
+}
+bool unreadableStatus(const fs::path& p) {
+  std::error_code ec;
+  (void)fs::status(p, ec);
+  return static_cast<bool>(ec) && ec != std::errc::no_such_file_or_directory;
+}
+
 bool isImage(const fs::path& p) {
   static const std::set<std::string> ext{".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
   return ext.count(text::lower(p.extension().string())) > 0;
@@ -57,9 +75,9 @@ std::vector<fs::path> sortedEntries(const fs::path& dir) {
 }
 
 bool hasImages(const fs::path& dir) {
-  if (!fs::is_directory(dir)) return false;
+  if (!isDir(dir)) return false;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_regular_file() && isImage(e.path())) return true;
+    if (isFile(e.path()) && isImage(e.path())) return true;
   return false;
 }
 
@@ -69,28 +87,28 @@ void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceIn
   if (!video_stem.empty()) candidates = {dir / (video_stem + ".srt"), dir / (video_stem + ".SRT")};
   else candidates = {dir / "poses.jsonl", dir / "poses.csv"};
   for (const auto& c : candidates)
-    if (fs::is_regular_file(c)) {
+    if (isFile(c)) {
       s.telemetry = c;
       break;
     }
   if (s.telemetry.empty() && video_stem.empty())
     for (const auto& e : sortedEntries(dir))
-      if (fs::is_regular_file(e) && isSrt(e)) {
+      if (isFile(e) && isSrt(e)) {
         s.telemetry = e;
         break;
       }
-  if (fs::is_regular_file(dir / "camera.json")) s.camera = dir / "camera.json";
+  if (isFile(dir / "camera.json")) s.camera = dir / "camera.json";
 }
 
 std::optional<SequenceInput> sequenceIn(const fs::path& path) {
   SequenceInput s;
-  if (fs::is_regular_file(path) && isVideo(path)) {
+  if (isFile(path) && isVideo(path)) {
     s.name = path.stem().string();
     s.video = path;
     findSidecars(path.parent_path(), path.stem().string(), s);
     return s;
   }
-  if (!fs::is_directory(path)) return std::nullopt;
+  if (!isDir(path)) return std::nullopt;
   if (hasImages(path / "frames")) s.frames_dir = path / "frames";
   else if (hasImages(path)) s.frames_dir = path;
   else return std::nullopt;
@@ -103,9 +121,11 @@ std::optional<SequenceInput> sequenceIn(const fs::path& path) {
 }  // namespace
 
 std::vector<SequenceInput> discoverSequences(const fs::path& input) {
-  if (!fs::exists(input)) throw InputError(input.string() + ": no such file or folder");
+  std::error_code ec;
+  if (!fs::exists(input, ec))
+    throw InputError(quoteUserBytes(input.string(), 200) + (ec ? ": " + ec.message() : std::string(": no such file or folder")));
   if (auto one = sequenceIn(input)) return {*one};
-  if (!fs::is_directory(input))
+  if (!isDir(input))
     throw InputError(input.string() + ": not a folder of images, a folder of sequences or a video file");
   std::vector<SequenceInput> out;
   for (const auto& e : sortedEntries(input))
@@ -193,7 +213,7 @@ class FrameSource {
       total_ = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
     } else {
       for (const auto& e : sortedEntries(in.frames_dir))
-        if (fs::is_regular_file(e) && isImage(e)) files_.push_back(e);
+        if (isImage(e) && (isFile(e) || unreadableStatus(e))) files_.push_back(e);
       total_ = static_cast<int>(files_.size());
     }
   }
@@ -216,7 +236,15 @@ class FrameSource {
     why_ = "unreadable image";
     if (isVideo()) {
       if (total_ > 0 && i >= total_) return false;
-      if (!cap_.grab() || !cap_.retrieve(bgr)) {
+      bool got = false;
+      try {
+        got = cap_.grab() && cap_.retrieve(bgr);
+      } catch (const cv::Exception& e) {  // this frame's decoder failure
+        why_ = "not decodable: " + e.err;
+        bgr.release();
+        return true;
+      }
+      if (!got) {
         if (total_ <= 0) return false;  // unknown length: the stream ended
         bgr.release();
       }
@@ -314,7 +342,12 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
       skip(name, "frame size differs from the camera's");
       continue;
     }
-    const std::vector<detect::Detection> detections = detector.detect(bgr);
+    std::vector<detect::Detection> detections;
+    if (std::string why = frameFailure([&] { detections = detector.detect(bgr); }); !why.empty()) {
+      report.detect_s += since(t0);
+      skip(name, "detection failed: " + why);
+      continue;
+    }
     report.detect_s += since(t0);
 
     t0 = Clock::now();
@@ -352,6 +385,7 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
   report.name = in.name;
   removeStaleTemporaries(out_dir);
   const SequencePoses poses = loadSequencePoses(in, cfg);
+  checkSequenceInputs(in, cfg, poses);
   const FrameStage frames = detectAndLift(in, detector, cfg, poses, report, progress);
 
   auto t0 = Clock::now();

@@ -41,7 +41,13 @@ const Vec3& enu(const TrackRow& r) {
 }  // namespace
 
 mapping::TelemetryTrack loadTelemetryFile(const fs::path& file, const TelemetrySettings& s) {
-  if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such telemetry file");
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw InputError(file.string() + ": a folder, not a telemetry file (give the pose file or the .srt inside it)");
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string() + ": no such telemetry file");
+  if (text::isVideoName(file.filename().string()))
+    throw InputError(file.string() + ": a video, not a telemetry file: DJI drones write the telemetry beside it as " +
+                     file.stem().string() + ".SRT; give that file");
   if (text::lower(file.extension().string()) == ".srt") {
     mapping::SrtConfig cfg = s.srt;
     if (s.altitude_m) cfg.altitude_m = s.altitude_m;
@@ -171,7 +177,7 @@ std::string trackKml(const std::vector<TrackRow>& rows, const std::optional<mapp
 
 void writeTrackFiles(const fs::path& out_dir, const std::vector<TrackRow>& rows, const std::optional<mapping::GeoFrame>& geo) {
   writeFileAtomically(out_dir / "track.csv", trackCsv(rows, geo));
-  if (geo) writeFileAtomically(out_dir / "track.geojson", trackGeoJson(rows, geo).dump(1) + "\n");
+  if (geo) writeFileAtomically(out_dir / "track.geojson", trackGeoJson(rows, geo).dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 }  // namespace gapf::pipeline
