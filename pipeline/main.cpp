@@ -17,7 +17,13 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
-  app.parse_complete_callback([&] { gapf::log::setLevel(gapf::log::parseLevel(log_level)); });
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "Debug logs, and the libraries' own messages (OpenCV, FFmpeg, GStreamer) too");
+  app.parse_complete_callback([&] {
+    if (verbose && log_level == "info") log_level = "debug";
+    gapf::log::setLevel(gapf::log::parseLevel(log_level));
+    configureLibraryLogs(log_level == "debug" || log_level == "trace");
+  });
 
   CommandContext ctx;
   addPlanCommand(app, ctx);

@@ -50,7 +50,10 @@ void validate(const MappingConfig& c) {
   if (c.attitude.pitch_deg < -90.0 || c.attitude.pitch_deg > 90.0)
     throw InputError("mapping config: attitude.pitch_deg must be in [-90, 90]");
   positive(c.resolve.track_min_displacement_m, "resolve.track_min_displacement_m");
-  positive(c.octomap_resolution_m, "octomap.resolution_m");
+  // Below 1 cm OctoMap's 2^16 keys per axis address only +-328 m around the home point and a
+  // flight's map grows past memory; above 10 m a voxel swallows the obstacles it is to keep.
+  if (!(c.octomap_resolution_m >= kMinOctomapResolutionM && c.octomap_resolution_m <= kMaxOctomapResolutionM))
+    throw InputError("mapping config: octomap.resolution_m must be in [0.01, 10] m, got " + std::to_string(c.octomap_resolution_m));
 }
 
 }  // namespace gapf::mapping

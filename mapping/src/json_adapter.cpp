@@ -12,7 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <tuple>
 #include <stdexcept>
 #include <string>
 
@@ -87,6 +90,52 @@ void rejectUnknown(const json& j, std::initializer_list<const char*> known, cons
 
 // ---- camera ---------------------------------------------------------------------------------
 
+namespace {
+
+std::string shortNumber(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// OpenCV's distortion model (k1, k2, p1, p2, k3) on normalised image coordinates.
+Eigen::Vector2d distortNormalised(const std::array<double, 5>& d, double x, double y) {
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 + d[0] * r2 + d[1] * r2 * r2 + d[4] * r2 * r2 * r2;
+  return {x * radial + 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x),
+          y * radial + d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y};
+}
+
+}  // namespace
+
+void checkCameraPlausible(const CameraIntrinsics& k, const std::string& where) {
+  // A field of view outside [kMinFovDeg, kMaxFovDeg] is a focal length in the wrong unit (mm
+  // for px, or a typo): every ray would be parallel, and the frames would observe nothing.
+  constexpr double kMinFovDeg = 0.5, kMaxFovDeg = 179.0;
+  const double hfov = 2.0 * std::atan(0.5 * k.width / k.fx) * 180.0 / M_PI;
+  const double vfov = 2.0 * std::atan(0.5 * k.height / k.fy) * 180.0 / M_PI;
+  for (const auto& [fov, name, f] : {std::tuple{hfov, "fx", k.fx}, {vfov, "fy", k.fy}})
+    if (!(fov >= kMinFovDeg && fov <= kMaxFovDeg))
+      fail(where, "\"" + std::string(name) + "\" = " + shortNumber("%g", f) + " px gives a field of view of " +
+                      shortNumber("%.3g", fov) + " deg, outside [0.5, 179] deg");
+  if (!hasDistortion(k)) return;
+  // The distortion must be one-to-one over the image: the Jacobian of the distortion map keeps
+  // its sign (positive) on a grid over the frame, or undistortion has no unique answer there.
+  constexpr int kGrid = 24;
+  for (int iy = 0; iy <= kGrid; ++iy)
+    for (int ix = 0; ix <= kGrid; ++ix) {
+      const double u = k.width * ix / double(kGrid), v = k.height * iy / double(kGrid);
+      const double x = (u - k.cx) / k.fx, y = (v - k.cy) / k.fy;
+      const double h = 1e-6 * (1.0 + std::hypot(x, y));
+      const Eigen::Vector2d dx = (distortNormalised(k.distortion, x + h, y) - distortNormalised(k.distortion, x - h, y)) / (2 * h);
+      const Eigen::Vector2d dy = (distortNormalised(k.distortion, x, y + h) - distortNormalised(k.distortion, x, y - h)) / (2 * h);
+      const double det = dx.x() * dy.y() - dx.y() * dy.x();
+      if (!(det > 0.0))
+        fail(where, "\"distortion\" is not monotonic over the image: it folds near pixel (" + shortNumber("%.0f", u) + ", " + shortNumber("%.0f", v) +
+                        "); check the coefficients and their order [k1, k2, p1, p2, k3]");
+    }
+}
+
 CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source) {
   const std::string where(source);
   const json j = parseObject(text, where);
@@ -131,6 +180,7 @@ CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source)
   } catch (const std::exception& e) {  // common's intrinsics checks
     fail(where, e.what());
   }
+  checkCameraPlausible(k, where);
   return k;
 }
 

@@ -95,15 +95,37 @@ SequenceReport processSequenceAtomically(const SequenceInput& input, const detec
     fs::remove_all(staging, ec);
     throw;
   }
+  moveFolderIntoPlace(staging, out_dir);
+  return report;
+}
+
+StagingFolder stageFolder(const fs::path& out_dir) {
+  const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
+  const std::string name = out_dir.filename().string();
+  createDirectories(parent);
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))  // never swapped away and deleted
+    throw OutputError("cannot write the folder " + out_dir.string() + ": " + std::strerror(EEXIST) + " (not a folder)", EEXIST);
+  removeStaleStaging(parent, name);
+  const fs::path staging = parent / ("." + name + ".tmp." + std::to_string(::getpid()) + ".dir");
+  fs::remove_all(staging, ec);
+  createDirectories(staging);
+  return {staging, out_dir};
+}
+
+void moveFolderIntoPlace(const fs::path& staging, const fs::path& out_dir) {
+  const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
+  const std::string tag = "." + out_dir.filename().string() + ".tmp." + std::to_string(::getpid());
+  std::error_code ec;
   // Into place: an atomic swap with the earlier result where the file system has one (Linux
-  // renameat2 RENAME_EXCHANGE), else two renames (a kill between them leaves the sequence absent,
+  // renameat2 RENAME_EXCHANGE), else two renames (a kill between them leaves the folder absent,
   // which a rerun redoes).
   if (fs::exists(out_dir, ec)) {
     const fs::path old = parent / (tag + ".old");
     fs::remove_all(old, ec);
     if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, out_dir.c_str(), RENAME_EXCHANGE) == 0) {
       fs::remove_all(staging, ec);  // now the earlier result
-      return report;
+      return;
     }
     if (std::rename(out_dir.c_str(), old.c_str()) != 0) {
       const int err = errno;
@@ -117,7 +139,6 @@ SequenceReport processSequenceAtomically(const SequenceInput& input, const detec
     throw OutputError("cannot move " + staging.string() + " into place at " + out_dir.string() + ": " + std::strerror(err), err);
   }
   fs::remove_all(parent / (tag + ".old"), ec);
-  return report;
 }
 
 }  // namespace gapf::pipeline

@@ -1,5 +1,6 @@
 // gapf run: frames + telemetry -> obstacle map -> G-APF path, per sequence, batch-ready.
 #include "gapf/common/input_error.hpp"
+#include "gapf/common/quote.hpp"
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/mapping/config.hpp"
@@ -48,6 +49,28 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
   } catch (const nlohmann::json::exception& e) {
     throw InputError(file + ": not valid JSON: " + e.what());
   }
+  // Every key known: a typo ("geo" for "wgs84") is an error, not a silently ignored field.
+  auto onlyKeys = [&](const nlohmann::json& o, std::initializer_list<const char*> known, const std::string& where) {
+    if (!o.is_object()) throw InputError(file + ": " + (where.empty() ? std::string("(top level)") : where) + " must be an object");
+    for (const auto& [key, value] : o.items()) {
+      bool ok = false;
+      std::string list;
+      for (const char* k : known) {
+        ok = ok || key == k;
+        list += (list.empty() ? "" : ", ") + std::string(k);
+      }
+      if (!ok)
+        throw InputError(file + ": " + (where.empty() ? "" : where + ".") + "\"" + quoteUserBytes(key, 60) +
+                         "\": unknown key (expected " + list + ")");
+    }
+  };
+  onlyKeys(j, {"description", "name", "start", "goal", "home"}, "");
+  for (const char* key : {"start", "goal"})
+    if (j.contains(key)) {
+      onlyKeys(j[key], {"enu", "wgs84"}, key);
+      if (j[key].contains("wgs84")) onlyKeys(j[key]["wgs84"], {"lat", "lon", "alt"}, std::string(key) + ".wgs84");
+    }
+  if (j.contains("home")) onlyKeys(j["home"], {"lat", "lon", "alt"}, "home");
   auto endpoint = [&](const char* key) {
     if (!j.contains(key)) throw InputError(file + ": " + key + " is missing");
     const auto& e = j[key];
@@ -179,6 +202,8 @@ int runCommand(const RunOptions& o) {
     cfg.home = mapping::parseHomePoint(o.home, "--home");
   }
   if (!o.mission.empty()) {
+    for (const auto& [given, option] : {std::pair{o.start, "--start"}, {o.goal, "--goal"}, {o.start_geo, "--start-geo"}, {o.goal_geo, "--goal-geo"}})
+      if (!given.empty()) throw InputError(std::string(option) + " and --mission both give the endpoints: give one of them");
     std::optional<mapping::HomePoint> mission_home;
     loadMission(o.mission, cfg.start, cfg.goal, mission_home);
     if (!cfg.home) cfg.home = mission_home;
@@ -257,7 +282,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   std::string names;
   for (const auto& n : planning::plannerNames()) names += (names.empty() ? "" : "|") + n;
   sub->add_option("--planner", o->planner, names)->capture_default_str();
-  sub->add_option("--seed", o->seed, "Random seed (default 1)");
+  sub->add_option("--seed", o->seed, "Random seed (default 1)")->check(seedValidator());
   sub->add_option("--time-limit", o->time_limit, "Planning time budget per sequence [s] (default 10)")
       ->check(finiteIn(0.0, 86400.0, true));
   sub->add_option("--safety-radius", o->safety_radius, "UAV safety radius [m]")->capture_default_str()->check(finiteIn(0.0, 1000.0));

@@ -45,4 +45,14 @@ inline std::string csvField(std::string_view s) {
   return out + "\"";
 }
 
+// A file name with a video extension (gapf run's inputs: .mp4 .mov .avi .mkv .m4v .mpg .mpeg).
+inline bool isVideoName(const std::string& file_name) {
+  const auto dot = file_name.rfind('.');
+  if (dot == std::string::npos) return false;
+  const std::string e = lower(file_name.substr(dot));
+  for (const char* v : {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".mpg", ".mpeg"})
+    if (e == v) return true;
+  return false;
+}
+
 }  // namespace gapf::pipeline::text

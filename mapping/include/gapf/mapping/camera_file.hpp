@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -20,6 +21,10 @@ CameraIntrinsics loadCameraFile(const std::filesystem::path& path);
 CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source);
 
 bool hasDistortion(const CameraIntrinsics& k);
+// Throws InputError (prefixed by `where`) for a camera no real lens has: a field of view outside
+// [0.5, 179] deg on either axis (fx or fy in the wrong unit), or a distortion that is not
+// one-to-one over the image (its Jacobian changes sign: undistortion would have no unique answer).
+void checkCameraPlausible(const CameraIntrinsics& k, const std::string& where);
 
 // Maps raw (distorted) image pixels to undistorted pixels of the same pinhole camera, which is
 // what CameraIntrinsics::ray() expects. Identity when the camera has no distortion.

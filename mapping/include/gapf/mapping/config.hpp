@@ -18,6 +18,10 @@
 
 namespace gapf::mapping {
 
+// The voxel sizes gapf accepts (validate): OctoMap addresses +-32768 voxels per axis.
+constexpr double kMinOctomapResolutionM = 0.01;
+constexpr double kMaxOctomapResolutionM = 10.0;
+
 struct MappingConfig {
   LiftConfig lift;
   FusionConfig fusion;

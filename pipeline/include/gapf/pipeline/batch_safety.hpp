@@ -44,6 +44,16 @@ const std::atomic<bool>* interruptFlag();
 // Throws Interrupted when a signal is pending.
 void throwIfInterrupted();
 
+// A folder written as a whole (a run's sequence, a detect --out): `staging` is
+// <parent>/.<name>.tmp.<pid>.dir, created empty (staging folders of runs that are gone removed);
+// moveFolderIntoPlace renames it over `out_dir` (an atomic swap with an earlier folder) and
+// removes it on failure. Throws OutputError when `out_dir` exists and is not a folder.
+struct StagingFolder {
+  std::filesystem::path staging, out_dir;
+};
+StagingFolder stageFolder(const std::filesystem::path& out_dir);
+void moveFolderIntoPlace(const std::filesystem::path& staging, const std::filesystem::path& out_dir);
+
 // processSequence into a staging folder, then renamed to `out_dir` (replacing an earlier result).
 SequenceReport processSequenceAtomically(const SequenceInput& input, const detect::Detector& detector, const RunConfig& cfg,
                                          const std::filesystem::path& out_dir, Progress* progress);

@@ -16,8 +16,10 @@
 
 #include <iosfwd>
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace gapf::pipeline {
 
@@ -31,6 +33,16 @@ struct CommandContext {
 // exception in flight, prints its message to `err` and returns its code (Interrupted 128 + signal,
 // InputError 2, OutputError 2 or 4, anything else 3 "internal error").
 int exitCodeOfCurrentException(std::ostream& err);
+
+// A message made safe for a terminal: valid UTF-8 kept, control bytes (ESC, CR, ...) and bytes
+// that are not UTF-8 written as \xNN, and cut after `max_bytes` with "...". Every error main()
+// prints goes through it, so a reader that quotes a garbage file's bytes never sends them raw.
+std::string terminalSafe(std::string_view message, std::size_t max_bytes = 2000);
+
+// Third-party libraries' own terminal output (OpenCV's [ WARN ] / [ERROR] log lines, FFmpeg's
+// and GStreamer's messages through OpenCV's videoio) stays off the terminal unless `verbose`
+// (--log-level debug or trace): gapf reports what failed in its own words.
+void configureLibraryLogs(bool verbose);
 
 void addPlanCommand(CLI::App& app, CommandContext& ctx);
 void addExportCommand(CLI::App& app, CommandContext& ctx);

@@ -2,7 +2,7 @@
 // The named steps of one `gapf run` sequence (processSequence, run.cpp, calls them in this
 // order). Each is a function of what the steps before it produced, so that each can be tested
 // alone (tests/pipeline/test_run_steps.cpp):
-//   removeStaleTemporaries -> loadSequencePoses -> detectAndLift -> buildSequenceMap ->
+//   removeStaleTemporaries -> loadSequencePoses -> checkSequenceInputs -> detectAndLift -> buildSequenceMap ->
 //   writeMapFiles -> planSequence (with the margin policy, planningMargin) -> sequenceDocument ->
 //   writeSequenceOutputs.
 #include "gapf/common/camera.hpp"
@@ -38,6 +38,12 @@ struct SequencePoses {
   std::optional<mapping::GeoFrame> geo;
 };
 SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg);
+
+// Before any frame is decoded: throws InputError (exit 2) naming the telemetry file, the frame
+// and the limit for a camera below the ground or not finite, a start or goal below the ground,
+// and a flight whose planning volume would exceed the map's addressable range (OctoMap's
+// 32768 voxels of octomap.resolution_m on each side of the home point).
+void checkSequenceInputs(const SequenceInput& in, const RunConfig& cfg, const SequencePoses& poses);
 
 // Every frame: matched to its pose, chosen or not as a keyframe, detected, lifted into the
 // obstacle mapper; skipped frames listed with the reason. Fills report's frame counts and the
