@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <map>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace gapf::mapping {
 
@@ -116,6 +118,12 @@ FramePose toPose(const PoseRecord& r, const std::string& where, const AttitudeDe
     if (*r.t < 0.0) fail(where, "\"t\" must not be negative");
     p.t = *r.t;
   }
+  // Beyond these a number is corrupt, not a flight: 10,000 km from home, 1,000 km up or down.
+  constexpr double kMaxEnuM = 1e7, kMaxAltM = 1e6;
+  if (r.enu && !(r.enu->cwiseAbs().maxCoeff() <= kMaxEnuM))
+    fail(where, "\"enu\" out of range (|e|, |n|, |u| <= 1e7 m)");
+  for (const auto& [v, name] : {std::pair{&r.rel_alt, "rel_alt"}, {&r.abs_alt, "alt"}})
+    if (*v && !(std::abs(**v) <= kMaxAltM)) fail(where, "\"" + std::string(name) + "\" out of range (|alt| <= 1e6 m)");
   if (r.enu) {
     p.p_W = *r.enu;
   } else if (r.lat || r.lon) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 
 namespace gapf::planning::detail {
 namespace {
@@ -168,7 +169,11 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
         break;
       }
       if (a->nodes.size() >= cfg.max_nodes || b->nodes.size() >= cfg.max_nodes) {
-        out.message = "node cap reached without connecting the trees";
+        if (stop.expired()) {  // the deadline came while the cap filled: it is what stopped us
+          stopped = true;
+          break;
+        }
+        out.message = "node cap reached without connecting the trees (" + std::to_string(cfg.max_nodes) + " nodes per tree)";
         break;
       }
       Vec3 x;
@@ -206,9 +211,19 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
       const Vec3 x_new = a->nodes[static_cast<size_t>(grown)];
       int reached = -1;
       Extend e = Extend::Advanced;
-      for (std::uint64_t k = 1; e == Extend::Advanced; ++k) {
+      // The greedy walk is bounded too: by the node cap (memory stays bounded with no deadline)
+      // and by the deadline, which then ends the search as the deadline.
+      bool deadline = false;
+      for (std::uint64_t k = 1; e == Extend::Advanced && b->nodes.size() < cfg.max_nodes; ++k) {
         e = extend(*b, x_new, false, reached, k == 1 ? -1 : reached, kAcceptAll);
-        if (k % 64 == 0 && stop.expired()) break;
+        if (k % 64 == 0 && stop.expired()) {
+          deadline = true;
+          break;
+        }
+      }
+      if (deadline && e != Extend::Reached) {
+        stopped = true;
+        break;
       }
       if (e != Extend::Reached) continue;
       connected = true;

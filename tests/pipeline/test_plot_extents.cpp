@@ -63,7 +63,7 @@ TEST(PlotExtents, ThreeKilometreLine) {
 }
 
 TEST(PlotExtents, OneWaypointTenKilometresAway) {
-  expectBothPictures(document({{0, 0, 5}, {10, 0, 5}, {10000, 20, 5}, {12, 0, 5}}, true), "far", 500);
+  expectBothPictures(document({{0, 0, 5}, {10, 0, 5}, {10000, 0, 5}, {12, 0, 5}}, false), "far", 500);
 }
 
 // Through the executable: exit 0 and both files, where it was exit 3 and the top view alone.
