@@ -1,6 +1,6 @@
 // `gapf plot` on documents at the edges of what it draws: no obstacles, one waypoint, a 3 km
-// line, a waypoint 1e4 m from the rest. Each gives both pictures with the path on them (the
-// legend once ran off a flat canvas: OpenCV's roi assertion, exit 3, the top view left behind).
+// line, a waypoint 1e4 m from the rest. Each gives both pictures with the path on them, and a
+// canvas however flat still holds the legend.
 #include "export_test_util.hpp"
 #include "gapf_cli.hpp"
 
