@@ -2,6 +2,7 @@
 #include "gapf/mapping/config.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -53,7 +54,11 @@ void validate(const MappingConfig& c) {
   // Below 1 cm OctoMap's 2^16 keys per axis address only +-328 m around the home point and a
   // flight's map grows past memory; above 10 m a voxel swallows the obstacles it is to keep.
   if (!(c.octomap_resolution_m >= kMinOctomapResolutionM && c.octomap_resolution_m <= kMaxOctomapResolutionM))
-    throw InputError("mapping config: octomap.resolution_m must be in [0.01, 10] m, got " + std::to_string(c.octomap_resolution_m));
+    throw InputError("mapping config: octomap.resolution_m must be in [0.01, 10] m, got " + [&] {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", c.octomap_resolution_m);
+      return std::string(buf);
+    }());
 }
 
 }  // namespace gapf::mapping

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -122,10 +123,22 @@ void checkCameraPlausible(const CameraIntrinsics& k, const std::string& where) {
   // The distortion must be one-to-one over the image: the Jacobian of the distortion map keeps
   // its sign (positive) on a grid over the frame, or undistortion has no unique answer there.
   constexpr int kGrid = 24;
+  // And it must stay a lens correction: no point of the frame moved by more than half the
+  // distance from the principal point to the farthest corner (Brown-Conrady fits of real
+  // lenses, wide angle included, move the corners by a few tenths of that).
+  double reach = 0.0;
+  for (const double u : {0.0, double(k.width)})
+    for (const double v : {0.0, double(k.height)}) reach = std::max(reach, std::hypot((u - k.cx) / k.fx, (v - k.cy) / k.fy));
   for (int iy = 0; iy <= kGrid; ++iy)
     for (int ix = 0; ix <= kGrid; ++ix) {
       const double u = k.width * ix / double(kGrid), v = k.height * iy / double(kGrid);
       const double x = (u - k.cx) / k.fx, y = (v - k.cy) / k.fy;
+      const Eigen::Vector2d moved = distortNormalised(k.distortion, x, y) - Eigen::Vector2d(x, y);
+      if (!(moved.norm() <= 0.5 * reach))
+        fail(where, "\"distortion\" moves pixel (" + shortNumber("%.0f", u) + ", " + shortNumber("%.0f", v) + ") by " +
+                        shortNumber("%.3g", std::hypot(moved.x() * k.fx, moved.y() * k.fy)) +
+                        " px, more than half the image's centre-to-corner distance: not a lens correction; check the "
+                        "coefficients and their order [k1, k2, p1, p2, k3]");
       const double h = 1e-6 * (1.0 + std::hypot(x, y));
       const Eigen::Vector2d dx = (distortNormalised(k.distortion, x + h, y) - distortNormalised(k.distortion, x - h, y)) / (2 * h);
       const Eigen::Vector2d dy = (distortNormalised(k.distortion, x, y + h) - distortNormalised(k.distortion, x, y - h)) / (2 * h);
@@ -349,7 +362,11 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
     rejectUnknown(o, {"resolution_m"}, w);
     read(o, "resolution_m", c.octomap_resolution_m, w);
   }
-  validate(c);
+  try {
+    validate(c);
+  } catch (const InputError& e) {  // name the file
+    fail(where, e.what());
+  }
   return c;
 }
 

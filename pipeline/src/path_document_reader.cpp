@@ -56,6 +56,19 @@ Vec3 vec3(const json& j, const std::string& key, const std::string& where, const
   return p;
 }
 
+Vec3 finiteVec3(const json& j, const std::string& key, const std::string& where, const std::string& source) {
+  if (!j.contains(key)) fail(source, where + key, "is missing");
+  const json& v = j.at(key);
+  if (!v.is_array() || v.size() != 3) fail(source, where + key, "must be an array of three numbers");
+  Vec3 p;
+  for (int i = 0; i < 3; ++i) {
+    if (!v[static_cast<size_t>(i)].is_number()) fail(source, where + key, "must be an array of three numbers");
+    p[i] = v[static_cast<size_t>(i)].get<double>();
+  }
+  if (!p.allFinite()) fail(source, where + key, "must be finite");
+  return p;
+}
+
 GeoPoint geoPoint(const json& j, const std::string& where, const std::string& source) {
   if (!j.is_object()) fail(source, where, "must be an object {\"lat\", \"lon\", \"alt\"}");
   GeoPoint g{number(j, "lat", where + ".", source), number(j, "lon", where + ".", source),
@@ -150,7 +163,8 @@ PathDocument parsePathDocument(const json& j, const std::string& source) {
   if (j.contains("home") && !j.at("home").is_null()) doc.home = geoPoint(j.at("home"), "home", source);
   if (j.contains("bounds")) {
     if (!j.at("bounds").is_object()) fail(source, "bounds", "must be an object {\"min\": [e, n, u], \"max\": [e, n, u]}");
-    const gapf::Aabb b{vec3(j.at("bounds"), "min", "bounds.", source), vec3(j.at("bounds"), "max", "bounds.", source)};
+    // Finite, but not held to the waypoints' 1e7 m: a world may be larger than any flight in it.
+    const gapf::Aabb b{finiteVec3(j.at("bounds"), "min", "bounds.", source), finiteVec3(j.at("bounds"), "max", "bounds.", source)};
     if (!(b.max.array() >= b.min.array()).all()) fail(source, "bounds", "max must not be below min on any axis");
     doc.bounds = b;
   }

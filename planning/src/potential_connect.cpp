@@ -173,7 +173,10 @@ GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig&
           stopped = true;
           break;
         }
-        out.message = "node cap reached without connecting the trees (" + std::to_string(cfg.max_nodes) + " nodes per tree)";
+        const Tree* full = a->nodes.size() >= cfg.max_nodes ? a : b;
+        out.message = std::string("node cap reached without connecting the trees (the ") +
+                      (full == &from_start ? "start" : "goal") + " tree grew to " + std::to_string(full->nodes.size()) +
+                      " nodes, the cap per tree)";
         break;
       }
       Vec3 x;

@@ -91,6 +91,9 @@ TEST_F(InputChecks, ResolutionsOutsideTheirBoundsAreRefused) {
 TEST_F(InputChecks, ImplausibleCamerasAreRefused) {
   std::ofstream(seq_ / "camera.json", std::ios::trunc)
       << R"({"width": 960, "height": 540, "fx": 660, "fy": 660, "cx": 480, "cy": 270, "distortion": [50, -300, 0.5, 0.5, 1000]})";
+  expectRefused(run(""), {"camera.json", "\"distortion\" moves pixel", "not a lens correction"});
+  std::ofstream(seq_ / "camera.json", std::ios::trunc)  // r_d = r (1 - 0.7 r^2) turns back at r = 0.69, inside the frame (0.83)
+      << R"({"width": 960, "height": 540, "fx": 660, "fy": 660, "cx": 480, "cy": 270, "distortion": [-0.7, 0, 0, 0, 0]})";
   expectRefused(run(""), {"camera.json", "not monotonic"});
   std::ofstream(seq_ / "camera.json", std::ios::trunc) << R"({"width": 960, "height": 540, "fx": 1e12, "fy": 1e12})";
   expectRefused(run(""), {"camera.json", "\"fx\" = 1e+12 px", "[0.5, 179] deg"});

@@ -1,6 +1,6 @@
-// A planner's status says what stopped it: on a 1e12 m world the time limit ends the search
-// (status timeout, "stop condition"), not "node cap reached" after a handful of nodes; and with
-// no time limit the search still ends at the node cap, so memory stays bounded.
+// A planner's status says what stopped it: the time limit (status timeout) or the node cap
+// (infeasible, naming the tree and the count); and with no time limit the search still ends at
+// the node cap, so memory stays bounded (a 1e12 m world).
 #include "gapf_cli.hpp"
 #include "temp_dir_test.hpp"
 
@@ -32,8 +32,11 @@ class PlanStopWords : public gapf::testing::TempDirTest {
   }
 };
 
+// A node cap no run can reach in half a second: the deadline stops the search, and says so.
 TEST_F(PlanStopWords, TheDeadlineIsNamedAsTheDeadline) {
-  const CliResult r = runGapf("plan --scenario " + hugeWorld() + " --time-limit 1 --no-timings --out " + (dir_ / "p.json").string());
+  const json planners = {{"gapf", {{"connect", {{"max_nodes", 1000000000}}}}}};
+  const CliResult r = runGapf("plan --scenario " + hugeWorld(planners) + " --time-limit 0.5 --no-timings --out " +
+                              (dir_ / "p.json").string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   std::ifstream in(dir_ / "p.json");
   const json doc = json::parse(in);
@@ -41,9 +44,20 @@ TEST_F(PlanStopWords, TheDeadlineIsNamedAsTheDeadline) {
   EXPECT_EQ(r.output.find("node cap"), std::string::npos) << r.output;
 }
 
+// With no deadline the greedy connect walk of a tree is bounded by the node cap too; the message
+// names the tree and the count.
 TEST_F(PlanStopWords, WithoutADeadlineTheNodeCapEndsTheSearch) {
+  const CliResult r = runGapf("plan --scenario " + hugeWorld() + " --time-limit inf --no-timings --out " + (dir_ / "p.json").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  std::ifstream in(dir_ / "p.json");
+  const json doc = json::parse(in);
+  EXPECT_EQ(doc["status"], "infeasible") << doc["message"];
+  EXPECT_NE(doc["message"].get<std::string>().find("tree grew to 200000 nodes"), std::string::npos) << doc["message"];
+}
+
+TEST_F(PlanStopWords, ASmallNodeCapIsNamed) {
   const json planners = {{"gapf", {{"connect", {{"max_nodes", 3}}}}}};
-  const CliResult r = runGapf("plan --scenario " + hugeWorld(planners) + " --time-limit inf --tree --no-timings --out " +
+  const CliResult r = runGapf("plan --scenario " + hugeWorld(planners) + " --time-limit inf --no-timings --out " +
                               (dir_ / "p.json").string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   std::ifstream in(dir_ / "p.json");
