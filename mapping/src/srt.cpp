@@ -25,6 +25,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace gapf::mapping {
@@ -477,6 +478,14 @@ BlockPose readBlock(const RawBlock& b, const std::string& source, const SrtConfi
   pick(optNumber(f.value({"abs_alt"}), Unit::Metre, source, "abs_alt"), "abs_alt", AltitudeRef::Absolute);
   if (mavic2_keys) pick(altitude, "altitude", AltitudeRef::Absolute);
   if (lat_first) pick(optArg(gps, 2, Unit::Metre, source, "GPS altitude"), "GPS", AltitudeRef::Absolute);
+  // Beyond 1,000 km up or down an altitude is a corrupt number, not a flight (1e308 printed as a
+  // 300-digit coordinate): the block is damaged.
+  if (out.alt && !(std::abs(*out.alt) <= 1e6))
+    throw BadBlock("block " + std::to_string(b.number) + ": " + out.alt_field + " " + [&] {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", *out.alt);
+      return std::string(buf);
+    }() + " m out of range [-1e6, 1e6]", {source, b.line, ""});
 
   // Attitude: gimbal [gb_*] or G.PRY (pitch, roll, yaw); aircraft F.PRY.
   out.g_yaw = optNumber(f.value({"gb_yaw"}), Unit::Degree, source, "gb_yaw");

@@ -77,6 +77,18 @@ TEST_F(InputChecks, APoseAt1e308IsRefusedByTheReader) {
   EXPECT_FALSE(fs::exists(dir_ / "t.csv"));
 }
 
+// In an SRT, such a block is damaged: skipped and counted like the others, never printed.
+TEST_F(InputChecks, AnSrtAltitudeAt1e308IsADamagedBlock) {
+  std::ofstream(dir_ / "f.srt") << "1\n00:00:00,000 --> 00:00:00,033\n[latitude: 47.0] [longitude: 8.0] [rel_alt: 1e308 abs_alt: 500]\n\n"
+                                   "2\n00:00:00,033 --> 00:00:00,066\n[latitude: 47.0001] [longitude: 8.0] [rel_alt: 30 abs_alt: 500]\n\n"
+                                   "3\n00:00:00,066 --> 00:00:00,100\n[latitude: 47.0002] [longitude: 8.0] [rel_alt: 30 abs_alt: 500]\n\n";
+  const CliResult t = runGapf("telemetry --input " + (dir_ / "f.srt").string() + " --out " + (dir_ / "t.csv").string());
+  EXPECT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_NE(t.output.find("1 of 3 blocks skipped"), std::string::npos) << t.output;
+  EXPECT_NE(t.output.find("block 1: rel_alt 1e+308 m out of range [-1e6, 1e6]"), std::string::npos) << t.output;
+  EXPECT_EQ(slurp(dir_ / "t.csv").find("1000000000000"), std::string::npos) << slurp(dir_ / "t.csv");
+}
+
 TEST_F(InputChecks, AGoalBelowTheGroundIsRefused) {
   expectRefused(run("--start -28,-26,5 --goal 22,22,-3", false), {"goal", "below the ground"});
 }
