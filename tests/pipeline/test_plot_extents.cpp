@@ -66,7 +66,7 @@ TEST(PlotExtents, OneWaypointTenKilometresAway) {
   expectBothPictures(document({{0, 0, 5}, {10, 0, 5}, {10000, 0, 5}, {12, 0, 5}}, false), "far", 500);
 }
 
-// Through the executable: exit 0 and both files, where it was exit 3 and the top view alone.
+// Through the executable: exit 0 and both files.
 TEST(PlotExtents, TheCommandWritesBothFiles) {
   const auto dir = test::scratchDir();
   std::ofstream(dir / "line.json") << document({{0, 0, 20}, {3000, 0, 20}}, false).dump();

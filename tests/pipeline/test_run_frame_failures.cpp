@@ -19,7 +19,7 @@ using namespace gapf::testing;
 namespace {
 
 // A BMP header of a 100000 x 100000 24-bit image (no pixel data: the size alone is refused,
-// as for the 9.7 MB PNG: 1e10 pixels > CV_IO_MAX_IMAGE_PIXELS = 2^30).
+// as for a 100000 x 100000 PNG: 1e10 pixels > CV_IO_MAX_IMAGE_PIXELS = 2^30).
 std::string hugeBmpHeader() {
   std::string b(54, '\0');
   auto put32 = [&](size_t at, std::uint32_t v) {
