@@ -9,16 +9,37 @@
 namespace gapf::mapping {
 
 ObstacleMapper::ObstacleMapper(const CameraIntrinsics& k, const LiftConfig& lift, const FusionConfig& fusion)
-    : lifter_(k, lift), fuser_(fusion) {}
+    : k_(k), lift_(lift), lifter_(k, lift), fuser_(fusion) {}
+
+namespace {
+bool sameCamera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy &&
+         a.distortion == b.distortion;
+}
+}  // namespace
 
 FrameLiftStats ObstacleMapper::addFrame(int frame_index, const Transform& T_W_C,
                                         const std::vector<Detection2D>& detections) {
+  return addLifted(lifter_, frame_index, T_W_C, detections);
+}
+
+FrameLiftStats ObstacleMapper::addFrame(int frame_index, const CameraIntrinsics& k, const Transform& T_W_C,
+                                        const std::vector<Detection2D>& detections) {
+  if (sameCamera(k, k_)) return addLifted(lifter_, frame_index, T_W_C, detections);
+  for (const auto& [camera, lifter] : other_lifters_)
+    if (sameCamera(k, camera)) return addLifted(lifter, frame_index, T_W_C, detections);
+  other_lifters_.emplace_back(k, Lifter(k, lift_));
+  return addLifted(other_lifters_.back().second, frame_index, T_W_C, detections);
+}
+
+FrameLiftStats ObstacleMapper::addLifted(const Lifter& lifter, int frame_index, const Transform& T_W_C,
+                                         const std::vector<Detection2D>& detections) {
   FrameLiftStats s;
   s.detections = static_cast<int>(detections.size());
   std::vector<LiftedObservation> lifted;
   lifted.reserve(detections.size());
   for (const auto& d : detections) {
-    LiftResult r = lifter_.lift(d, T_W_C, frame_index);
+    LiftResult r = lifter.lift(d, T_W_C, frame_index);
     if (r.observation) {
       lifted.push_back(*r.observation);
     } else {

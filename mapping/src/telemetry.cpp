@@ -59,6 +59,9 @@ const char* toString(AngleSource s) {
     case AngleSource::Given: return "--pose";
     case AngleSource::Track: return "direction of flight";
     case AngleSource::Default: return "default";
+    case AngleSource::PhotoGimbal: return "XMP gimbal";
+    case AngleSource::PhotoMakerNotes: return "MakerNotes camera";
+    case AngleSource::PhotoFlight: return "flight attitude (gimbal assumed level)";
   }
   return "default";
 }

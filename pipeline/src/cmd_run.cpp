@@ -242,7 +242,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--model", o->model, "YOLOv8 detection model (.onnx); default: the bundled models/gapf-yolov8n.onnx");
   sub->add_option("--out", o->out, "Output folder: OUT/<sequence>/{path.json, obstacles.json, map.bt}")->capture_default_str();
   sub->add_option("--class-map", o->class_map, "Class map JSON (model class -> tree|pole|sign|building|discard)");
-  sub->add_option("--telemetry", o->telemetry, "Pose file (.jsonl/.csv) or DJI .srt (default: found beside the frames)");
+  sub->add_option("--telemetry", o->telemetry, "Pose file (.jsonl/.csv), DJI .srt or a folder of DJI photos (default: found beside the frames, else the photos' own metadata)");
   sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING[,ROLL]]] (m, deg, deg, deg); with --telemetry: the angles it lacks");
   sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every frame (SRT telemetry without altitudes)");
   sub->add_option("--camera", o->camera, "Camera intrinsics JSON (default: camera.json beside the frames)");

@@ -1,4 +1,4 @@
-// gapf telemetry: parse a pose file or DJI SRT alone and write its camera track (CSV, GeoJSON or
+// gapf telemetry: parse a pose file, DJI SRT or a folder of photos (their metadata) alone and write its camera track (CSV, GeoJSON or
 // KML), so that users can check the telemetry before they trust a map.
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/atomic_file.hpp"
@@ -33,6 +33,7 @@ int telemetryCommand(const TelemetryOptions& o) {
   }
   std::optional<mapping::HomePoint> home;
   if (!o.home.empty()) home = mapping::parseHomePoint(o.home, "--home");
+  settings.ground_altitude_given = home && home->ground_abs_alt_m;
   mapping::TelemetryTrack track = loadTelemetryFile(o.input, settings);
   const auto geo = mapping::geoFrameFor(track, home);
   track.resolve(geo);
@@ -46,6 +47,9 @@ int telemetryCommand(const TelemetryOptions& o) {
     std::printf(", %zu of %d blocks skipped (first: block %d: %s), %d interpolated", track.info.skipped.size(),
                 track.info.blocks_total, track.info.skipped.front().number, track.info.skipped.front().reason.c_str(),
                 facts["frames_interpolated"].get<int>());
+  if (!track.info.files_skipped.empty())
+    std::printf(", %zu photos left out (first: %s: %s)", track.info.files_skipped.size(), track.info.files_skipped.front().first.c_str(),
+                track.info.files_skipped.front().second.c_str());
   std::printf("; altitude %s (%s, ground: %s) -> %s\n", track.info.altitude_field.c_str(),
               facts["altitude_reference"]["reference"].get<std::string>().c_str(),
               facts["altitude_reference"]["ground"].get<std::string>().c_str(), o.out.c_str());
@@ -56,8 +60,8 @@ int telemetryCommand(const TelemetryOptions& o) {
 
 void addTelemetryCommand(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<TelemetryOptions>();
-  auto* sub = app.add_subcommand("telemetry", "Parse a pose file or DJI SRT alone and write the camera track");
-  sub->add_option("--input", o->input, "Pose file (.jsonl/.csv) or DJI .srt")->required();
+  auto* sub = app.add_subcommand("telemetry", "Parse a pose file, DJI SRT or photo folder alone and write the camera track");
+  sub->add_option("--input", o->input, "Pose file (.jsonl/.csv), DJI .srt, or a folder of photos with GPS metadata")->required();
   sub->add_option("--out", o->out, "Output file")->required();
   sub->add_option("--format", o->format, "csv|geojson|kml (default: from --out's extension, else csv)");
   sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");

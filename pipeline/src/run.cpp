@@ -8,6 +8,7 @@
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/json_adapter.hpp"
 #include "gapf/mapping/obstacle_map.hpp"
+#include "gapf/mapping/photo_metadata.hpp"
 #include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/coverage.hpp"
@@ -277,6 +278,7 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
     key_cfg.step = cfg.frame_step;
   }
   key_cfg.ground_z = cfg.lift.ground_z;
+  const bool camera_given = !cfg.camera.empty() || !in.camera.empty() || cfg.hfov_deg.has_value();
   KeyframeSelector keys(key_cfg, !cfg.fixed_pose);
   KeyframeEta eta;
   cv::Mat bgr;
@@ -306,14 +308,37 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
       skip(name, "no telemetry for this frame in " + (telemetry_source.empty() ? std::string("the fixed pose") : telemetry_source.string()));
       continue;
     }
-    if (!camera) {
-      camera = loadCamera(in, cfg, bgr.size());
-      mapper.emplace(*camera, cfg.lift, fusion);
-    } else if (bgr.cols != camera->width || bgr.rows != camera->height) {
-      report.detect_s += since(t0);
-      skip(name, "frame size differs from the camera's");
-      continue;
+    // The camera: --camera, camera.json or --hfov for every frame; else each photo's own metadata
+    // (photo_metadata.hpp), scaled to the decoded size, so photos of several cameras keep theirs.
+    CameraIntrinsics k_frame;
+    std::string k_source;
+    if (!camera_given && pose->camera) {
+      try {
+        k_frame = mapping::scaledCamera(*pose->camera, bgr.cols, bgr.rows, name);
+      } catch (const InputError& e) {
+        report.detect_s += since(t0);
+        skip(name, e.what());
+        continue;
+      }
+      k_source = pose->camera_source;
+      if (!camera) {
+        camera = k_frame;
+        mapper.emplace(k_frame, cfg.lift, fusion);
+      }
+    } else {
+      if (!camera) {
+        camera = loadCamera(in, cfg, bgr.size());
+        mapper.emplace(*camera, cfg.lift, fusion);
+      } else if (bgr.cols != camera->width || bgr.rows != camera->height) {
+        report.detect_s += since(t0);
+        skip(name, "frame size differs from the camera's");
+        continue;
+      }
+      k_frame = *camera;
+      k_source = !cfg.camera.empty() ? "--camera " + cfg.camera.string() : !in.camera.empty() ? in.camera.string() : "--hfov";
     }
+    if (std::none_of(out.cameras.begin(), out.cameras.end(), [&](const auto& c) { return c.second == k_source && c.first.fx == k_frame.fx; }))
+      out.cameras.emplace_back(k_frame, k_source);
     const std::vector<detect::Detection> detections = detector.detect(bgr);
     report.detect_s += since(t0);
 
@@ -327,11 +352,11 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
     const Transform T_W_C = mapping::cameraPoseOf(*pose);
     camera_positions.push_back(T_W_C.translation());
     track_rows.push_back({i, name, *pose});
-    coverage.addFrame(*camera, T_W_C);
-    mapper->addFrame(i, T_W_C, kept);
+    coverage.addFrame(k_frame, T_W_C);
+    mapper->addFrame(i, k_frame, T_W_C, kept);
     ++report.frames_used;
     report.mapping_s += since(t0);
-    keys.setCamera(*camera);
+    keys.setCamera(k_frame);
     keys.accept(i, *pose);
     eta.detected(since(t_frame));
     if (progress && eta.planned < 0 && report.frames_total > 0)

@@ -6,6 +6,7 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/mapping/json_adapter.hpp"
+#include "gapf/mapping/photo_metadata.hpp"
 #include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "gapf/planning/json_adapter.hpp"
@@ -61,11 +62,15 @@ SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg) {
     return s;
   }
   s.source = !cfg.telemetry.empty() ? cfg.telemetry : in.telemetry;
+  // No pose file or SRT: photos carrying their own GPS and attitude are their own telemetry.
+  if (s.source.empty() && !in.frames_dir.empty() && mapping::folderHasPhotoGps(in.frames_dir)) s.source = in.frames_dir;
   if (s.source.empty())
-    throw InputError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames); "
-                     "give --telemetry FILE or a fixed pose with --pose ALT,PITCH,HEADING");
-  if (!fs::is_regular_file(s.source)) throw InputError(s.source.string() + ": no such telemetry file");
-  s.track = loadTelemetryFile(s.source, TelemetrySettings{cfg.altitude_m, cfg.attitude, cfg.srt});
+    throw InputError("sequence '" + in.name + "': no telemetry found (poses.jsonl, poses.csv or an .srt beside the frames, "
+                     "or photos with GPS metadata); give --telemetry FILE or a fixed pose with --pose ALT,PITCH,HEADING");
+  if (!fs::is_regular_file(s.source) && !fs::is_directory(s.source)) throw InputError(s.source.string() + ": no such telemetry file");
+  TelemetrySettings settings{cfg.altitude_m, cfg.attitude, cfg.srt};
+  settings.ground_altitude_given = cfg.home && cfg.home->ground_abs_alt_m;
+  s.track = loadTelemetryFile(s.source, settings);
   s.geo = mapping::geoFrameFor(s.track, cfg.home);
   s.track.resolve(s.geo, cfg.resolve);
   return s;
@@ -150,6 +155,15 @@ json sequenceDocument(const SequenceInput& in, const detect::ModelInfo& model, c
                 {"conf_threshold", cfg.detector.conf_threshold},
                 {"iou_threshold", cfg.detector.iou_threshold}}},
               {"camera", cameraJson(*frames.camera)},
+              {"cameras", [&] {  // every distinct camera of the frames (photos of several cameras)
+                 json all = json::array();
+                 for (const auto& [k, source] : frames.cameras) {
+                   json c = cameraJson(k);
+                   c["source"] = source;
+                   all.push_back(c);
+                 }
+                 return all;
+               }()},
               {"telemetry", {{"source", poses.source.empty() ? std::string("fixed pose") : poses.source.string()}}},
               {"map_margin_m", plan.margin_m},
               {"uncertainty",

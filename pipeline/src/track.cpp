@@ -4,6 +4,7 @@
 #include "text_format.hpp"
 
 #include "gapf/common/atomic_file.hpp"
+#include "gapf/mapping/photo_metadata.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -41,6 +42,13 @@ const Vec3& enu(const TrackRow& r) {
 }  // namespace
 
 mapping::TelemetryTrack loadTelemetryFile(const fs::path& file, const TelemetrySettings& s) {
+  if (fs::is_directory(file)) {
+    if (s.attitude) throw InputError("--pose beside a folder of photos: the photos carry their own attitude; give --pose alone for one fixed pose");
+    mapping::PhotoTrackConfig photos;
+    photos.altitude_m = s.altitude_m;
+    photos.ground_altitude_given = s.ground_altitude_given;
+    return mapping::loadPhotoFolder(file, photos);
+  }
   if (!fs::is_regular_file(file)) throw InputError(file.string() + ": no such telemetry file");
   if (text::lower(file.extension().string()) == ".srt") {
     mapping::SrtConfig cfg = s.srt;
@@ -89,6 +97,22 @@ json telemetryJson(const mapping::TelemetryTrack& track, const std::optional<map
                       std::round(r.pose.p_W->z() * 1000.0) / 1000.0});
   j["camera_track_enu"] = cams;
   j["frames_interpolated"] = interpolated;
+  if (!info.photos.empty() || !info.files_skipped.empty()) {  // photo metadata: each photo's sources
+    std::set<std::string> used;
+    for (const auto& r : rows) used.insert(r.pose.frame);
+    json photos = json::array();
+    for (const auto& p : info.photos) {
+      if (!rows.empty() && !used.count(p.file)) continue;
+      json e = {{"file", p.file}, {"model", p.model},     {"time", p.time},     {"position", p.position},
+                {"altitude", p.altitude}, {"attitude", p.attitude}, {"camera", p.camera}};
+      if (p.takeoff_ground_abs_m) e["takeoff_ground_abs_m"] = *p.takeoff_ground_abs_m;
+      photos.push_back(e);
+    }
+    j["photos"] = photos;
+    json skipped = json::array();
+    for (const auto& [file, reason] : info.files_skipped) skipped.push_back({{"file", file}, {"reason", reason}});
+    j["photos_skipped"] = skipped;
+  }
   return j;
 }
 

@@ -4,3 +4,8 @@
 # with a message naming the package, when they are not.
 # gapf_scene: the renderer's seeded telemetry noise (gauss_markov.hpp) for the uncertainty tests.
 gapf_module_tests(pipeline gapf::pipeline gapf_scene ${GeographicLib_LIBRARIES} ${OpenCV_LIBS})
+# The photo-folder test writes DJI-style JPEGs with exiv2 itself (tests/support/dji_photo_writer.hpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GAPF_TEST_EXIV2 REQUIRED exiv2>=0.27)
+target_include_directories(pipeline_test_photo_folder SYSTEM PRIVATE ${GAPF_TEST_EXIV2_INCLUDE_DIRS})
+target_link_libraries(pipeline_test_photo_folder PRIVATE ${GAPF_TEST_EXIV2_LINK_LIBRARIES})

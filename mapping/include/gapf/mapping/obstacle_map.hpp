@@ -24,13 +24,22 @@ class ObstacleMapper {
   // Lifts the frame's detections with its camera pose and fuses them. Frames in any order, but
   // the same order gives the same result.
   FrameLiftStats addFrame(int frame_index, const Transform& T_W_C, const std::vector<Detection2D>& detections);
+  // The same through another camera than the constructor's (photos of several cameras in one
+  // folder: each frame its own intrinsics; a lifter is kept per distinct camera).
+  FrameLiftStats addFrame(int frame_index, const CameraIntrinsics& k, const Transform& T_W_C,
+                          const std::vector<Detection2D>& detections);
   std::vector<FusedObstacle> obstacles() const { return fuser_.obstacles(); }
   int framesAdded() const { return frames_; }
   // Rejection reasons over all frames, with counts (for reports).
   const std::map<std::string, int>& rejections() const { return rejections_; }
 
  private:
+  FrameLiftStats addLifted(const Lifter& lifter, int frame_index, const Transform& T_W_C,
+                           const std::vector<Detection2D>& detections);
+  CameraIntrinsics k_;
+  LiftConfig lift_;
   Lifter lifter_;
+  std::vector<std::pair<CameraIntrinsics, Lifter>> other_lifters_;
   ObstacleFuser fuser_;
   int frames_ = 0;
   std::map<std::string, int> rejections_;

@@ -22,6 +22,10 @@ enum class AngleSource {
   Given,     // the user's --pose
   Track,     // the direction of flight (TelemetryTrack::resolve)
   Default,   // AttitudeDefaults
+  // Photos' own metadata (photo_metadata.hpp), in this order of precedence:
+  PhotoGimbal,      // XMP drone-dji:GimbalYaw/Pitch/RollDegree
+  PhotoMakerNotes,  // DJI MakerNotes CameraYaw/Pitch/Roll (older models without XMP)
+  PhotoFlight,      // the flight attitude (XMP Flight*Degree or MakerNotes Yaw/Pitch/Roll), gimbal assumed level
 };
 const char* toString(AngleSource s);
 
@@ -43,6 +47,9 @@ struct FramePose {
   // True for a pose interpolated between the good neighbours of skipped SRT blocks.
   bool interpolated = false;
   int source_line = 0;  // line of the file it came from (for messages)
+  // The camera a photo's own metadata gives (photo_metadata.hpp), in its pixel size.
+  std::optional<CameraIntrinsics> camera;
+  std::string camera_source;
 };
 
 // Used where telemetry lacks the camera attitude.
@@ -105,6 +112,13 @@ struct TelemetryInfo {
   AltitudeRef altitude_ref = AltitudeRef::RelativeToHome;
   int blocks_total = 0;        // SRT blocks (pose file: records)
   std::vector<SkippedBlock> skipped;
+  // Photos (photo_metadata.hpp): where each photo's pose came from, and the files left out.
+  struct PhotoSources {
+    std::string file, time, position, altitude, attitude, camera, model;
+    std::optional<double> takeoff_ground_abs_m;  // AbsoluteAltitude - RelativeAltitude
+  };
+  std::vector<PhotoSources> photos;
+  std::vector<std::pair<std::string, std::string>> files_skipped;  // file, reason
 };
 
 class TelemetryTrack {

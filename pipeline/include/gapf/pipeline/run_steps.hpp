@@ -46,7 +46,10 @@ struct FrameStage {
   FrameStage(double ground_z, double max_range_m, const CoverageConfig& coverage_config)
       : coverage(ground_z, max_range_m, coverage_config) {}
   std::optional<mapping::ObstacleMapper> mapper;
-  std::optional<CameraIntrinsics> camera;
+  std::optional<CameraIntrinsics> camera;  // the first frame's
+  // Every distinct camera used, with where it came from ("--camera", "camera.json", "--hfov", or
+  // the photo metadata's source): photos of several cameras each keep their own.
+  std::vector<std::pair<CameraIntrinsics, std::string>> cameras;
   std::vector<Vec3> camera_positions;  // of the used frames
   std::vector<TrackRow> track_rows;    // track.csv / track.geojson
   GroundCoverage coverage;             // README "Coverage"

@@ -29,9 +29,12 @@ struct TelemetrySettings {
   // The rest of the SRT reader's settings and the default angles (gapf run --config's "srt" and
   // "attitude"); altitude_m and attitude above win over its altitude_m and defaults.
   mapping::SrtConfig srt{};
+  // --home gave the ground's altitude (photos with only sea-level altitudes can then be placed).
+  bool ground_altitude_given = false;
 };
 
-// A pose file (.jsonl/.json/.csv) or DJI SRT (.srt), by extension.
+// A pose file (.jsonl/.json/.csv) or DJI SRT (.srt), by extension; a folder: its photos' own
+// metadata (mapping/photo_metadata.hpp).
 mapping::TelemetryTrack loadTelemetryFile(const std::filesystem::path& file, const TelemetrySettings& settings);
 
 // path.json "telemetry" fields (beside "source"): format, dialect, time_source, blocks_total,
