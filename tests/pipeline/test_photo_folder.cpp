@@ -5,6 +5,7 @@
 #include "dji_photo_writer.hpp"
 #include "exiftool_reference.hpp"
 #include "gapf_cli.hpp"
+#include "mini_schema.hpp"
 #include "sample_run.hpp"
 #include "temp_dir_test.hpp"
 
@@ -107,6 +108,9 @@ TEST_F(PhotoFolder, RunOnTheBareRealFolderFinishesWithAClearStatus) {
                          (dir_ / "out").string() + " --quiet --no-timings");
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.exit_code << "\n" << r.output;
   const json doc = json::parse(slurp(dir_ / "out" / "dji-photos" / "path.json"));
+  const gapf::testing::MiniSchema schema(json::parse(slurp(fs::path(GAPF_SOURCE_DIR) / "pipeline/path.schema.json")));
+  const auto errors = schema.validate(doc);
+  EXPECT_TRUE(errors.empty()) << errors.front();
   EXPECT_FALSE(doc["status"].get<std::string>().empty());
   EXPECT_EQ(r.exit_code == 0, doc["status"] == "exact") << doc["status"] << " " << doc.value("message", "");
   const json& t = doc["telemetry"];
