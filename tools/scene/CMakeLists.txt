@@ -15,8 +15,13 @@ target_link_libraries(gapf_scene
   PUBLIC gapf::planning nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads
   PRIVATE ${GeographicLib_LIBRARIES} gapf::warnings)
 
-add_executable(gapf-render src/main.cpp)
+add_executable(gapf-render src/main.cpp src/dji_survey.cpp)
 target_link_libraries(gapf-render PRIVATE gapf::scene CLI11::CLI11 gapf::warnings)
+# dji-survey writes the photos' EXIF, XMP and maker notes with exiv2 (as mapping reads them).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GAPF_RENDER_EXIV2 REQUIRED exiv2>=0.27)
+target_include_directories(gapf-render SYSTEM PRIVATE ${GAPF_RENDER_EXIV2_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(gapf-render PRIVATE ${GAPF_RENDER_EXIV2_LINK_LIBRARIES} ${GeographicLib_LIBRARIES})
 
 # Render-time benchmark (prints figures, asserts nothing).
 add_executable(scene_bench src/bench.cpp)

@@ -6,6 +6,7 @@
 #include "gapf/scene/formats.hpp"
 #include "gapf/scene/real_scale.hpp"
 #include "gapf/scene/world_json.hpp"
+#include "dji_survey.hpp"
 
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -141,6 +142,8 @@ int main(int argc, char** argv) {
   addFrame(app, frame);
   RealScaleConfig real_scale;
   addRealScale(app, real_scale);
+  DjiSurveyConfig dji_survey;
+  addDjiSurveyCommand(app, dji_survey);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

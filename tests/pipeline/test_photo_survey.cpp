@@ -1,0 +1,111 @@
+// A rendered lawnmower survey written as DJI stills (`gapf-render dji-survey`): `gapf run` on the
+// XMP photos (every other line with the gimbal-lock pair yaw = heading + 100, roll = -100) and on
+// the MakerNotes-only copy (plain yaw, sea-level altitudes, so with --home's ground altitude) gives
+// the same map; the cameras are where the truth put them. Prints the buildings' mapped heights
+// against the truth (README.md "Photo folders" quotes them).
+#include "gapf_cli.hpp"
+#include "sample_run.hpp"
+#include "temp_dir_test.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using gapf::testing::kModel;
+using gapf::testing::runGapf;
+using gapf::testing::slurp;
+
+namespace {
+
+class PhotoSurvey : public gapf::testing::TempDirTest {
+ protected:
+  PhotoSurvey() : TempDirTest("gapf-photo-survey-") {}
+};
+
+gapf::testing::CliResult render(const std::string& args) {
+  const std::string cmd = std::string(GAPF_BINARY_DIR) + "/tools/scene/gapf-render " + args + " 2>&1";
+  gapf::testing::CliResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (p && fgets(buf, sizeof buf, p)) r.output += buf;
+  r.exit_code = p ? WEXITSTATUS(pclose(p)) : -1;
+  return r;
+}
+
+std::array<double, 2> horizontalCentre(const json& o) {
+  const json& c = o.contains("center") ? o["center"] : o["base"];
+  return {c[0].get<double>(), c[1].get<double>()};
+}
+
+}  // namespace
+
+TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
+  ASSERT_TRUE(fs::exists(kModel));
+  auto r = render("dji-survey --out " + dir_.string() + " --area 120 --seed 3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json survey = json::parse(slurp(dir_ / "truth" / "survey.json"));
+  const std::string home = std::to_string(survey["home"]["lat"].get<double>()) + "," + std::to_string(survey["home"]["lon"].get<double>()) +
+                           "," + std::to_string(survey["home"]["alt"].get<double>());
+  const std::string common = " --model " + kModel.string() + " --home " + home + " --start 0,-40,45 --goal 0,40,45 --quiet --no-timings";
+  r = runGapf("run --input " + (dir_ / "photos").string() + " --out " + (dir_ / "out").string() + common);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  // Without --home's ground altitude the MakerNotes copy (no RelativeAltitude) is refused.
+  auto refused = runGapf("run --input " + (dir_ / "photos-makernotes").string() + " --out " + (dir_ / "out").string() + " --model " +
+                         kModel.string() + " --start 0,-40,45 --goal 0,40,45 --quiet");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--home LAT,LON,GROUND_ALT"), std::string::npos) << refused.output;
+  r = runGapf("run --input " + (dir_ / "photos-makernotes").string() + " --out " + (dir_ / "out").string() + common);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+
+  const json a = json::parse(slurp(dir_ / "out" / "photos" / "path.json"));
+  const json b = json::parse(slurp(dir_ / "out" / "photos-makernotes" / "path.json"));
+  EXPECT_EQ(a["telemetry"]["angle_sources"]["heading"]["XMP gimbal"], a["sequence"]["frames_used"]);
+  EXPECT_EQ(b["telemetry"]["angle_sources"]["heading"]["MakerNotes camera"], b["sequence"]["frames_used"]);
+  EXPECT_EQ(a["sequence"]["frames_used"], b["sequence"]["frames_used"]);
+  EXPECT_EQ(a["status"], b["status"]);
+  ASSERT_EQ(a["obstacles"].size(), b["obstacles"].size());
+  ASSERT_GT(a["obstacles"].size(), 0u);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a["obstacles"].size(); ++i) {
+    const json& oa = a["obstacles"][i];
+    const json& ob = b["obstacles"][i];
+    EXPECT_EQ(oa["class"], ob["class"]);
+    const auto ca = horizontalCentre(oa), cb = horizontalCentre(ob);
+    worst = std::max(worst, std::hypot(ca[0] - cb[0], ca[1] - cb[1]));
+  }
+  EXPECT_LT(worst, 0.01) << "largest horizontal difference between the two maps";
+
+  // The cameras: where the truth put them (W's origin is the take-off point given as --home).
+  std::stringstream poses(slurp(dir_ / "truth" / "poses.jsonl"));
+  std::string line;
+  std::size_t k = 0;
+  const json& track = a["telemetry"]["camera_track_enu"];
+  while (std::getline(poses, line) && k < track.size()) {
+    const json p = json::parse(line);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(track[k][c].get<double>(), p["enu"][c].get<double>(), 0.01) << p["frame"];
+    ++k;
+  }
+  EXPECT_EQ(k, track.size());
+
+  // The buildings' heights against the truth (printed; the 15 % target needs heights
+  // from parallax, not measured here).
+  const json world = json::parse(slurp(dir_ / "truth" / "world.json"));
+  for (const auto& o : a["obstacles"]) {
+    if (o["class"] != "building") continue;
+    const auto c = horizontalCentre(o);
+    const json* best = nullptr;
+    double best_d = 1e9;
+    for (const auto& t : world["buildings"]) {
+      const double d = std::hypot(t["centre"][0].get<double>() - c[0], t["centre"][1].get<double>() - c[1]);
+      if (d < best_d) best_d = d, best = &t;
+    }
+    std::printf("figures: %s height %.1f m (%s), nearest true building %s %.1f m high, %.1f m away\n", o["id"].get<std::string>().c_str(),
+                2.0 * o["center"][2].get<double>(), o["height_measured"].get<bool>() ? "measured" : "class default",
+                (*best)["id"].get<std::string>().c_str(), (*best)["height"].get<double>(), best_d);
+  }
+}
