@@ -1,11 +1,15 @@
 #include "gapf/mapping/fusion.hpp"
 
+#include "gapf/common/log.hpp"
+
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 
@@ -32,6 +36,10 @@ double ObstacleFuser::Track::height() const {
   return w_h_measured > 0.0 ? sum_h_measured / w_h_measured : sum_h_default / w_h_default;
 }
 
+bool ObstacleFuser::nearNadir(const LiftedObservation& o) const {
+  return o.camera.width > 0 && -o.T_W_C.linear().col(2).z() >= std::cos(cfg_.parallax.max_off_nadir_deg * M_PI / 180.0);
+}
+
 void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
   // Candidate pairs inside the gate, matched greedily nearest first, one observation per track
   // and frame (two detections in one frame are two objects).
@@ -44,7 +52,11 @@ void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
       const double dist = (tr.mean() - o.foot_W.head<2>()).norm();
       const double gate = cfg_.gate_base_m + cfg_.gate_size_factor * (tr.radius() + o.radius) +
                           cfg_.gate_range_factor * o.range_m;
-      if (dist < gate) pairs.emplace_back(dist, i, t);
+      // A building seen near nadir (where one view's foot and size are poor): the base lies in
+      // every view's ground box, so an overlap with the track's intersection of them joins it.
+      const bool ground_overlap = cfg_.parallax.enabled && nearNadir(o) && !tr.ground_box.isEmpty() && !o.ground_box.isEmpty() &&
+                                  !tr.ground_box.intersection(o.ground_box).isEmpty();
+      if (dist < gate || ground_overlap) pairs.emplace_back(dist, i, t);
     }
   }
   std::sort(pairs.begin(), pairs.end());
@@ -84,6 +96,12 @@ void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
     } else {
       tr.w_h_default += w;
       tr.sum_h_default += w * o.height;
+    }
+    if (o.cls == ObstacleClass::Building && nearNadir(o) && !o.ground_box.isEmpty()) {
+      // A view that joined by its foot but whose ground box misses the track's (a poor box) does
+      // not empty it.
+      if (tr.ground_box.isEmpty()) tr.ground_box = o.ground_box;
+      else if (const auto both = tr.ground_box.intersection(o.ground_box); !both.isEmpty()) tr.ground_box = both;
     }
     tr.confidences.push_back(o.confidence);
     tr.members.push_back(o);
@@ -144,6 +162,161 @@ ObstacleUncertainty ObstacleFuser::uncertaintyOf(const Track& tr, const std::vec
   }
   return out;
 }
+
+namespace {
+
+// An edge is used when the lifter did not find it cut and it keeps `border_px` from the image
+// border (a detector's box at the border ends a few pixels inside it).
+bool edgeUsable(const LiftedObservation& v, int e, double border_px) {
+  if (v.edge_cut[static_cast<std::size_t>(e)]) return false;
+  const double x = v.box_px[static_cast<std::size_t>(e)];
+  const double limit = (e == 0 || e == 2) ? v.camera.width : v.camera.height;
+  return x > border_px && x < limit - border_px;
+}
+
+struct ParallaxBox {
+  Vec3 centre_W;  // of the footprint, on the ground
+  double hx, hy, h;
+  double sigma_h, rms_px;
+  int views;
+};
+
+// The box (x, y, hx, hy, h) standing on `ground_z` whose projected image boxes best match the
+// views' (uncut edges only), by Levenberg-Marquardt with a numerical Jacobian; its height's sigma
+// from the residuals' variance and (J^T J)^-1. std::nullopt when the views do not determine it.
+std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start,
+                                           double ground_z, double h_start, const ParallaxConfig& cfg) {
+  using V5 = Eigen::Matrix<double, 5, 1>;
+  auto obstacle = [&](const V5& t) {
+    gapf::Obstacle o = start;
+    o.shape = gapf::Shape::Box;
+    o.p_W = Vec3(t[0], t[1], ground_z + 0.5 * t[4]);
+    o.half_extents = Vec3(t[2], t[3], 0.5 * t[4]);
+    return o;
+  };
+  auto residuals = [&](const V5& t, Eigen::VectorXd& r) -> bool {
+    std::vector<double> out;
+    const gapf::Obstacle o = obstacle(t);
+    for (const LiftedObservation* v : views) {
+      const auto b = projectedBox(o, v->camera, v->T_W_C);
+      if (!b) return false;
+      const double pred[4] = {b->x1, b->y1, b->x2, b->y2};
+      for (int e = 0; e < 4; ++e)
+        if (edgeUsable(*v, e, cfg.border_px)) out.push_back(pred[e] - v->box_px[static_cast<std::size_t>(e)]);
+    }
+    r = Eigen::Map<Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size()));
+    return true;
+  };
+  V5 t;
+  const double half0 = std::max(1.0, start.shape == gapf::Shape::Box ? std::max(start.half_extents.x(), start.half_extents.y()) : start.radius);
+  t << start.p_W.x(), start.p_W.y(), half0, half0, std::max(2.0, h_start);
+  Eigen::VectorXd r;
+  if (!residuals(t, r) || r.size() < 7) return std::nullopt;
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  Eigen::MatrixXd J(r.size(), 5);
+  for (int it = 0; it < cfg.iterations; ++it) {
+    for (int j = 0; j < 5; ++j) {
+      V5 tj = t;
+      const double step = 1e-4 * std::max(1.0, std::abs(t[j]));
+      tj[j] += step;
+      Eigen::VectorXd rj;
+      if (!residuals(tj, rj) || rj.size() != r.size()) return std::nullopt;
+      J.col(j) = (rj - r) / step;
+    }
+    const Eigen::Matrix<double, 5, 5> A = J.transpose() * J;
+    const V5 g = J.transpose() * r;
+    bool improved = false;
+    for (int tries = 0; tries < 10 && !improved; ++tries) {
+      Eigen::Matrix<double, 5, 5> Ad = A;
+      Ad.diagonal() += lambda * A.diagonal().cwiseMax(1e-9);
+      V5 next = t - Ad.ldlt().solve(g);
+      next[2] = std::max(0.5, next[2]);
+      next[3] = std::max(0.5, next[3]);
+      next[4] = std::clamp(next[4], 0.5, 150.0);
+      Eigen::VectorXd rn;
+      if (residuals(next, rn) && rn.size() == r.size() && rn.squaredNorm() < cost) {
+        const double gain = cost - rn.squaredNorm();
+        t = next, r = rn, cost = rn.squaredNorm();
+        lambda = std::max(1e-9, lambda * 0.3);
+        improved = true;
+        if (gain < 1e-10 * (1.0 + cost)) it = cfg.iterations;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved) break;
+  }
+  for (int j = 0; j < 5; ++j) {  // the Jacobian at the solution, for the covariance
+    V5 tj = t;
+    const double step = 1e-4 * std::max(1.0, std::abs(t[j]));
+    tj[j] += step;
+    Eigen::VectorXd rj;
+    if (!residuals(tj, rj) || rj.size() != r.size()) return std::nullopt;
+    J.col(j) = (rj - r) / step;
+  }
+  const Eigen::Index n = r.size();
+  const double var = cost / static_cast<double>(n - 5);
+  const Eigen::Matrix<double, 5, 5> JtJ = J.transpose() * J;
+  Eigen::FullPivLU<Eigen::Matrix<double, 5, 5>> lu(JtJ);
+  if (!lu.isInvertible()) return std::nullopt;
+  const Eigen::Matrix<double, 5, 5> cov = var * lu.inverse();
+  if (!(cov(4, 4) >= 0.0)) return std::nullopt;
+  ParallaxBox out;
+  out.centre_W = Vec3(t[0], t[1], ground_z);
+  out.hx = t[2], out.hy = t[3], out.h = t[4];
+  out.sigma_h = std::sqrt(cov(4, 4));
+  out.rms_px = std::sqrt(cost / static_cast<double>(n));
+  out.views = static_cast<int>(views.size());
+  return out;
+}
+
+// Per view, the RMS of its uncut edges' residuals under the fitted box.
+std::vector<double> viewResiduals(const std::vector<const LiftedObservation*>& views, const ParallaxBox& p, const gapf::Obstacle& start,
+                                  double border_px) {
+  gapf::Obstacle o = start;
+  o.shape = gapf::Shape::Box;
+  o.p_W = Vec3(p.centre_W.x(), p.centre_W.y(), p.centre_W.z() + 0.5 * p.h);
+  o.half_extents = Vec3(p.hx, p.hy, 0.5 * p.h);
+  std::vector<double> out;
+  for (const LiftedObservation* v : views) {
+    const auto b = projectedBox(o, v->camera, v->T_W_C);
+    double ss = 0;
+    int n = 0;
+    const double pred[4] = {b ? b->x1 : 0, b ? b->y1 : 0, b ? b->x2 : 0, b ? b->y2 : 0};
+    for (int e = 0; e < 4; ++e)
+      if (edgeUsable(*v, e, border_px)) ss += std::pow(pred[e] - v->box_px[static_cast<std::size_t>(e)], 2), ++n;
+    out.push_back(b && n > 0 ? std::sqrt(ss / n) : 1e9);
+  }
+  return out;
+}
+
+// The fit from several starting heights (the box's height and size trade off in each view, so
+// the cost has more than one valley), then once more without the views that disagree with it
+// (an observation of a neighbour associated to the track).
+std::optional<ParallaxBox> robustBoxFit(std::vector<const LiftedObservation*> views, const gapf::Obstacle& start, double ground_z,
+                                        double h_views, const ParallaxConfig& cfg) {
+  auto best = [&](const std::vector<const LiftedObservation*>& vs) {
+    std::optional<ParallaxBox> b;
+    for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0}) {
+      const auto p = fitBoxOverViews(vs, start, ground_z, h0, cfg);
+      if (p && (!b || p->rms_px < b->rms_px)) b = p;
+    }
+    return b;
+  };
+  auto p = best(views);
+  if (!p) return p;
+  const auto res = viewResiduals(views, *p, start, cfg.border_px);
+  std::vector<double> sorted = res;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double limit = std::max(3.0 * sorted[sorted.size() / 2], cfg.max_rms_px);
+  std::vector<const LiftedObservation*> kept;
+  for (std::size_t i = 0; i < views.size(); ++i)
+    if (res[i] <= limit) kept.push_back(views[i]);
+  if (kept.size() == views.size() || static_cast<int>(kept.size()) < cfg.min_views) return p;
+  return best(kept);
+}
+
+}  // namespace
 
 std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
   std::vector<FusedObstacle> out;
@@ -224,7 +397,44 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
     f.last_frame = tr.last_frame;
     f.position_spread_m = std::sqrt(std::max(0.0, xx / w_sum - mean.squaredNorm()));
     f.height_measured = fused.height_measured;
+    f.height_source = fused.height_measured ? "oblique views" : "class default";
     f.uncertainty = uncertaintyOf(tr, keep, fused, cfg_.uncertainty);
+    if (tr.cls == ObstacleClass::Building && cfg_.parallax.enabled) {
+      // Heights from parallax: near-nadir views from positions far enough apart.
+      std::vector<const LiftedObservation*> views;
+      bool near_nadir = true;
+      double baseline = 0.0, above = 0.0;
+      for (std::size_t i = 0; i < tr.members.size(); ++i) {
+        if (!keep[i]) continue;
+        const LiftedObservation& m = tr.members[i];
+        near_nadir = near_nadir && nearNadir(m);
+        for (const auto* v : views) baseline = std::max(baseline, (v->camera_W - m.camera_W).head<2>().norm());
+        above += m.camera_W.z() - fused.foot_W.z();
+        if (m.camera.width > 0) views.push_back(&m);
+      }
+      if (!views.empty()) above /= static_cast<double>(views.size());
+      if (near_nadir && static_cast<int>(views.size()) >= cfg_.parallax.min_views && above > 0.0 &&
+          baseline >= cfg_.parallax.min_baseline_ratio * above) {
+        const auto p = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax);
+        if (p)
+          log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px", f.obstacle.id,
+                     p->views, p->h, p->sigma_h, 2 * p->hx, 2 * p->hy, p->rms_px);
+        else
+          log::debug("parallax fit of {}: {} views, no solution", f.obstacle.id, views.size());
+        if (p && p->rms_px <= cfg_.parallax.max_rms_px && p->sigma_h <= cfg_.parallax.max_relative_sigma * p->h) {
+          f.obstacle.shape = gapf::Shape::Box;
+          f.obstacle.p_W = Vec3(p->centre_W.x(), p->centre_W.y(), p->centre_W.z() + 0.5 * p->h);
+          f.obstacle.half_extents = Vec3(p->hx, p->hy, 0.5 * p->h);
+          f.height_measured = true;
+          f.height_source = "parallax";
+          const auto ci = static_cast<std::size_t>(tr.cls);
+          const UncertaintyModel& u = cfg_.uncertainty;
+          f.uncertainty.sigma_v_m = p->sigma_h;
+          f.uncertainty.height_lower_m = std::max(0.1, p->h - u.top_below_m[ci] - u.interval_sigmas * p->sigma_h);
+          f.uncertainty.height_upper_m = p->h + u.top_above_m[ci] + u.interval_sigmas * p->sigma_h;
+        }
+      }
+    }
     out.push_back(std::move(f));
   }
   return out;

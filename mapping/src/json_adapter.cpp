@@ -322,6 +322,7 @@ json fusedObstacleJson(const FusedObstacle& f, const std::optional<GeoFrame>& ge
   j["last_frame"] = f.last_frame;
   j["position_spread_m"] = f.position_spread_m;
   j["height_measured"] = f.height_measured;
+  j["height_source"] = f.height_source;
   if (geo) {
     const Geodetic g = geo->toGeodetic(f.obstacle.p_W);
     j["wgs84"] = {{"lat", g.lat_deg}, {"lon", g.lon_deg}, {"rel_alt", g.alt_m}};

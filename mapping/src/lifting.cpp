@@ -307,6 +307,26 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   obs.confidence = d.confidence;
   obs.frame_index = frame_index;
   obs.truncated = uncut < 4;
+  obs.box_px = {uL, vT, uR, vB};
+  obs.edge_cut = {cut_left, cut_top, cut_right, cut_bottom};
+  obs.camera = k_;
+  obs.T_W_C = T_W_C;
+  if (d.cls == ObstacleClass::Building) {
+    Eigen::AlignedBox2d gb;
+    bool all = true;
+    // A cut edge is moved out by the image's size: the part outside the image may hold the base.
+    const double l = cut_left ? uL - k_.width : uL, r_ = cut_right ? uR + k_.width : uR;
+    const double t = cut_top ? vT - k_.height : vT, b = cut_bottom ? vB + k_.height : vB;
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(l, t), Eigen::Vector2d(r_, t), Eigen::Vector2d(r_, b), Eigen::Vector2d(l, b)}) {
+      const Vec3 ray = R * k_.ray(px);
+      if (ray.z() > -cfg_.min_ray_depression) {
+        all = false;
+        break;
+      }
+      gb.extend((c + (g - c.z()) / ray.z() * ray).head<2>());
+    }
+    if (all) obs.ground_box = gb;  // else stays empty
+  }
   obs.canopy_aspect = cfg_.tree_canopy_aspect;
   const double h_default = cfg_.default_height_m[static_cast<std::size_t>(d.cls)];
   double h = h_default;

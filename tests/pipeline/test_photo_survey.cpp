@@ -92,8 +92,8 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
   }
   EXPECT_EQ(k, track.size());
 
-  // The buildings' heights against the truth (printed; the 15 % target needs heights
-  // from parallax, not measured here).
+  // The buildings' heights against the truth (printed, with their source: the 15 %
+  // target is not met for every building yet, mapping/README.md "Heights from parallax").
   const json world = json::parse(slurp(dir_ / "truth" / "world.json"));
   for (const auto& o : a["obstacles"]) {
     if (o["class"] != "building") continue;
@@ -105,7 +105,7 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
       if (d < best_d) best_d = d, best = &t;
     }
     std::printf("figures: %s height %.1f m (%s), nearest true building %s %.1f m high, %.1f m away\n", o["id"].get<std::string>().c_str(),
-                2.0 * o["center"][2].get<double>(), o["height_measured"].get<bool>() ? "measured" : "class default",
+                2.0 * o["center"][2].get<double>(), o["height_source"].get<std::string>().c_str(),
                 (*best)["id"].get<std::string>().c_str(), (*best)["height"].get<double>(), best_d);
   }
 }

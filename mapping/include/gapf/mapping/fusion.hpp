@@ -40,6 +40,20 @@ struct UncertaintyModel {
   std::array<double, 4> default_height_upper_m{15.0, 15.0, 4.5, 20.0};
 };
 
+// Heights from parallax (README "Fusion"): a building seen from several positions is fitted as
+// one box (centre, half-widths, height) whose projection matches every view's box, edges cut by
+// the image border left out. Used for near-nadir views, where one view gives no height.
+struct ParallaxConfig {
+  bool enabled = true;
+  double max_off_nadir_deg = 15.0;  // every view's optical axis within this of straight down
+  int min_views = 2;
+  double min_baseline_ratio = 0.1;  // largest horizontal distance between the views / their height above the object
+  double max_rms_px = 6.0;          // a worse fit keeps the views' own estimate
+  double border_px = 6.0;           // box edges this close to the image border are left out
+  double max_relative_sigma = 0.25; // sigma of the fitted height / the height
+  int iterations = 40;
+};
+
 struct FusionConfig {
   // An observation joins a track of its class when their feet are closer (horizontally) than
   //   gate = gate_base_m + gate_size_factor * (r_track + r_obs) + gate_range_factor * range.
@@ -62,6 +76,7 @@ struct FusionConfig {
   double outlier_mads = 3.0;
   double outlier_floor_m = 0.5;
   UncertaintyModel uncertainty;
+  ParallaxConfig parallax;
 };
 
 // A fused obstacle's uncertainty (README, "Uncertainty"). Heights are above the obstacle's foot.
@@ -80,6 +95,9 @@ struct FusedObstacle {
   int first_frame = -1, last_frame = -1;
   double position_spread_m = 0.0;  // weighted RMS horizontal distance of the feet from the mean
   bool height_measured = false;
+  // "parallax" (fitted over views from several positions), "oblique views" (each view's far box
+  // end), or "class default".
+  std::string height_source = "class default";
   ObstacleUncertainty uncertainty;
 };
 
@@ -107,10 +125,13 @@ class ObstacleFuser {
     std::vector<double> weights;
     int first_frame = -1, last_frame = -1;
     double canopy_aspect = 1.0;
+    // Buildings seen near nadir: the intersection of the views' ground boxes (the base lies in it).
+    Eigen::AlignedBox2d ground_box;  // empty until such a view
     Eigen::Vector2d mean() const { return sum_xy / w; }
     double radius() const { return sum_r / w; }
     double height() const;
   };
+  bool nearNadir(const LiftedObservation& o) const;  // its optical axis within parallax.max_off_nadir_deg of down
   static ObstacleUncertainty uncertaintyOf(const Track& tr, const std::vector<bool>& keep,
                                            const LiftedObservation& fused, const UncertaintyModel& u);
   FusionConfig cfg_;

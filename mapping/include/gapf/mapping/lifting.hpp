@@ -9,6 +9,8 @@
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/common/obstacle.hpp"
 
+#include <Eigen/Geometry>
+
 #include <array>
 #include <optional>
 #include <string>
@@ -75,6 +77,17 @@ struct LiftedObservation {
   double canopy_aspect = 1.0;    // trees: crown vertical / horizontal semi-axis (LiftConfig)
   int frame_index = -1;
   Vec3 camera_W = Vec3::Zero();  // the camera centre of the view (pose-noise model in fusion)
+  // The view itself, for fits over several views in fusion (heights from parallax): the
+  // undistorted box (x1, y1, x2, y2), which of its edges the image border cut (left, top, right,
+  // bottom), the camera and its pose.
+  std::array<double, 4> box_px{0, 0, 0, 0};
+  std::array<bool, 4> edge_cut{false, false, false, false};
+  CameraIntrinsics camera;
+  Transform T_W_C = Transform::Identity();
+  // Buildings: the box of the ground points (z = ground) under the image box's corners. The
+  // building's base lies inside it in every view, so views of one building share it (fusion's
+  // association for near-nadir views). Empty (isEmpty()) when a corner ray misses the ground.
+  Eigen::AlignedBox2d ground_box;
 
   // Tree -> Sphere (radius, centred on the crown whose top is at `height`), Pole/Sign -> Column,
   // Building -> Box.
