@@ -4,6 +4,7 @@
 #include "gapf/common/log.hpp"
 #include "gapf/detect/class_names.hpp"
 #include "gapf/detect/nms.hpp"
+#include "opencv_graph.hpp"
 
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/dnn.hpp>
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <mutex>
 #include <regex>
 #include <stdexcept>
@@ -52,6 +54,7 @@ struct Detector::Impl {
   std::string input_name;
   std::string output_layer;
   AnchorGrid grid;
+  mutable std::map<std::pair<int, int>, AnchorGrid> rect_grids;  // rect_input: grid per input size (under mutex)
   std::vector<std::uint8_t> keep_class;                // per model class: decode it at all
   std::vector<std::optional<ObstacleClass>> targets;  // per model class: Eq. 6 mapping
 
@@ -66,9 +69,27 @@ struct Detector::Impl {
     return bgr;
   }
 
+  // The network input for a frame: the model's, or with rect_input the letterboxed frame padded up
+  // to multiples of the largest stride only.
+  cv::Size inputFor(cv::Size frame) const {
+    if (!config.rect_input || info.layout != HeadLayout::RawDfl) return info.input_size;
+    const Letterbox full = computeLetterbox(frame, info.input_size);
+    const int s = info.strides.empty() ? 32 : info.strides.back();
+    auto up = [s](int v) { return (v + s - 1) / s * s; };
+    return {std::min(info.input_size.width, up(full.resized.width)),
+            std::min(info.input_size.height, up(full.resized.height))};
+  }
+
+  const AnchorGrid& gridFor(cv::Size input) const {
+    if (input == info.input_size) return grid;
+    auto [it, added] = rect_grids.try_emplace({input.width, input.height});
+    if (added) it->second = makeAnchorGrid(input, info.strides);
+    return it->second;
+  }
+
   cv::Mat blob(const cv::Mat& image, Letterbox& lb) const {
     const cv::Mat bgr = toBgr(image);
-    lb = computeLetterbox(bgr.size(), info.input_size);
+    lb = computeLetterbox(bgr.size(), inputFor(bgr.size()));
     cv::Mat boxed;
     applyLetterbox(bgr, lb, boxed, config.pad_value);
     // BGR -> RGB and /255, NCHW float: what ultralytics feeds its exports.
@@ -90,10 +111,17 @@ struct Detector::Impl {
     use(out);
   }
 
-  std::vector<Candidate> decode(const cv::Mat& out) const {
+  // Under the forward mutex (gridFor caches).
+  std::vector<Candidate> decode(const cv::Mat& out, cv::Size input) const {
     const float* data = out.ptr<float>();
     if (info.layout == HeadLayout::RawDfl) {
-      return decodeRawHead(data, info.num_classes, grid, config.conf_threshold, info.reg_max, keep_class);
+      const AnchorGrid& g = gridFor(input);
+      if (out.dims != 3 || out.size[2] != static_cast<int>(g.size())) {
+        throw InputError("model " + info.path.string() + ": output " + shapeOf(out) + " does not match the " +
+                         std::to_string(g.size()) + " anchors of input " + std::to_string(input.width) + "x" +
+                         std::to_string(input.height));
+      }
+      return decodeRawHead(data, info.num_classes, g, config.conf_threshold, info.reg_max, keep_class);
     }
     return decodeDecodedHead(data, info.num_classes, info.num_anchors, config.conf_threshold, keep_class);
   }
@@ -110,7 +138,10 @@ Detector::Detector(const std::filesystem::path& model_path, ClassMap class_map, 
   if (!(config.iou_threshold > 0.f && config.iou_threshold <= 1.f)) {
     throw InputError("detector: IoU threshold must be in (0, 1]");
   }
-  PreparedModel pm = prepareOnnxModel(model_path, config.input_size);
+  GraphRewrites rewrites;
+  rewrites.fuse_silu = config.fuse_silu;
+  if (rewrites.fuse_silu) internal::registerSiluLayer();
+  PreparedModel pm = prepareOnnxModel(model_path, config.input_size, rewrites);
   const std::string p = model_path.string();
   std::vector<std::string> names = pm.class_names;
   if (!config.names_file.empty()) names = readNamesFile(config.names_file);
@@ -283,7 +314,7 @@ std::vector<Detection> Detector::detect(const cv::Mat& bgr, DetectTiming* timing
   d.forward(b, [&](const cv::Mat& out) {
     fwd = msSince(t1);
     t1 = Clock::now();
-    cands = d.decode(out);
+    cands = d.decode(out, lb.input_size);
   });
   double post = msSince(t1);
 

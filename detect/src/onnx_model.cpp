@@ -3,6 +3,7 @@
 
 #include "gapf/common/log.hpp"
 #include "gapf/detect/class_names.hpp"
+#include "opencv_graph.hpp"
 
 #include <onnx/onnx_pb.h>
 
@@ -245,7 +246,7 @@ void checkOperators(const onnx::GraphProto& g, const fs::path& path) {
 
 }  // namespace
 
-PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_override) {
+PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_override, const GraphRewrites& rewrites) {
   const std::string bytes = readModelFile(path);
   onnx::ModelProto model;
   if (bytes.empty() || bytes.size() > static_cast<std::size_t>(INT32_MAX) ||
@@ -372,6 +373,10 @@ PreparedModel prepareOnnxModel(const fs::path& path, cv::Size input_size_overrid
     log::debug("model {}: {} Identity node(s) of constants folded into initializers", path.string(), folded);
   }
   checkOperators(g, path);
+  if (rewrites.fuse_silu) {
+    pm.silu_fused = internal::fuseSilu(g);
+    log::debug("model {}: {} SiLU (Mul of Sigmoid) pair(s) fused", path.string(), pm.silu_fused);
+  }
   if (!model.SerializeToString(&pm.bytes)) {
     throw InputError("model " + path.string() + ": cannot serialise the prepared graph");
   }

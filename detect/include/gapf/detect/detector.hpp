@@ -29,6 +29,15 @@ struct DetectorConfig {
   // models whose decode head is cut or that end at the raw head; the weights were trained at the
   // exported size, so accuracy may differ. Used for speed (e.g. a 640 export at 320).
   cv::Size input_size;
+  // Run each SiLU (Mul(x, Sigmoid(x))) as one activation fused into its convolution (same function,
+  // float rounding aside; see README "Speed"). Off: the graph as exported.
+  bool fuse_silu = true;
+  // Pad the letterboxed frame only up to the next multiple of 32 on its short side (ultralytics'
+  // rectangular inference, LetterBox(auto=True)) instead of to the full square input: a 16:9 frame
+  // runs at 640x384 rather than 640x640, 40% less work, the objects at the same scale. Not the
+  // default: it changes outputs beyond float rounding (less padding around the image border).
+  // Models with a decoded (anchor-baked) head always run at their full input.
+  bool rect_input = false;
 };
 
 struct Detection {

@@ -42,6 +42,15 @@ struct PreparedModel {
   int split_classes = -1;            // nc from the Split sizes (-1 if not cut)
   std::string output_name;           // the graph output OpenCV will produce
   bool output_from_concat_with_sigmoid = false;  // hint for an uncut model without names
+  int silu_fused = 0;                // Mul(x, Sigmoid(x)) pairs rewritten into one SiLU node
+};
+
+// Rewrites prepareOnnxModel may apply for OpenCV's sake; each computes the same function (within
+// float rounding).
+struct GraphRewrites {
+  // Mul(x, Sigmoid(x)) -> one SiLU activation (a gapf layer, registered with OpenCV's LayerFactory
+  // by the Detector), which OpenCV fuses into the convolution before it.
+  bool fuse_silu = false;
 };
 
 // Operators OpenCV 4.6's ONNX importer has no layer for, checked for before loading so that the
@@ -55,6 +64,7 @@ const std::vector<std::string>& unsupportedOperators();
 // input_size_override (W x H, multiples of 32; empty = the model's own) rewrites the input dims of
 // the graph: the head's Reshapes are [1, C, -1] in ultralytics exports, so the cut network runs at
 // any such size (the Detector checks the anchor count it then produces).
-PreparedModel prepareOnnxModel(const std::filesystem::path& path, cv::Size input_size_override = {});
+PreparedModel prepareOnnxModel(const std::filesystem::path& path, cv::Size input_size_override = {},
+                               const GraphRewrites& rewrites = {});
 
 }  // namespace gapf::detect
