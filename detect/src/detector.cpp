@@ -4,6 +4,7 @@
 #include "gapf/common/log.hpp"
 #include "gapf/detect/class_names.hpp"
 #include "gapf/detect/nms.hpp"
+#include "gapf/detect/tiling.hpp"
 #include "opencv_graph.hpp"
 
 #include <opencv2/core/utils/logger.hpp>
@@ -302,6 +303,12 @@ cv::Mat Detector::forwardRaw(const cv::Mat& bgr, Letterbox* letterbox) const {
 std::vector<Detection> Detector::detect(const cv::Mat& bgr) const { return detect(bgr, nullptr); }
 
 std::vector<Detection> Detector::detect(const cv::Mat& bgr, DetectTiming* timing) const {
+  if (impl_->config.tiling.mode != TilingConfig::Mode::Off && !bgr.empty())
+    return detectTiled(*this, bgr, impl_->config.tiling, timing);
+  return detectWhole(bgr, timing);
+}
+
+std::vector<Detection> Detector::detectWhole(const cv::Mat& bgr, DetectTiming* timing) const {
   const Impl& d = *impl_;
   auto t0 = Clock::now();
   Letterbox lb;
@@ -337,7 +344,7 @@ std::vector<Detection> Detector::detect(const cv::Mat& bgr, DetectTiming* timing
     dets.push_back(std::move(det));
   }
   post += msSince(t2);
-  if (timing) *timing = {pre, fwd, post};
+  if (timing) *timing = {pre, fwd, post, 1};
   return dets;
 }
 

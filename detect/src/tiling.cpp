@@ -4,6 +4,7 @@
 #include "gapf/detect/nms.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <tuple>
@@ -128,6 +129,20 @@ std::vector<Detection> mergeTileDetections(const std::vector<std::vector<Detecti
       items.push_back(it);
     }
   }
+  // A piece cut by a seam that lies inside a whole-frame box of its class is that object seen
+  // entire: the piece goes, whatever its score (its box is wrong by construction).
+  items.erase(std::remove_if(items.begin(), items.end(),
+                             [&](const Item& it) {
+                               if (it.seams == 0) return false;
+                               const float a = area(it.det.box);
+                               for (const auto& w : whole_frame) {
+                                 if (w.class_id == it.det.class_id && a > 0 &&
+                                     intersection(it.det.box, w.box) >= cfg.contained * a)
+                                   return true;
+                               }
+                               return false;
+                             }),
+              items.end());
   for (const auto& d : whole_frame) items.push_back({d, -1, 0});
   // Deterministic order whatever the input order.
   std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return tieOrder(a.det, b.det); });
@@ -200,13 +215,23 @@ std::vector<Detection> mergeTileDetections(const std::vector<std::vector<Detecti
   return out;
 }
 
-std::vector<Detection> detectTiled(const Detector& detector, const cv::Mat& bgr, const TilingConfig& cfg) {
+std::vector<Detection> detectTiled(const Detector& detector, const cv::Mat& bgr, const TilingConfig& cfg,
+                                   DetectTiming* timing) {
   const std::vector<cv::Rect> tiles = tileGrid(bgr.size(), detector.info().input_size, cfg);
-  if (tiles.empty()) return detector.detect(bgr);
+  if (tiles.empty()) return detector.detectWhole(bgr, timing);
+  DetectTiming sum{0, 0, 0, 0};
+  auto add = [&](const DetectTiming& t) {
+    sum.preprocess_ms += t.preprocess_ms;
+    sum.forward_ms += t.forward_ms;
+    sum.postprocess_ms += t.postprocess_ms;
+    sum.forwards += t.forwards;
+  };
   std::vector<std::vector<Detection>> per_tile;
   per_tile.reserve(tiles.size());
   for (const cv::Rect& t : tiles) {
-    std::vector<Detection> d = detector.detect(bgr(t));
+    DetectTiming tt;
+    std::vector<Detection> d = detector.detectWhole(bgr(t), &tt);
+    add(tt);
     for (auto& e : d) {
       e.box.x1 += t.x;
       e.box.x2 += t.x;
@@ -215,9 +240,18 @@ std::vector<Detection> detectTiled(const Detector& detector, const cv::Mat& bgr,
     }
     per_tile.push_back(std::move(d));
   }
-  const std::vector<Detection> whole = cfg.full_frame ? detector.detect(bgr) : std::vector<Detection>{};
-  return mergeTileDetections(per_tile, tiles, bgr.size(), whole, cfg, detector.config().iou_threshold,
-                             detector.config().max_detections);
+  std::vector<Detection> whole;
+  if (cfg.full_frame) {
+    DetectTiming tt;
+    whole = detector.detectWhole(bgr, &tt);
+    add(tt);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Detection> out = mergeTileDetections(per_tile, tiles, bgr.size(), whole, cfg,
+                                                   detector.config().iou_threshold, detector.config().max_detections);
+  sum.postprocess_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (timing) *timing = sum;
+  return out;
 }
 
 }  // namespace gapf::detect

@@ -4,9 +4,11 @@
 #include "gapf/common/log.hpp"
 #include "gapf/detect/detector.hpp"
 #include "gapf/detect/json_io.hpp"
+#include "speed_options.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "cli_checks.hpp"
 #include "image_read.hpp"
+#include "gapf/pipeline/prefetch.hpp"
 #include "gapf/pipeline/resources.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -37,6 +39,9 @@ struct DetectOptions {
   float conf = 0.25f;
   float iou = 0.45f;
   int imgsz = 0;
+  std::string tiles = "off";
+  bool rect = false;
+  int threads = 0;
 };
 
 bool isImageFile(const fs::path& p) {
@@ -154,9 +159,20 @@ void runImages(const std::vector<fs::path>& files, Runner& run) {
   std::map<std::string, int> stem_count;
   for (const auto& f : files) stem_count[f.stem().string()]++;
   int index = 0;
-  for (const auto& f : files) {
+  // The next images are read and decoded while the detector runs on the current one.
+  struct Read {
+    cv::Mat img;
     std::string why;
-    cv::Mat img = readFrameImage(f, why);
+  };
+  Prefetcher<Read> reader(files.size(), [&files](std::size_t k) {
+    Read r;
+    r.img = readFrameImage(files[k], r.why);
+    return r;
+  });
+  for (const auto& f : files) {
+    Read read = *reader.next();
+    std::string why = std::move(read.why);
+    cv::Mat img = std::move(read.img);
     if (img.empty()) {
       run.skip(f.string(), -1, why);
       continue;
@@ -216,6 +232,7 @@ int runDetect(const DetectOptions& opt) {
   cfg.keep_discarded = opt.keep_discarded;
   if (!opt.names.empty()) cfg.names_file = opt.names;
   if (opt.imgsz > 0) cfg.input_size = {opt.imgsz, opt.imgsz};
+  applyDetectorSpeedOptions(cfg, opt.tiles, opt.rect, opt.threads);
   const detect::Detector det(opt.model, map, cfg);
   if (const auto unl = map.isByName() ? std::vector<std::string>{} : map.unlisted(det.info().class_names);
       !unl.empty()) {
@@ -262,6 +279,7 @@ void addDetectCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--imgsz", opt->imgsz,
                   "Run the network at this square input size (multiple of 32) instead of the exported one")
       ->check(CLI::Range(32, 4096));
+  addDetectorSpeedOptions(*sub, opt->tiles, opt->rect, opt->threads);
   sub->callback([opt, &ctx] {
     opt->model = resolveModel(opt->model);  // no --model: the bundled one (gapf/pipeline/resources.hpp)
     ctx.exit_code = runDetect(*opt);

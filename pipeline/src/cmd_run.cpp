@@ -9,6 +9,7 @@
 #include "gapf/pipeline/mission.hpp"
 #include "gapf/pipeline/run.hpp"
 #include "cli_checks.hpp"
+#include "speed_options.hpp"
 #include "gapf/pipeline/resources.hpp"
 #include "gapf/planning/planners.hpp"
 
@@ -103,6 +104,9 @@ struct RunOptions {
   bool quiet = false, force = false, timings = true;
   bool allow_unobserved = false;
   std::string config;                                // --config: a mapping configuration
+  std::string tiles = "off";                         // detector speed options (speed_options.hpp)
+  bool rect = false;
+  int threads = 0;
   bool gps_sigma_given = false, heading_sigma_given = false;  // over the configuration's
 };
 
@@ -132,6 +136,7 @@ int runCommand(const RunOptions& o) {
                                      {o.class_map, "--class-map"}, {o.model, "--model"}})
     checkFileOption(path, option);
   if (o.conf) cfg.detector.conf_threshold = static_cast<float>(*o.conf);
+  applyDetectorSpeedOptions(cfg.detector, o.tiles, o.rect, o.threads);
   if (o.time_limit) cfg.stop.time_limit_s = *o.time_limit;
   if (o.seed) cfg.seed = *o.seed;
   cfg.planner = o.planner;
@@ -273,6 +278,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--k-sigma", o->k_sigma, "The path keeps safety radius + k sigma from each obstacle's estimate")
       ->capture_default_str()->check(finiteIn(0.0, 100.0));
   sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)")->check(finiteIn(0.0, 0.999));
+  addDetectorSpeedOptions(*sub, o->tiles, o->rect, o->threads);
   sub->add_option("--frame-step", o->frame_step, "Use every k-th frame (the same as --keyframes step:K)")
       ->capture_default_str()->check(CLI::Range(1, 1000000));
   sub->add_option("--keyframes", o->keyframes,

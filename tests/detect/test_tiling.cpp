@@ -124,6 +124,10 @@ TEST(Tiling, PieceInsideTheWholeFrameBoxIsDropped) {
   const auto out = merge({{clipTo(det(700, 100, 1400, 400, 0.5f), kTiles[0])}, {}}, {det(700, 100, 1400, 400, 0.6f)});
   ASSERT_EQ(out.size(), 1u);
   EXPECT_TRUE(boxNear(out[0].box, 700, 100, 1400, 400, 0.01));
+  // Even when the piece scored higher than the whole-frame box.
+  const auto hi = merge({{clipTo(det(700, 100, 1400, 400, 0.9f), kTiles[0])}, {}}, {det(700, 100, 1400, 400, 0.6f)});
+  ASSERT_EQ(hi.size(), 1u);
+  EXPECT_TRUE(boxNear(hi[0].box, 700, 100, 1400, 400, 0.01));
   // A small object next to a large one of its class is not a piece of it.
   const auto two = merge({{det(100, 100, 130, 130, 0.5f)}, {}}, {det(120, 100, 600, 600, 0.6f)});
   EXPECT_EQ(two.size(), 2u);

@@ -12,7 +12,6 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/detect/detector.hpp"
-#include "gapf/detect/tiling.hpp"
 #include "gapf/scene/dataset.hpp"
 #include "gapf/scene/render.hpp"
 #include "gapf/scene/world.hpp"
@@ -88,8 +87,6 @@ double averagePrecision(std::vector<Scored> dets, const std::vector<std::vector<
 struct Variant {
   std::string name;
   detect::DetectorConfig cfg;
-  bool tiles = false;
-  detect::TilingConfig tiling;
 };
 
 Variant parseVariant(const std::string& spec) {
@@ -103,11 +100,9 @@ Variant parseVariant(const std::string& spec) {
     else if (part == "gapf") {
     } else if (part == "rect") v.cfg.rect_input = true;
     else if (part == "tiles") {
-      v.tiles = true;
-      v.tiling.mode = detect::TilingConfig::Mode::Auto;
+      v.cfg.tiling.mode = detect::TilingConfig::Mode::Auto;
     } else if (part.rfind("tiles=", 0) == 0) {
-      v.tiles = true;
-      v.tiling = detect::parseTiling(part.substr(6));
+      v.cfg.tiling = detect::parseTiling(part.substr(6));
     }
     else throw InputError("unknown variant part '" + part + "' (stock, gapf, rect, tiles)");
   }
@@ -194,7 +189,7 @@ int main(int argc, char** argv) {
       std::string ref;
       for (size_t v = 0; v < nv; ++v) {
         const auto t0 = std::chrono::steady_clock::now();
-        const auto out = vs[v].tiles ? detect::detectTiled(*dets[v], bgr, vs[v].tiling) : dets[v]->detect(bgr);
+        const auto out = dets[v]->detect(bgr);
         seconds[v] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const std::string rec = record(out, 0.25f);
         if (v == 0) ref = rec;

@@ -7,6 +7,7 @@
 #include "gapf/detect/decode.hpp"
 #include "gapf/detect/letterbox.hpp"
 #include "gapf/detect/onnx_model.hpp"
+#include "gapf/detect/tiling_config.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -38,6 +39,8 @@ struct DetectorConfig {
   // default: it changes outputs beyond float rounding (less padding around the image border).
   // Models with a decoded (anchor-baked) head always run at their full input.
   bool rect_input = false;
+  // Large frames: overlapping tiles, each letterboxed on its own, detections merged (tiling.hpp).
+  TilingConfig tiling;
 };
 
 struct Detection {
@@ -66,8 +69,9 @@ struct ModelInfo {
 
 struct DetectTiming {
   double preprocess_ms = 0;   // letterbox + blob
-  double forward_ms = 0;      // OpenCV DNN forward
-  double postprocess_ms = 0;  // decode + NMS + mapping to frame pixels + class map
+  double forward_ms = 0;      // OpenCV DNN forward (tiled: summed over the tiles)
+  double postprocess_ms = 0;  // decode + NMS + mapping to frame pixels + class map (+ tile merge)
+  int forwards = 1;           // network runs for the frame (tiles + whole frame)
 };
 
 // Thread safety: all const member functions may be called concurrently from several threads; the
@@ -88,6 +92,10 @@ class Detector {
   // image, a depth other than 8 bit or another channel count.
   std::vector<Detection> detect(const cv::Mat& bgr) const;
   std::vector<Detection> detect(const cv::Mat& bgr, DetectTiming* timing) const;
+
+  // The whole frame letterboxed into one network input, whatever config().tiling says (detect()
+  // is this unless tiling applies to the frame; tiling.hpp runs it per tile).
+  std::vector<Detection> detectWhole(const cv::Mat& bgr, DetectTiming* timing = nullptr) const;
 
   // The network output for a frame, as the decoder sees it: CV_32F with dims 1 x C x N (a copy),
   // plus the letterbox used. For tests and tools.
