@@ -120,7 +120,10 @@ std::vector<Detection> mergeTileDetections(const std::vector<std::vector<Detecti
   for (std::size_t k = 0; k < per_tile.size() && k < tiles.size(); ++k) {
     const cv::Rect& t = tiles[k];
     const float m = static_cast<float>(cfg.seam_margin);
+    const float max_w = static_cast<float>(cfg.max_tile_fraction * t.width);
+    const float max_h = static_cast<float>(cfg.max_tile_fraction * t.height);
     for (const auto& d : per_tile[k]) {
+      if (cfg.full_frame && (d.box.width() > max_w || d.box.height() > max_h)) continue;
       Item it{d, static_cast<int>(k), 0};
       if (t.x > 0 && d.box.x1 <= t.x + m) it.seams |= 1;
       if (t.y > 0 && d.box.y1 <= t.y + m) it.seams |= 2;

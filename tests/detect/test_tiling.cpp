@@ -153,3 +153,17 @@ TEST(Tiling, MergeIsIndependentOfInputOrder) {
   }
   EXPECT_LT(a.size(), 80u);
 }
+
+TEST(Tiling, ObjectsLargeInATileComeFromTheWholeFrame) {
+  // A building 800 px tall fills most of a 1000 px tile: the tile's boxes for it (the whole of it,
+  // or a roof section) are dropped, the whole frame's box is the one kept.
+  const auto out = merge({{det(100, 100, 500, 900, 0.9f, 0), det(120, 120, 300, 850, 0.8f, 0)}, {}},
+                         {det(100, 100, 500, 900, 0.5f, 0)});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_FLOAT_EQ(out[0].score, 0.5f);
+  // Without the whole frame the tile's boxes are all there is, and stay.
+  TilingConfig no_whole;
+  no_whole.full_frame = false;
+  const auto kept = mergeTileDetections({{det(100, 100, 500, 900, 0.9f, 0)}, {}}, kTiles, kFrame, {}, no_whole, 0.45f, 300);
+  EXPECT_EQ(kept.size(), 1u);
+}

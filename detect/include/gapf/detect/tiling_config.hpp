@@ -15,6 +15,10 @@ struct TilingConfig {
   double tile_scale = 0.5;
   double overlap = 0.15;           // neighbouring tiles share this fraction of a tile's side
   bool full_frame = true;          // also detect on the whole frame (objects larger than a tile)
+  // With full_frame: a tile's box longer than this fraction of the tile's side (in x or in y) is
+  // dropped; such an object is large in the whole frame too, which sees it entire, while a tile
+  // sees a piece of it, or parts of it (roof sections of a building) as objects of their own.
+  double max_tile_fraction = 0.6;
   // Seam merge: same-class boxes of different tiles that both end at the shared seam (within
   // seam_margin of a tile's inner edge, in tile pixels), overlapping or touching across it and
   // overlapping by at least seam_overlap of the shorter extent along it, become their union.
