@@ -51,7 +51,8 @@ TEST_F(Messages, AFolderOrAVideoWhereAFileWasExpectedIsNamed) {
 
   const CliResult folder = runGapf("telemetry --input " + (dir_ / "folder").string() + " --out " + (dir_ / "t.csv").string());
   EXPECT_EQ(folder.exit_code, 2) << folder.output;
-  EXPECT_NE(folder.output.find("a folder, not a telemetry file"), std::string::npos) << folder.output;
+  // A folder is read as a folder of photos (photo_metadata.hpp); one without any says so.
+  EXPECT_NE(folder.output.find("no photos"), std::string::npos) << folder.output;
 
   std::ofstream(dir_ / "DJI_0001.MP4") << "not really a video";
   const CliResult video = runGapf("telemetry --input " + (dir_ / "DJI_0001.MP4").string() + " --out " + (dir_ / "t.csv").string());

@@ -102,7 +102,8 @@ TEST_F(PhotoFolder, RunOnTheBareRealFolderFinishesWithAClearStatus) {
   ASSERT_TRUE(fs::exists(kModel));
   const fs::path photos = dir_ / "dji-photos";
   fs::create_directories(photos);
-  for (const auto& e : fs::directory_iterator(kPhotos)) fs::copy_file(e.path(), photos / e.path().filename());
+  for (const auto& e : fs::directory_iterator(kPhotos))
+    if (e.is_regular_file()) fs::copy_file(e.path(), photos / e.path().filename());  // not labels/
   // Start and goal 20 m above the ground under the first (nadir) photo, 99 m up.
   const auto r = runGapf("run --input " + photos.string() + " --model " + kModel.string() + " --start 0,-20,20 --goal 0,20,20 --out " +
                          (dir_ / "out").string() + " --quiet --no-timings");
