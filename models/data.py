@@ -2,7 +2,9 @@
 
 Images are letterboxed to a square `imgsz` (gray 114 padding, the same preprocessing the exported
 model expects) and cached in RAM as uint8 once, so that an epoch costs only augmentation.
-Augmentation: optional mosaic, random affine (scale, translate), HSV jitter, horizontal flip.
+Augmentation: optional mosaic, random affine (scale, translate), HSV jitter, horizontal flip, and
+optional real-camera photometrics (`photo`: haze, white balance, contrast/gamma, lens or motion blur,
+sensor noise, JPEG re-encoding), each applied with its own probability.
 """
 from __future__ import annotations
 
@@ -73,18 +75,23 @@ class YoloDataset(torch.utils.data.Dataset):
     pixels and a model trained on 320 crops runs at 640 on full frames with matching object sizes.
 
     Files are kept as their encoded bytes (decoded per sample) so 4000 frames cost ~0.3 GB.
-    `refresh()` picks up frames that a renderer has written since (training can start early)."""
+    `refresh()` picks up frames that a renderer has written since (training can start early).
+
+    `root` may list several YOLO folders separated by commas (e.g. classic renders, real-look
+    renders, real crops): `skip` (the holdout) applies to the first folder only, `limit` to each."""
 
     def __init__(self, root: str, imgsz: int, nc: int, augment: bool = False, train_size: int = 0,
                  mosaic: float = 0.0, scale: float = 0.3, translate: float = 0.1, hsv=(0.015, 0.6, 0.35),
                  flip: float = 0.5, seed: int = 0, limit: int = 0, skip: int = 0, focus: float = 0.6,
-                 focus_weights=None, log=print):
+                 focus_weights=None, photo: float = 0.0, log=print):
         self.root = root
+        self.roots = [r for r in root.split(",") if r]
         self.imgsz, self.nc, self.augment = imgsz, nc, augment
         self.train_size = train_size or imgsz
         self.mosaic, self.scale, self.translate, self.hsv, self.flip = mosaic, scale, translate, hsv, flip
         self.rng = np.random.default_rng(seed)
         self.limit, self.skip, self.focus = limit, skip, focus
+        self.photo = photo  # strength of the real-camera photometrics (0 = off; 1 = the probabilities below)
         # Per-class weight of a box when choosing the object a window is centred on: >1 for the
         # small, rare classes makes them fill more of the samples (class-balanced sampling).
         self.focus_weights = np.asarray(focus_weights if focus_weights is not None else [1.0] * nc, np.float64)
@@ -92,17 +99,21 @@ class YoloDataset(torch.utils.data.Dataset):
         self.log = log
         self.refresh(final=True)
         if not self.files:
-            raise FileNotFoundError(f"no labelled images in {os.path.join(root, 'images')}")
+            raise FileNotFoundError(f"no labelled images in {', '.join(os.path.join(r, 'images') for r in self.roots)}")
 
     def refresh(self, final: bool = False) -> int:
         """Load frames not loaded yet; while a renderer is still writing (final=False), the newest two
         are left for later. Returns how many were added."""
-        files = list_images(self.root) if os.path.isdir(os.path.join(self.root, "images")) else []
-        if not final:
-            files = files[:-2]
-        files = files[self.skip:]
-        if self.limit:
-            files = files[:self.limit]
+        files = []
+        for k, root in enumerate(self.roots):
+            fs = list_images(root) if os.path.isdir(os.path.join(root, "images")) else []
+            if not final:
+                fs = fs[:-2]
+            if k == 0:
+                fs = fs[self.skip:]
+            if self.limit:
+                fs = fs[:self.limit]
+            files += fs
         known = set(self.files)
         new = [f for f in files if f not in known and os.path.exists(label_path(f))]
         step = max(len(new) // 10, 1)
@@ -224,6 +235,42 @@ class YoloDataset(torch.utils.data.Dataset):
         hsv = cv2.merge((cv2.LUT(h, lut_h), cv2.LUT(s_, lut_s), cv2.LUT(v, lut_v)))
         return cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)
 
+    def _photometric(self, img):
+        """What a real drone camera adds and a clean render lacks, each with probability ~photo x p:
+        haze (veil towards a bluish gray), white balance, contrast/gamma, Gaussian (lens) or line
+        (motion) blur, sensor noise, JPEG re-encoding at low quality."""
+        rng, k = self.rng, self.photo
+        x = img.astype(np.float32)
+        if rng.random() < 0.35 * k:
+            a = rng.uniform(0.05, 0.4)
+            haze = np.array([rng.uniform(170, 215), rng.uniform(180, 215), rng.uniform(185, 230)], np.float32)
+            x = x * (1 - a) + haze * a
+        if rng.random() < 0.5 * k:
+            x = x * rng.uniform(0.85, 1.15, 3).astype(np.float32)
+        if rng.random() < 0.35 * k:
+            g = rng.uniform(0.7, 1.4)
+            m = x.mean()
+            x = np.clip((x - m) * rng.uniform(0.7, 1.2) + m, 0, 255)
+            x = 255.0 * (x / 255.0) ** g
+        r = rng.random()
+        if r < 0.25 * k:
+            x = cv2.GaussianBlur(x, (0, 0), rng.uniform(0.5, 1.6))
+        elif r < 0.35 * k:
+            n = int(rng.integers(3, 8))
+            kern = np.zeros((n, n), np.float32)
+            kern[n // 2, :] = 1.0 / n
+            rot = cv2.getRotationMatrix2D((n / 2 - 0.5, n / 2 - 0.5), rng.uniform(0, 180), 1.0)
+            kern = cv2.warpAffine(kern, rot, (n, n))
+            x = cv2.filter2D(x, -1, kern / max(kern.sum(), 1e-6))
+        if rng.random() < 0.35 * k:
+            x = x + rng.normal(0, rng.uniform(2, 9), x.shape).astype(np.float32)
+        out = np.clip(x, 0, 255).astype(np.uint8)
+        if rng.random() < 0.35 * k:
+            ok, buf = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(25, 85))])
+            if ok:
+                out = cv2.imdecode(buf, cv2.IMREAD_UNCHANGED)
+        return out
+
     def __getitem__(self, index):
         if self.augment:
             if self.mosaic and self.rng.random() < self.mosaic:
@@ -232,6 +279,8 @@ class YoloDataset(torch.utils.data.Dataset):
                 img, labs = self.image(index), self.labels[index].copy()
             img, labs = self._affine(img, labs)
             img = self._hsv(img)
+            if self.photo > 0:
+                img = self._photometric(img)
             if self.rng.random() < self.flip:
                 img = img[:, ::-1]
                 labs[:, [1, 3]] = self.train_size - labs[:, [3, 1]]

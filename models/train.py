@@ -110,8 +110,8 @@ def save_atomic(obj, path: str) -> None:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--train", help="YOLO folder (images/, labels/)")
-    ap.add_argument("--val", help="held-out YOLO folder (default: the first --holdout frames of --train)")
+    ap.add_argument("--train", help="YOLO folder (images/, labels/), or several separated by commas")
+    ap.add_argument("--val", help="held-out YOLO folder(s), comma-separated (default: the first --holdout frames of --train)")
     ap.add_argument("--holdout", type=int, default=150, help="without --val: frames of --train kept for validation")
     ap.add_argument("--imgsz", type=int, default=320, help="training sample size (a window of the frame)")
     ap.add_argument("--frame-size", type=int, default=640, help="letterbox size of a full frame")
@@ -136,6 +136,8 @@ def main() -> int:
     ap.add_argument("--fliplr", type=float, default=0.5)
     ap.add_argument("--focus-weights", default="",
                     help="comma-separated per-class weights for centring sample windows (e.g. 1,2.5,3,1)")
+    ap.add_argument("--photo", type=float, default=0.0,
+                    help="strength of real-camera photometric augmentation (haze, white balance, blur, noise, JPEG); 0 = off")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N training images")
     ap.add_argument("--val-limit", type=int, default=0)
     ap.add_argument("--val-imgsz", type=int, default=0, help="default: --frame-size (full frames)")
@@ -146,6 +148,7 @@ def main() -> int:
     ap.add_argument("--weights", help="initialise from this checkpoint's EMA (fine-tuning)")
     ap.add_argument("--resume", help="continue from a last.pt")
     ap.add_argument("--stop-at", help="UTC HH:MM: finish early (after the epoch running then) if past it")
+    ap.add_argument("--keep-epochs", action="store_true", help="also keep every epoch's checkpoint as epochN.pt")
     args = ap.parse_args()
 
     ckpt = None
@@ -172,6 +175,7 @@ def main() -> int:
     train_ds = YoloDataset(args.train, args.frame_size, nc, augment=True, train_size=args.imgsz, mosaic=args.mosaic,
                            scale=args.scale, translate=args.translate, flip=args.fliplr, seed=args.seed,
                            limit=args.limit, skip=0 if args.val else args.holdout, log=log,
+                           photo=getattr(args, "photo", 0.0),
                            focus_weights=[float(x) for x in args.focus_weights.split(",")]
                            if getattr(args, "focus_weights", "") else None)
     if args.val:
@@ -289,6 +293,9 @@ def main() -> int:
             save_atomic(state, os.path.join(out_dir, "best.pt"))
             log(f"new best fitness {fitness:.4f} -> {out_dir}/best.pt")
         save_atomic(state, os.path.join(out_dir, "last.pt"))
+        if getattr(args, "keep_epochs", False):
+            save_atomic({"ema": ema.ema.state_dict(), "names": CLASS_NAMES, "epoch": epoch, "iterations": it_done},
+                        os.path.join(out_dir, f"epoch{epoch + 1}.pt"))
         with open(os.path.join(out_dir, "history.json.tmp"), "w") as f:
             json.dump(history, f, indent=1)
         os.replace(os.path.join(out_dir, "history.json.tmp"), os.path.join(out_dir, "history.json"))

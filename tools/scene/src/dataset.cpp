@@ -66,6 +66,16 @@ std::uint64_t datasetWorldSeed(const DatasetConfig& cfg, int index) {
   return deriveSeed(cfg.seed ^ 0x5CE9E5EEDull, static_cast<std::uint64_t>(index / cfg.world_per_frames));
 }
 
+DatasetConfig realStyle(DatasetConfig c) {
+  c.realistic = true;
+  c.world = townWorldGenConfig();
+  c.altitude_min = 20.0, c.altitude_max = 150.0;
+  c.pitch_min = -90.0, c.pitch_max = -20.0;
+  c.hfov_min = 60.0, c.hfov_max = 85.0;
+  c.jpeg_quality_min = 45, c.jpeg_quality_max = 95;
+  return c;
+}
+
 FrameSample sampleDatasetFrame(const DatasetConfig& cfg, const SceneWorld& world, int index) {
   FrameSample f;
   f.world_seed = datasetWorldSeed(cfg, index);
@@ -73,7 +83,13 @@ FrameSample sampleDatasetFrame(const DatasetConfig& cfg, const SceneWorld& world
   std::mt19937_64 rng(f.frame_seed);
   auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const double hfov = uni(cfg.hfov_min, cfg.hfov_max);
-  f.K = CameraIntrinsics::fromHorizontalFov(cfg.size, cfg.size, hfov);
+  int height = cfg.size;
+  if (cfg.realistic) {
+    // Drone photos are 16:9 or 4:3; the trainer letterboxes them like gapf detect does.
+    const double a = uni(0.0, 1.0);
+    height = a < 0.5 ? cfg.size * 9 / 16 : a < 0.7 ? cfg.size * 3 / 4 : cfg.size;
+  }
+  f.K = CameraIntrinsics::fromHorizontalFov(cfg.size, height, hfov);
   f.altitude = uni(cfg.altitude_min, cfg.altitude_max);
   // A third of the frames near nadir (mapping flights), the rest oblique.
   f.pitch_deg = uni(0.0, 1.0) < 0.33 ? uni(-90.0, -75.0) : uni(cfg.pitch_min, cfg.pitch_max);
@@ -92,7 +108,7 @@ FrameSample sampleDatasetFrame(const DatasetConfig& cfg, const SceneWorld& world
   p.z() = std::max(p.z(), topNear(world, p.x(), p.y(), 3.0) + 4.0);
   f.altitude = p.z();
   f.T_W_C = cameraPose(p, f.heading_deg, f.pitch_deg, f.roll_deg);
-  f.render = randomRenderConfig(rng);
+  f.render = cfg.realistic ? randomRealRenderConfig(rng) : randomRenderConfig(rng);
   f.render.supersample = cfg.supersample;
   f.jpeg_quality = static_cast<int>(std::lround(uni(cfg.jpeg_quality_min, cfg.jpeg_quality_max)));
   return f;
@@ -165,6 +181,7 @@ void writeDataset(const DatasetConfig& cfg) {
                   {"size", cfg.size},
                   {"world_per_frames", cfg.world_per_frames},
                   {"supersample", cfg.supersample},
+                  {"style", cfg.realistic ? "real" : "classic"},
                   {"classes", {"tree", "pole", "sign", "building"}}};
   writeFileAtomically(cfg.out / "dataset.json", summary.dump(2) + "\n");
 }

@@ -29,7 +29,10 @@ void addDataset(CLI::App& app, DatasetConfig& c) {
   cmd->add_option("--world-per-frames", c.world_per_frames, "consecutive frames sharing one world")->capture_default_str();
   cmd->add_option("--supersample", c.supersample, "rays per pixel side (anti-aliasing; cost grows as its square)")->capture_default_str();
   cmd->add_option("--threads", c.threads, "shading threads per frame (output does not depend on it)")->capture_default_str();
-  cmd->callback([&c] { writeDataset(c); });
+  static std::string style = "classic";
+  cmd->add_option("--style", style, "classic | real (town worlds and the real-photo look, views 20-150 m)")
+      ->check(CLI::IsMember({"classic", "real"}))->capture_default_str();
+  cmd->callback([&c] { writeDataset(style == "real" ? realStyle(c) : c); });
 }
 
 void addSequence(CLI::App& app, SequenceConfig& c, std::string& home) {

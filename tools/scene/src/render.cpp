@@ -22,7 +22,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 enum Material : std::uint8_t {
   kCanopy, kTrunk, kPole, kSignFront, kSignBack, kMetal, kWall, kGableRoof, kFlatRoof, kCarBody,
-  kCarGlass, kFixture
+  kCarGlass, kFixture, kTwig, kBusBody, kPerson, kLampHead
 };
 
 struct Plane {
@@ -32,12 +32,18 @@ struct Plane {
 };
 
 struct Part {
-  enum Kind : std::uint8_t { Sphere, Cylinder, Convex } kind = Sphere;
-  Vec3 c = Vec3::Zero();  // sphere centre; cylinder axis point (x, y)
+  // Porous: a sphere filled with a procedural medium (foliage with gaps, or twigs), hit where the
+  // density along the ray first exceeds a threshold. Capsule: segment c..c2 with radius r.
+  enum Kind : std::uint8_t { Sphere, Cylinder, Convex, Porous, Capsule } kind = Sphere;
+  Vec3 c = Vec3::Zero();  // sphere centre; cylinder axis point (x, y); capsule end
+  Vec3 c2 = Vec3::Zero(); // capsule other end
   double r = 0.0;         // sphere / cylinder radius
   double z0 = 0.0, z1 = 0.0;  // cylinder extent
   int first_plane = 0, n_planes = 0;
   std::uint8_t mat = kCanopy;
+  std::uint8_t medium = 0;  // Porous: 1 foliage, 2 twigs
+  std::uint32_t seed = 0;   // Porous: noise seed
+  float freq = 1.0f, thr = 0.5f;  // Porous: noise frequency [1/m], threshold (foliage) or half width (twigs)
 };
 
 // One renderable object: its parts, class and appearance.
@@ -47,6 +53,11 @@ struct Obj {
   int first_part = 0, n_parts = 0;
   Vec3 lo, hi;  // world bounds
   cv::Vec3f col[4];  // appearance colours (BGR, 0..1), meaning per class
+  bool real = false;  // real-photo look (RenderConfig::realistic)
+  int roof_kind = 0, wall_kind = 0;
+  bool balconies = false, shop_front = false, skylights = false;
+  cv::Vec3f col2[4];  // more colours for the real look
+  double q0 = 0, q1 = 0;  // real look: seam/tile spacing, skylight spacing [m]
   std::uint32_t tex = 0;
   int variant = 0;
   // Texture frame: origin and two in-plane axes (sign plate, building).
@@ -215,7 +226,52 @@ void addSign(Scene& s, const Sign& g) {
   endObj(s, o);
 }
 
-void addBuilding(Scene& s, const Building& b) {
+// Real-photo palettes and surface kinds for a building (drawn after the classic look's draws, so
+// the classic look is unchanged).
+void realBuildingLook(Obj& o, const Building& b, LookRng& lr) {
+  o.real = true;
+  const cv::Vec3f plaster[] = {rgb(0.88, 0.86, 0.80), rgb(0.92, 0.90, 0.86), rgb(0.86, 0.78, 0.55),
+                               rgb(0.80, 0.70, 0.60), rgb(0.72, 0.78, 0.80), rgb(0.84, 0.72, 0.70),
+                               rgb(0.70, 0.70, 0.68), rgb(0.95, 0.95, 0.93)};
+  o.wall_kind = lr.pick(10);  // 0-5 plaster, 6-7 brick, 8 concrete panels, 9 glass curtain wall
+  if (o.wall_kind <= 5) o.col[0] = lr.jitter(plaster[lr.pick(8)], 0.08);
+  else if (o.wall_kind <= 7) o.col[0] = lr.jitter(lr.pick(2) ? rgb(0.58, 0.30, 0.22) : rgb(0.70, 0.52, 0.38), 0.1);
+  else if (o.wall_kind == 8) o.col[0] = lr.jitter(rgb(0.68, 0.67, 0.64), 0.1);
+  else o.col[0] = lr.jitter(lr.pick(2) ? rgb(0.22, 0.32, 0.38) : rgb(0.30, 0.38, 0.36), 0.15);
+  o.col[2] = lr.jitter(lr.pick(3) ? rgb(0.14, 0.18, 0.22) : rgb(0.35, 0.42, 0.48), 0.2);  // glass
+  o.col2[0] = lr.jitter(rgb(0.92, 0.92, 0.90), 0.05);  // window frames, balcony slabs
+  const cv::Vec3f signs[] = {rgb(0.75, 0.10, 0.10), rgb(0.10, 0.25, 0.60), rgb(0.95, 0.80, 0.10),
+                             rgb(0.10, 0.45, 0.20), rgb(0.95, 0.95, 0.95)};
+  o.col2[1] = signs[lr.pick(5)];  // shop signage band
+  const double footprint = b.size_x * b.size_y;
+  o.balconies = b.height > 8.0 && lr.uni(0, 1) < 0.45;
+  o.shop_front = b.height > 6.0 && lr.uni(0, 1) < 0.4;
+  o.variant = footprint > 1500.0 || b.height < 3.7 ? 2 : (lr.uni(0, 1) < 0.15 ? 2 : lr.pick(2));
+  if (b.roof == RoofStyle::Gable) {
+    o.roof_kind = lr.pick(3);  // 0 tiles, 1 metal sheet, 2 shingles
+    const cv::Vec3f tiles[] = {rgb(0.62, 0.28, 0.18), rgb(0.52, 0.24, 0.17), rgb(0.70, 0.40, 0.24),
+                               rgb(0.40, 0.30, 0.26)};
+    const cv::Vec3f metal[] = {rgb(0.20, 0.38, 0.28), rgb(0.58, 0.58, 0.58), rgb(0.50, 0.16, 0.14),
+                               rgb(0.22, 0.30, 0.45), rgb(0.70, 0.71, 0.72)};
+    const cv::Vec3f shingle[] = {rgb(0.25, 0.25, 0.27), rgb(0.35, 0.28, 0.24), rgb(0.45, 0.45, 0.44)};
+    o.col[1] = o.roof_kind == 0 ? lr.jitter(tiles[lr.pick(4)], 0.1)
+             : o.roof_kind == 1 ? lr.jitter(metal[lr.pick(5)], 0.08)
+                                : lr.jitter(shingle[lr.pick(3)], 0.1);
+  } else {
+    o.roof_kind = footprint > 1200.0 && lr.uni(0, 1) < 0.5 ? 2 : lr.pick(4);  // 0 membrane, 1 gravel, 2 metal, 3 patched tar
+    const cv::Vec3f flats[] = {rgb(0.55, 0.55, 0.54), rgb(0.40, 0.40, 0.40), rgb(0.68, 0.67, 0.64),
+                               rgb(0.30, 0.30, 0.31), rgb(0.78, 0.78, 0.77), rgb(0.50, 0.47, 0.42),
+                               rgb(0.45, 0.50, 0.48), rgb(0.60, 0.35, 0.30)};
+    o.col[1] = lr.jitter(flats[lr.pick(8)], 0.1);
+    o.skylights = footprint > 300.0 && lr.uni(0, 1) < 0.35;
+  }
+  o.col[3] = lr.jitter(lr.pick(3) ? rgb(0.72, 0.72, 0.70) : rgb(0.45, 0.42, 0.40), 0.12);  // roof units
+  o.col2[2] = lr.jitter(rgb(0.75, 0.82, 0.88), 0.1);  // skylight glass
+  o.q0 = lr.uni(0.5, 1.2);  // metal seam / tile spacing [m]
+  o.q1 = lr.uni(4.0, 9.0);  // skylight spacing [m]
+}
+
+void addBuilding(Scene& s, const Building& b, bool real) {
   LookRng lr(b.look);
   Obj o = obstacleObj(ObstacleClass::Building, b.id, lr);
   const cv::Vec3f walls[] = {rgb(0.85, 0.82, 0.74), rgb(0.78, 0.74, 0.66), rgb(0.62, 0.60, 0.58),
@@ -231,6 +287,7 @@ void addBuilding(Scene& s, const Building& b) {
   o.p1 = lr.uni(2.8, 3.3);                           // floor height
   o.variant = lr.pick(3);                            // window style (2 = no windows, e.g. a barn)
   o.col[3] = lr.pick(2) ? lr.jitter(rgb(0.70, 0.70, 0.68), 0.1) : lr.jitter(rgb(0.45, 0.30, 0.25), 0.1);
+  if (real) realBuildingLook(o, b, lr);
   beginObj(s, o);
   const double hx = 0.5 * b.size_x, hy = 0.5 * b.size_y;
   const Vec3 c = b.centre_W;
@@ -238,18 +295,25 @@ void addBuilding(Scene& s, const Building& b) {
   if (b.roof == RoofStyle::Flat) {
     // Roof units (air conditioning, stair houses) reach the building's height; the roof itself
     // lies that much lower, so everything stays inside the planning Box.
-    const int n_units = std::min(hx, hy) > 3.0 ? lr.pick(4) : 0;
-    const double unit_h = n_units > 0 ? std::min(lr.uni(0.6, 1.6), 0.3 * b.height) : 0.0;
+    int n_units = std::min(hx, hy) > 3.0 ? lr.pick(4) : 0;
+    double unit_h = n_units > 0 ? std::min(lr.uni(0.6, 1.6), 0.3 * b.height) : 0.0;
+    if (real && std::min(hx, hy) > 3.0) {
+      // Real roofs carry many units: vents, air conditioners, lift and stair houses.
+      n_units = lr.pick(std::clamp(static_cast<int>(hx * hy / 40.0), 2, 24));
+      unit_h = n_units > 0 ? std::min(lr.uni(0.8, 3.0), 0.3 * b.height) : 0.0;
+    }
     const double roof_z = b.height - unit_h;
     const std::uint8_t mats[6] = {kWall, kWall, kWall, kWall, kFlatRoof, kWall};
     addBox(s, c + Vec3(0, 0, 0.5 * roof_z), Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(),
            Vec3(hx, hy, 0.5 * roof_z), mats);
     s.parts.push_back(convexFromLastPlanes(s, 6));
     for (int k = 0; k < n_units; ++k) {
-      const double ux = lr.uni(0.6, std::min(3.0, 0.4 * hx)), uy = lr.uni(0.6, std::min(3.0, 0.4 * hy));
-      const Vec3 uc = c + Vec3(lr.uni(-1, 1) * (hx - ux - 0.5), lr.uni(-1, 1) * (hy - uy - 0.5), roof_z + 0.5 * unit_h);
+      const double big = real && lr.uni(0, 1) < 0.2 ? 2.0 : 1.0;
+      const double ux = lr.uni(0.6, std::min(3.0 * big, 0.4 * hx)), uy = lr.uni(0.6, std::min(3.0 * big, 0.4 * hy));
+      const double h_unit = real ? unit_h * lr.uni(0.35, 1.0) : unit_h;
+      const Vec3 uc = c + Vec3(lr.uni(-1, 1) * (hx - ux - 0.5), lr.uni(-1, 1) * (hy - uy - 0.5), roof_z + 0.5 * h_unit);
       const std::uint8_t um[6] = {kFixture, kFixture, kFixture, kFixture, kFixture, kFixture};
-      addBox(s, uc, Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), Vec3(ux * 0.5, uy * 0.5, 0.5 * unit_h), um);
+      addBox(s, uc, Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), Vec3(ux * 0.5, uy * 0.5, 0.5 * h_unit), um);
       s.parts.push_back(convexFromLastPlanes(s, 6));
     }
   } else {
@@ -321,13 +385,212 @@ void addCar(Scene& s, const Car& car) {
   endObj(s, o);
 }
 
-Scene buildScene(const SceneWorld& w) {
+// ---- real-photo look ---------------------------------------------------------------------------
+
+Part porous(const Vec3& c, double r, std::uint8_t medium, std::uint32_t seed, double freq, double thr, std::uint8_t mat) {
+  Part p = sphere(c, r, mat);
+  p.kind = Part::Porous;
+  p.medium = medium;
+  p.seed = seed;
+  p.freq = static_cast<float>(freq);
+  p.thr = static_cast<float>(thr);
+  return p;
+}
+Part capsule(const Vec3& a, const Vec3& b, double r, std::uint8_t mat) {
+  Part p;
+  p.kind = Part::Capsule;
+  p.c = a;
+  p.c2 = b;
+  p.r = r;
+  p.mat = mat;
+  return p;
+}
+
+// Leafy crowns (porous lobes: gaps, ragged outline, self-shadow), leafless trees (branch capsules
+// and a twig medium you can see the ground through) and conifers (stacked narrowing lobes), all
+// inside the tree's bounding sphere, so toObstacles stays exact.
+void addTreeReal(Scene& s, const Tree& t) {
+  LookRng lr(t.look);
+  Obj o = obstacleObj(ObstacleClass::Tree, t.id, lr);
+  o.real = true;
+  const Vec3 c = t.canopyCentre();
+  const double R = t.canopy_radius;
+  const double kind = lr.uni(0, 1);
+  o.col[1] = lr.jitter(rgb(0.30, 0.26, 0.22), 0.2);  // bark
+  o.p0 = lr.uni(1.2, 2.6);
+  beginObj(s, o);
+  if (kind < 0.4) {
+    o.variant = 1;
+    const cv::Vec3f twigs[] = {rgb(0.36, 0.32, 0.28), rgb(0.30, 0.27, 0.25), rgb(0.42, 0.37, 0.32),
+                               rgb(0.33, 0.28, 0.30), rgb(0.40, 0.38, 0.34)};
+    o.col[0] = lr.jitter(twigs[lr.pick(5)], 0.2);
+    const double fork = t.base_W.z() + t.trunk_height + lr.uni(0.0, 0.5) * R;
+    s.parts.push_back(cylinder(t.base_W, t.trunk_radius, fork, kTrunk));
+    const Vec3 fork_pt(t.base_W.x(), t.base_W.y(), fork);
+    const int n = 4 + lr.pick(5);
+    const double phase = lr.uni(0, 2 * M_PI);
+    for (int i = 0; i < n; ++i) {
+      const double a = phase + 2 * M_PI * (i + lr.uni(-0.3, 0.3)) / n;
+      const double up = lr.uni(-0.1, 0.7);
+      Vec3 dir(std::cos(a), std::sin(a), up);
+      Vec3 end = c + 0.78 * R * dir.normalized();
+      const double rb = std::max(0.04, t.trunk_radius * lr.uni(0.35, 0.6));
+      s.parts.push_back(capsule(fork_pt, end, rb, kTwig));
+      // One side branch halfway out.
+      const Vec3 mid = fork_pt + 0.55 * (end - fork_pt);
+      const double a2 = a + lr.uni(-0.9, 0.9);
+      const Vec3 end2 = c + 0.72 * R * Vec3(std::cos(a2), std::sin(a2), lr.uni(0.0, 0.9)).normalized();
+      s.parts.push_back(capsule(mid, end2, 0.6 * rb, kTwig));
+    }
+    s.parts.push_back(porous(c, 0.97 * R, 2, lr.u32(), lr.uni(1.4, 2.6), lr.uni(0.07, 0.13), kTwig));
+  } else if (kind < 0.55) {
+    o.variant = 2;
+    const cv::Vec3f greens[] = {rgb(0.10, 0.20, 0.12), rgb(0.14, 0.24, 0.14), rgb(0.08, 0.16, 0.10),
+                                rgb(0.16, 0.22, 0.12)};
+    o.col[0] = lr.jitter(greens[lr.pick(4)], 0.15);
+    s.parts.push_back(cylinder(t.base_W, t.trunk_radius, c.z(), kTrunk));
+    const std::uint32_t seed = lr.u32();
+    const double f = lr.uni(1.2, 2.2);
+    s.parts.push_back(porous(c + Vec3(0, 0, -0.45 * R), 0.55 * R, 1, seed, f, 0.40, kCanopy));
+    s.parts.push_back(porous(c + Vec3(0, 0, 0.1 * R), 0.44 * R, 1, seed + 1, f, 0.40, kCanopy));
+    s.parts.push_back(porous(c + Vec3(0, 0, 0.56 * R), 0.32 * R, 1, seed + 2, f, 0.40, kCanopy));
+  } else {
+    o.variant = 0;
+    const cv::Vec3f greens[] = {rgb(0.20, 0.34, 0.12), rgb(0.30, 0.42, 0.16), rgb(0.40, 0.48, 0.20),
+                                rgb(0.16, 0.28, 0.12), rgb(0.26, 0.34, 0.14), rgb(0.55, 0.45, 0.18),
+                                rgb(0.34, 0.40, 0.22)};
+    o.col[0] = lr.jitter(greens[lr.pick(7)], 0.15);
+    s.parts.push_back(cylinder(t.base_W, t.trunk_radius, c.z(), kTrunk));
+    const double f = lr.uni(0.6, 1.2), thr = lr.uni(0.34, 0.48);
+    s.parts.push_back(porous(c + Vec3(0, 0, 0.1 * R), 0.72 * R, 1, lr.u32(), f, thr, kCanopy));
+    const int n = 4 + lr.pick(3);
+    const double phase = lr.uni(0, 2 * M_PI);
+    for (int i = 0; i < n; ++i) {
+      const double rl = R * lr.uni(0.42, 0.58);
+      const double a = phase + 2 * M_PI * (i + lr.uni(-0.25, 0.25)) / n;
+      const double dz = lr.uni(-0.25, 0.2) * (R - rl);
+      const double rad = std::sqrt(std::max(0.0, (R - rl) * (R - rl) - dz * dz));
+      s.parts.push_back(porous(c + Vec3(rad * std::cos(a), rad * std::sin(a), dz), rl, 1, lr.u32(), f, thr, kCanopy));
+    }
+  }
+  o.lo = Vec3(c.x() - R, c.y() - R, t.base_W.z());
+  o.hi = c.array() + R;
+  endObj(s, o);
+}
+
+// Lamp posts with one or two arms and lamp heads, lanterns, utility poles with a crossarm.
+void addPoleReal(Scene& s, const Pole& p) {
+  LookRng lr(p.look);
+  Obj o = obstacleObj(ObstacleClass::Pole, p.id, lr);
+  o.real = true;
+  const cv::Vec3f kinds[] = {rgb(0.62, 0.61, 0.58), rgb(0.36, 0.27, 0.18), rgb(0.22, 0.24, 0.25),
+                             rgb(0.55, 0.56, 0.55), rgb(0.16, 0.26, 0.20), rgb(0.75, 0.75, 0.72)};
+  o.col[0] = lr.jitter(kinds[lr.pick(6)], 0.1);
+  o.col[3] = lr.jitter(rgb(0.80, 0.80, 0.76), 0.15);  // lamp housings
+  o.variant = lr.pick(5);
+  beginObj(s, o);
+  const double top = p.base_W.z() + p.height;
+  s.parts.push_back(cylinder(p.base_W, p.radius, top, kPole));
+  double reach = p.radius;
+  const double a = lr.uni(0, 2 * M_PI);
+  const Vec3 dir(std::cos(a), std::sin(a), 0.0);
+  const double arm_r = std::max(0.04, 0.45 * p.radius);
+  if (o.variant == 1 || o.variant == 2) {
+    const double L = std::min(lr.uni(1.0, 3.2), 0.35 * p.height);
+    for (int k = 0; k < (o.variant == 2 ? 2 : 1); ++k) {
+      const Vec3 d = k == 0 ? dir : Vec3(-dir);
+      const Vec3 a0 = p.base_W + Vec3(0, 0, p.height - 0.5);
+      const Vec3 a1 = a0 + d * L + Vec3(0, 0, lr.uni(0.1, 0.5));
+      s.parts.push_back(capsule(a0, a1, arm_r, kPole));
+      s.parts.push_back(capsule(a1 - d * 0.1, a1 + d * lr.uni(0.35, 0.7), lr.uni(0.12, 0.22), kLampHead));
+      reach = std::max(reach, L + 0.8);
+    }
+  } else if (o.variant == 3) {
+    const Vec3 across(-dir.y(), dir.x(), 0.0);
+    const double L = lr.uni(0.7, 1.3);
+    const Vec3 m = p.base_W + Vec3(0, 0, p.height - 0.4);
+    s.parts.push_back(capsule(m - across * L, m + across * L, std::max(0.05, 0.35 * p.radius), kPole));
+    reach = std::max(reach, L + 0.1);
+  } else if (o.variant == 4) {
+    const double lr_ = lr.uni(0.2, 0.4);
+    s.parts.push_back(sphere(p.base_W + Vec3(0, 0, p.height - lr_), lr_, kLampHead));
+    reach = std::max(reach, lr_);
+  }
+  standingBounds(o, p.base_W, reach + 0.25, top + 0.6);
+  endObj(s, o);
+}
+
+void addCarReal(Scene& s, const Car& car) {
+  LookRng lr(car.look);
+  Obj o;
+  o.cls = -1;
+  o.id = &car.id;
+  o.real = true;
+  const double h = car.heading_deg * kDegToRad;
+  const Vec3 fwd(std::sin(h), std::cos(h), 0.0), side(std::cos(h), -std::sin(h), 0.0);
+  if (car.length < 1.2) {  // a person
+    const cv::Vec3f clothes[] = {rgb(0.08, 0.08, 0.09), rgb(0.20, 0.20, 0.24), rgb(0.35, 0.30, 0.25),
+                                 rgb(0.55, 0.10, 0.10), rgb(0.15, 0.22, 0.45), rgb(0.70, 0.70, 0.68),
+                                 rgb(0.45, 0.40, 0.20)};
+    o.col[0] = lr.jitter(clothes[lr.pick(7)], 0.1);
+    beginObj(s, o);
+    const double r = 0.5 * car.width;
+    s.parts.push_back(capsule(car.centre_W + Vec3(0, 0, r), car.centre_W + Vec3(0, 0, car.height - r), r, kPerson));
+    o.lo = Vec3(car.centre_W.x() - r, car.centre_W.y() - r, car.centre_W.z());
+    o.hi = Vec3(car.centre_W.x() + r, car.centre_W.y() + r, car.centre_W.z() + car.height);
+    endObj(s, o);
+    return;
+  }
+  const cv::Vec3f paints[] = {rgb(0.90, 0.90, 0.90), rgb(0.08, 0.08, 0.09), rgb(0.62, 0.63, 0.65),
+                              rgb(0.65, 0.08, 0.07), rgb(0.10, 0.20, 0.50), rgb(0.35, 0.36, 0.38),
+                              rgb(0.85, 0.85, 0.82), rgb(0.92, 0.75, 0.10), rgb(0.15, 0.35, 0.20),
+                              rgb(0.55, 0.45, 0.35)};
+  const bool bus = car.length > 8.0;
+  if (bus) {
+    const cv::Vec3f bus_paints[] = {rgb(0.95, 0.78, 0.08), rgb(0.92, 0.92, 0.90), rgb(0.75, 0.12, 0.10),
+                                    rgb(0.12, 0.30, 0.62), rgb(0.15, 0.50, 0.25), rgb(0.95, 0.50, 0.10)};
+    o.col[0] = lr.jitter(bus_paints[lr.pick(6)], 0.06);
+  } else {
+    o.col[0] = lr.jitter(paints[lr.pick(10)], 0.06);
+  }
+  o.col[1] = rgb(0.06, 0.07, 0.09);
+  o.col[2] = lr.pick(2) ? lr.jitter(rgb(0.85, 0.85, 0.84), 0.05) : o.col[0];  // bus roof
+  beginObj(s, o);
+  if (bus) {
+    const std::uint8_t body[6] = {kBusBody, kBusBody, kBusBody, kBusBody, kBusBody, kBusBody};
+    const double z0 = 0.3, z1 = car.height;
+    addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (z0 + z1)), fwd, side, Vec3::UnitZ(),
+           Vec3(0.5 * car.length, 0.5 * car.width, 0.5 * (z1 - z0)), body);
+    s.parts.push_back(convexFromLastPlanes(s, 6));
+    o.origin = car.centre_W;
+    o.ax = fwd;
+    o.p0 = car.height;
+    o.p1 = car.length;
+  } else {
+    const double body_top = 0.58 * car.height, body_bottom = 0.18 * car.height;
+    const std::uint8_t body[6] = {kCarBody, kCarBody, kCarBody, kCarBody, kCarBody, kCarBody};
+    addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + body_bottom)), fwd, side, Vec3::UnitZ(),
+           Vec3(0.5 * car.length, 0.5 * car.width, 0.5 * (body_top - body_bottom)), body);
+    s.parts.push_back(convexFromLastPlanes(s, 6));
+    const double cab = car.length > 4.9 ? 0.36 : lr.uni(0.24, 0.3);
+    const std::uint8_t cabin[6] = {kCarGlass, kCarGlass, kCarGlass, kCarGlass, kCarBody, kCarBody};
+    addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + car.height)) - fwd * 0.06 * car.length, fwd,
+           side, Vec3::UnitZ(), Vec3(cab * car.length, 0.44 * car.width, 0.5 * (car.height - body_top)), cabin);
+    s.parts.push_back(convexFromLastPlanes(s, 6));
+  }
+  const double r = 0.5 * std::hypot(car.length, car.width);
+  o.lo = Vec3(car.centre_W.x() - r, car.centre_W.y() - r, car.centre_W.z());
+  o.hi = Vec3(car.centre_W.x() + r, car.centre_W.y() + r, car.centre_W.z() + car.height);
+  endObj(s, o);
+}
+
+Scene buildScene(const SceneWorld& w, bool real) {
   Scene s;
-  for (const auto& t : w.trees) addTree(s, t);
-  for (const auto& p : w.poles) addPole(s, p);
+  for (const auto& t : w.trees) real ? addTreeReal(s, t) : addTree(s, t);
+  for (const auto& p : w.poles) real ? addPoleReal(s, p) : addPole(s, p);
   for (const auto& g : w.signs) addSign(s, g);
-  for (const auto& b : w.buildings) addBuilding(s, b);
-  for (const auto& c : w.cars) addCar(s, c);
+  for (const auto& b : w.buildings) addBuilding(s, b, real);
+  for (const auto& c : w.cars) real ? addCarReal(s, c) : addCar(s, c);
   return s;
 }
 
@@ -422,6 +685,83 @@ bool hitConvex(const Part& p, const std::vector<Plane>& planes, const Vec3& o, c
   return true;
 }
 
+// Density of a porous part at q (relative to its centre), > 0 where there is matter.
+inline bool porousSolid(const Part& p, const Vec3& q) {
+  const float x = static_cast<float>(q.x()) * p.freq, y = static_cast<float>(q.y()) * p.freq,
+              z = static_cast<float>(q.z()) * p.freq;
+  const float rr = static_cast<float>(q.norm() / p.r);
+  if (p.medium == 2) {
+    // Twigs: where two noise fields are both near their mid level (the intersection of two
+    // families of sheets is a tangle of filaments), thinning towards the crown's edge.
+    const float w = p.thr * (1.35f - 0.6f * rr);
+    const float a = noise::value3(x, y, z, p.seed) - 0.5f;
+    if (std::abs(a) > w) return false;
+    const float b = noise::value3(1.3f * x + 17.0f, 1.3f * y, 1.3f * z, p.seed + 5u) - 0.5f;
+    return std::abs(b) < w;
+  }
+  // Foliage: clumps with gaps; sparser towards the edge, so the outline is ragged.
+  const float v = 0.65f * noise::value3(x, y, z, p.seed) + 0.35f * noise::value3(3.1f * x, 3.1f * y, 3.1f * z, p.seed + 3u);
+  return v > p.thr + 0.3f * rr * rr * rr;
+}
+
+// March through a porous sphere: first sample where the medium is solid.
+bool hitPorous(const Part& p, const Vec3& o, const Vec3& d, double tmax, Hit& h) {
+  const Vec3 oc = o - p.c;
+  const double b = oc.dot(d);
+  const double c = oc.squaredNorm() - p.r * p.r;
+  const double disc = b * b - c;
+  if (disc < 0.0) return false;
+  const double sq = std::sqrt(disc);
+  const double t0 = std::max(-b - sq, kEps), t1 = std::min(-b + sq, tmax);
+  if (t0 >= t1) return false;
+  const double step = p.medium == 2 ? 0.22 : 0.3;
+  const int n = std::clamp(static_cast<int>((t1 - t0) / step) + 1, 3, 40);
+  const double dt = (t1 - t0) / n;
+  for (int i = 0; i < n; ++i) {
+    const double t = t0 + (i + 0.5) * dt;
+    const Vec3 q = oc + t * d;
+    if (porousSolid(p, q)) {
+      h.t = t;
+      h.n = q / std::max(q.norm(), 1e-9);
+      return true;
+    }
+  }
+  return false;
+}
+
+// Ray against the capsule (segment c..c2, radius r); d is a unit vector.
+bool hitCapsule(const Part& p, const Vec3& o, const Vec3& d, double tmax, Hit& h) {
+  const Vec3 ba = p.c2 - p.c, oa = o - p.c;
+  const double baba = ba.dot(ba), bard = ba.dot(d), baoa = ba.dot(oa), rdoa = d.dot(oa), oaoa = oa.dot(oa);
+  const double a = baba - bard * bard;
+  const double b = baba * rdoa - baoa * bard;
+  const double c = baba * oaoa - baoa * baoa - p.r * p.r * baba;
+  double hh = b * b - a * c;
+  if (hh < 0.0) return false;
+  double y;
+  if (a > 1e-12) {
+    const double t = (-b - std::sqrt(hh)) / a;
+    y = baoa + t * bard;
+    if (y > 0.0 && y < baba) {
+      if (t <= kEps || t >= tmax) return false;
+      h.t = t;
+      h.n = (oa + t * d - ba * (y / baba)) / p.r;
+      return true;
+    }
+  } else {
+    y = bard > 0.0 ? -1.0 : baba + 1.0;  // along the axis: the first cap on the way
+  }
+  const Vec3 oc = y <= 0.0 ? oa : Vec3(o - p.c2);
+  const double bc = d.dot(oc), cc = oc.dot(oc) - p.r * p.r;
+  hh = bc * bc - cc;
+  if (hh < 0.0) return false;
+  const double t = -bc - std::sqrt(hh);
+  if (t <= kEps || t >= tmax) return false;
+  h.t = t;
+  h.n = (oc + t * d) / p.r;
+  return true;
+}
+
 // Nearest hit of the ray with an object's parts (before tmax).
 bool hitObject(const Scene& s, const Obj& obj, const Vec3& o, const Vec3& d, double tmax, Hit& best) {
   bool any = false;
@@ -433,6 +773,8 @@ bool hitObject(const Scene& s, const Obj& obj, const Vec3& o, const Vec3& d, dou
       case Part::Sphere: ok = hitSphere(p, o, d, tmax, h); break;
       case Part::Cylinder: ok = hitCylinder(p, o, d, tmax, h); break;
       case Part::Convex: ok = hitConvex(p, s.planes, o, d, tmax, h); break;
+      case Part::Porous: ok = hitPorous(p, o, d, tmax, h); break;
+      case Part::Capsule: ok = hitCapsule(p, o, d, tmax, h); break;
     }
     if (ok) {
       tmax = h.t;
@@ -585,10 +927,221 @@ cv::Vec3f groundAlbedo(const Ground& g, const SceneWorld& w, double x, double y,
   return c;
 }
 
+// ---- real-photo ground -----------------------------------------------------------------------
+
+// Urban and rural ground of the real look: paved plazas (tiles and joints), lawns (green or the
+// dead brown of early spring), bare soil, crop rows, snow patches, ponds; roads with sidewalks
+// and curbs, lane markings and zebra crossings.
+struct GroundReal {
+  cv::Vec3f paving, paving2, lawn, soil, snow, water_col, asphalt, sidewalk, paint;
+  std::uint32_t seed = 0;
+  double paved = 0.4, snow_amount = 0.0, water = 0.0, fields = 0.0, tile = 0.5;
+  double sidewalk_w = 3.0, zebra_spacing = 80.0, zebra_phase = 0.0;
+
+  explicit GroundReal(std::uint64_t look) {
+    LookRng lr(look ^ 0x6A09E667F3BCC908ull);
+    const cv::Vec3f pavings[] = {rgb(0.62, 0.58, 0.52), rgb(0.55, 0.54, 0.52), rgb(0.68, 0.64, 0.58),
+                                 rgb(0.50, 0.44, 0.40), rgb(0.60, 0.60, 0.60)};
+    paving = lr.jitter(pavings[lr.pick(5)], 0.08);
+    paving2 = lr.jitter(pavings[lr.pick(5)], 0.08);
+    const cv::Vec3f lawns[] = {rgb(0.34, 0.46, 0.20), rgb(0.40, 0.50, 0.24), rgb(0.45, 0.42, 0.28),
+                               rgb(0.50, 0.44, 0.30), rgb(0.42, 0.40, 0.26), rgb(0.30, 0.40, 0.18)};
+    lawn = lr.jitter(lawns[lr.pick(6)], 0.1);
+    soil = lr.jitter(lr.pick(2) ? rgb(0.42, 0.34, 0.26) : rgb(0.52, 0.45, 0.36), 0.1);
+    snow = lr.jitter(rgb(0.90, 0.92, 0.95), 0.04);
+    water_col = lr.jitter(lr.pick(2) ? rgb(0.16, 0.22, 0.24) : rgb(0.22, 0.30, 0.28), 0.15);
+    asphalt = lr.jitter(rgb(0.30, 0.30, 0.31), 0.2);
+    sidewalk = lr.jitter(rgb(0.58, 0.57, 0.55), 0.1);
+    paint = lr.jitter(rgb(0.90, 0.90, 0.88), 0.04);
+    seed = lr.u32();
+    paved = lr.uni(0.15, 0.7);
+    snow_amount = lr.uni(0, 1) < 0.35 ? lr.uni(0.1, 0.6) : 0.0;
+    water = lr.uni(0, 1) < 0.2 ? lr.uni(0.05, 0.2) : 0.0;
+    fields = lr.uni(0, 1) < 0.3 ? lr.uni(0.1, 0.5) : 0.0;
+    tile = lr.uni(0.3, 1.2);
+    sidewalk_w = lr.uni(1.5, 6.0);
+    zebra_spacing = lr.uni(40.0, 160.0);
+    zebra_phase = lr.uni(0.0, zebra_spacing);
+  }
+};
+
+cv::Vec3f groundAlbedoReal(const GroundReal& g, const SceneWorld& w, double x, double y, float footprint) {
+  const auto fx = static_cast<float>(x), fy = static_cast<float>(y);
+  const float zone = noise::fbm2(fx, fy, 60.0f, 3, footprint, g.seed);
+  const float zone2 = noise::fbm2(fx, fy, 22.0f, 2, footprint, g.seed + 7u);
+  const float detail = noise::fbm2(fx, fy, 3.0f, 5, footprint, g.seed + 13u);
+  cv::Vec3f c;
+  const bool paved = zone < 0.5f - 0.5f * static_cast<float>(0.5 - g.paved);
+  if (paved) {
+    c = mix(g.paving, g.paving2, std::clamp((zone2 - 0.4f) * 3.0f, 0.0f, 1.0f));
+    // Paving joints, visible where a pixel is finer than a third of a tile.
+    if (footprint < g.tile / 3.0) {
+      const double u = x / g.tile - std::floor(x / g.tile), v = y / g.tile - std::floor(y / g.tile);
+      const double j = 0.06 + 0.5 * footprint / g.tile;
+      if (u < j || v < j) c *= 0.85f;
+    }
+  } else {
+    c = mix(g.lawn, g.soil, std::clamp((zone2 - 0.62f) * 5.0f, 0.0f, 1.0f));
+    if (g.fields > 0.0 && zone > 1.0f - static_cast<float>(g.fields)) {
+      // Crop rows or ploughed furrows along a direction fixed per world.
+      const double s = (x * 0.6 + y * 0.8) / 0.9;
+      const float row = static_cast<float>(0.5 + 0.5 * std::sin(s * 2.0 * M_PI));
+      const float k = std::clamp(0.45f - footprint, 0.0f, 0.45f) / 0.45f;
+      c = mix(g.soil, g.lawn, 0.3f) * (1.0f - 0.2f * k * row);
+    }
+  }
+  c *= 0.78f + 0.44f * detail;
+  if (g.water > 0.0) {
+    const float wz = noise::fbm2(fx, fy, 90.0f, 2, footprint, g.seed + 33u);
+    const float t = std::clamp((wz - (0.85f - static_cast<float>(g.water))) * 12.0f, 0.0f, 1.0f);
+    if (t > 0.0f) c = mix(c, g.water_col * (0.9f + 0.2f * noise::fbm2(fx, fy, 5.0f, 2, footprint, g.seed + 35u)), t);
+  }
+  if (g.snow_amount > 0.0) {
+    const float sn = noise::fbm2(fx, fy, 9.0f, 4, footprint, g.seed + 21u);
+    const float lim = 1.0f - 0.55f * static_cast<float>(g.snow_amount) + (paved ? 0.15f : 0.0f);
+    const float t = std::clamp((sn - lim) * 10.0f, 0.0f, 1.0f);
+    c = mix(c, g.snow * (0.92f + 0.08f * detail), t);
+  }
+  for (const auto& r : w.roads) {
+    for (size_t i = 0; i + 1 < r.points_W.size(); ++i) {
+      const Eigen::Vector2d a = r.points_W[i], ab = r.points_W[i + 1] - a;
+      const double len2 = ab.squaredNorm();
+      const Eigen::Vector2d ap(x - a.x(), y - a.y());
+      const double s = std::clamp(ap.dot(ab) / len2, 0.0, 1.0);
+      const Eigen::Vector2d perp = ap - s * ab;
+      const double lat = perp.norm();
+      const double half = 0.5 * r.width;
+      if (lat > half + g.sidewalk_w) continue;
+      if (lat > half) {  // sidewalk with a lighter curb
+        cv::Vec3f sw = g.sidewalk * (0.9f + 0.2f * detail);
+        if (lat < half + 0.25 + footprint) sw *= 1.15f;
+        c = sw;
+        continue;
+      }
+      cv::Vec3f asp = g.asphalt * (0.82f + 0.3f * noise::fbm2(fx, fy, 6.0f, 3, footprint, g.seed + 29u));
+      const float line_w = 0.15f;
+      const float cover = std::clamp(line_w / std::max(footprint, 1e-3f), 0.0f, 1.0f);
+      auto paintAt = [&](double dist, double width) { return std::abs(dist) < 0.5 * width + 0.5 * footprint; };
+      const double along = s * std::sqrt(len2);
+      // Signed lateral position across the road.
+      const double cross = ab.x() * ap.y() - ab.y() * ap.x() > 0 ? lat : -lat;
+      bool paint = paintAt(lat - (half - 0.4), line_w);
+      if (r.centre_line) {
+        const int lanes = std::max(2, static_cast<int>(std::lround(r.width / 3.5)));
+        for (int k = 1; k < lanes; ++k) {
+          const double pos = -half + r.width * k / lanes;
+          const bool centre = 2 * k == lanes;
+          const bool dashed = !centre || r.width < 12.0;
+          if (paintAt(cross - pos, line_w) && (!dashed || std::fmod(along, 9.0) < 3.0)) paint = true;
+        }
+      }
+      const double zc = std::fmod(along - g.zebra_phase + 1e4 * g.zebra_spacing, g.zebra_spacing);
+      if (zc < 4.0 && std::fmod(cross + half + 100.0, 1.2) < 0.6) paint = true;
+      if (paint) asp = mix(asp, g.paint, 0.85f * cover + (1.0f - cover) * 0.3f);
+      c = asp;
+    }
+  }
+  return c;
+}
+
+// Facade of the real look: windows (lit or reflecting at random), frames, balconies, shop fronts
+// with signage, brick, concrete panels or glass curtain walls.
+cv::Vec3f wallReal(const Obj& o, const Vec3& p, const Vec3& n) {
+  const double zrel = p.z() - o.origin.z();
+  const bool nx = std::abs(n.x()) > 0.5;
+  const double along = nx ? p.y() - o.origin.y() : p.x() - o.origin.x();
+  const auto fa = static_cast<float>(along), fz = static_cast<float>(zrel);
+  cv::Vec3f base = o.col[0] * (0.92f + 0.16f * noise::value2(fa * 0.3f, fz * 0.3f, o.tex));
+  if (o.wall_kind == 6 || o.wall_kind == 7) base *= 0.88f + 0.24f * noise::value2(fa * 4.0f, fz * 8.0f, o.tex + 1u);
+  if (o.wall_kind == 8) {
+    const double u = std::fmod(std::abs(along), 3.0), v = std::fmod(zrel, o.p1);
+    if (u < 0.06 || v < 0.06) base *= 0.8f;
+  }
+  if (o.wall_kind == 9) {
+    const double u = std::fmod(std::abs(along), 1.5), v = std::fmod(zrel, o.p1 * 0.5);
+    if (u < 0.08 || v < 0.08) return o.col2[0] * 0.7f;
+    return base * (0.75f + 0.5f * noise::value2(fa * 0.15f, fz * 0.15f, o.tex + 2u));
+  }
+  if (o.variant == 2) return base;
+  const double floor_h = o.p1, spacing = o.p0;
+  const int fl = static_cast<int>(std::floor(zrel / floor_h));
+  const double zr = std::fmod(zrel, floor_h) / floor_h;
+  const double ar = std::fmod(std::abs(along), spacing) / spacing;
+  if (o.shop_front && fl == 0) {
+    if (zr > 0.78 && zr < 0.95) return o.col2[1];
+    if (zr > 0.08 && zr < 0.75 && ar > 0.06 && ar < 0.94) return o.col[2] * 1.3f;
+    return base;
+  }
+  if (o.balconies && fl >= 1 && zr < 0.14 && ar > 0.12 && ar < 0.88) return o.col2[0] * 0.85f;
+  const bool window_zone = zrel > 0.8 * floor_h * (o.variant == 1 ? 0.3 : 1.0) && zr > 0.3 && zr < 0.8 && ar > 0.27 && ar < 0.73;
+  if (!window_zone) return base;
+  if (zr < 0.33 || zr > 0.77 || ar < 0.3 || ar > 0.7) return o.col2[0];  // frame
+  const auto win = noise::hash3(static_cast<std::int32_t>(std::floor(std::abs(along) / spacing)), fl, nx ? 1 : 2, o.tex);
+  return o.col[2] * (0.7f + 0.9f * noise::unit(win) * noise::unit(win * 2654435761u));
+}
+
+cv::Vec3f roofReal(const Obj& o, std::uint8_t mat, const Vec3& p) {
+  const Vec3 q = p - o.origin;
+  const auto px = static_cast<float>(p.x()), py = static_cast<float>(p.y());
+  const float weather = 0.85f + 0.3f * noise::value2(px * 0.12f, py * 0.12f, o.tex + 9u);
+  if (mat == kGableRoof) {
+    const Vec3 across = Vec3::UnitZ().cross(o.ax);
+    const double sa = std::abs(q.dot(across)), a = q.dot(o.ax);
+    float k = 1.0f;
+    if (o.roof_kind == 0) {
+      const float row = static_cast<float>(0.5 + 0.5 * std::sin(sa * 2.0 * M_PI / 0.35));
+      const auto tile = noise::hash3(static_cast<std::int32_t>(std::floor(a / 0.3)), static_cast<std::int32_t>(std::floor(sa / 0.35)), 3, o.tex);
+      k = 0.86f + 0.1f * row + 0.12f * noise::unit(tile);
+    } else if (o.roof_kind == 1) {
+      k = std::fmod(std::abs(a), o.q0) / o.q0 < 0.1 ? 1.15f : 1.0f;
+    } else {
+      k = 0.85f + 0.3f * noise::value2(static_cast<float>(a) * 3.0f, static_cast<float>(sa) * 3.0f, o.tex + 4u);
+    }
+    return o.col[1] * (k * weather);
+  }
+  const double hx = 0.5 * (o.hi.x() - o.lo.x()), hy = 0.5 * (o.hi.y() - o.lo.y());
+  const double edge = std::min(hx - std::abs(q.x()), hy - std::abs(q.y()));
+  cv::Vec3f c = o.col[1] * weather;
+  if (o.roof_kind == 1) c *= 0.8f + 0.4f * noise::value2(px * 5.0f, py * 5.0f, o.tex + 5u);
+  else if (o.roof_kind == 2) c *= std::fmod(std::abs(hx > hy ? q.y() : q.x()), o.q0) / o.q0 < 0.1 ? 1.15f : 1.0f;
+  else if (o.roof_kind == 3) c *= noise::value2(px * 0.35f, py * 0.35f, o.tex + 6u) > 0.62f ? 0.72f : 1.0f;
+  else c *= 0.92f + 0.16f * noise::value2(px * 1.5f, py * 1.5f, o.tex + 7u);
+  if (o.skylights && edge > 1.5) {
+    const double u = std::fmod(std::abs(q.x()), o.q1) / o.q1, v = std::fmod(std::abs(q.y()), 0.6 * o.q1) / (0.6 * o.q1);
+    if (u > 0.3 && u < 0.7 && v > 0.3 && v < 0.7) return o.col2[2] * (0.6f + 0.6f * weather - 0.3f);
+  }
+  if (edge < 0.4) c *= 1.2f;
+  return c;
+}
+
 cv::Vec3f objectAlbedo(const Obj& o, const Part& part, int face, const std::vector<Plane>& planes,
                        const Vec3& p, const Vec3& n) {
   const std::uint8_t mat = part.kind == Part::Convex ? planes[static_cast<size_t>(face)].mat : part.mat;
   const auto px = static_cast<float>(p.x()), py = static_cast<float>(p.y()), pz = static_cast<float>(p.z());
+  if (o.real) {
+    switch (mat) {
+      case kCanopy: {
+        // Inner foliage is darker (less sky reaches it).
+        const float rr = static_cast<float>(std::min(1.0, (p - part.c).norm() / part.r));
+        const auto f = static_cast<float>(o.p0);
+        const float fine = noise::value3(px * 4.0f * f, py * 4.0f * f, pz * 4.0f * f, o.tex + 3u);
+        return o.col[0] * (0.7f + 0.5f * fine) * (0.5f + 0.5f * rr);
+      }
+      case kTwig: return o.col[0] * (0.7f + 0.5f * noise::value3(px * 4.0f, py * 4.0f, pz * 4.0f, o.tex));
+      case kLampHead: return o.col[3];
+      case kPerson: return o.col[0];
+      case kBusBody: {
+        if (n.z() > 0.5) return o.col[2] * (0.9f + 0.15f * noise::value2(px * 0.8f, py * 0.8f, o.tex));
+        const double zr = (p.z() - o.origin.z()) / o.p0;
+        return zr > 0.5 && zr < 0.88 ? o.col[1] : o.col[0];
+      }
+      case kWall: return wallReal(o, p, n);
+      case kGableRoof:
+      case kFlatRoof: return roofReal(o, mat, p);
+      case kFixture: return o.col[3] * ((0.9f + 0.2f * noise::value2(px * 2.0f, py * 2.0f, o.tex + 8u)) * (n.z() > 0.5 ? 1.1f : 0.9f));
+      default: break;
+    }
+  }
   switch (mat) {
     case kCanopy: {
       const auto f = static_cast<float>(o.p0);
@@ -642,6 +1195,9 @@ cv::Vec3f objectAlbedo(const Obj& o, const Part& part, int face, const std::vect
     case kCarBody: return o.col[0];
     case kCarGlass: return o.col[1];
     case kFixture: return o.col[3];
+    case kTwig: return o.col[0];
+    case kBusBody: case kPerson: return o.col[0];
+    case kLampHead: return o.col[3];
   }
   return cv::Vec3f(0.5f, 0.5f, 0.5f);
 }
@@ -663,6 +1219,24 @@ RenderConfig randomRenderConfig(std::mt19937_64& rng) {
   return c;
 }
 
+RenderConfig randomRealRenderConfig(std::mt19937_64& rng) {
+  auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  RenderConfig c;
+  c.realistic = true;
+  const bool overcast = uni(0, 1) < 0.45;
+  c.sun_azimuth_deg = uni(0.0, 360.0);
+  c.sun_elevation_deg = uni(15.0, 65.0);
+  c.sun_intensity = overcast ? uni(0.1, 0.45) : uni(0.8, 1.1);
+  c.ambient = overcast ? uni(0.6, 0.95) : uni(0.28, 0.55);
+  c.exposure = uni(0.75, 1.25);
+  c.white_balance = cv::Vec3d(uni(0.85, 1.15), uni(0.93, 1.07), uni(0.85, 1.15));
+  c.haze_visibility_m = uni(250.0, 2500.0);
+  c.blur_sigma_px = uni(0.0, 1.0) < 0.5 ? 0.0 : uni(0.3, 1.4);
+  c.noise_sigma = uni(0.0, 7.0);
+  c.vignetting = uni(0.0, 0.35);
+  return c;
+}
+
 RenderedFrame render(const SceneWorld& world, const CameraIntrinsics& K_in, const Transform& T_W_C,
                      const RenderConfig& cfg, std::uint64_t seed) {
   K_in.validate();
@@ -675,8 +1249,9 @@ RenderedFrame render(const SceneWorld& world, const CameraIntrinsics& K_in, cons
   const int W = K_in.width * ss, H = K_in.height * ss;
   const double fx = K_in.fx * ss, fy = K_in.fy * ss, cx = K_in.cx * ss, cy = K_in.cy * ss;
 
-  const Scene scene = buildScene(world);
+  const Scene scene = buildScene(world, cfg.realistic);
   const Ground ground(world.ground_look);
+  const GroundReal ground_real(world.ground_look);
   const double az = cfg.sun_azimuth_deg * kDegToRad, el = std::clamp(cfg.sun_elevation_deg, 1.0, 90.0) * kDegToRad;
   const Vec3 sun(std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el));
   const Vec3 inv_sun(1.0 / (std::abs(sun.x()) > 1e-12 ? sun.x() : 1e-12),
@@ -774,7 +1349,8 @@ RenderedFrame render(const SceneWorld& world, const CameraIntrinsics& K_in, cons
       if (id[idx] < 0) {
         n = Vec3::UnitZ();
         const float footprint = static_cast<float>(t / fx / std::max(0.15, -d.z()));
-        albedo = groundAlbedo(ground, world, p.x(), p.y(), footprint);
+        albedo = cfg.realistic ? groundAlbedoReal(ground_real, world, p.x(), p.y(), footprint)
+                               : groundAlbedo(ground, world, p.x(), p.y(), footprint);
       } else {
         const Obj& obj = scene.objs[static_cast<size_t>(id[idx])];
         const cv::Vec3f& nf = normal[idx];
@@ -784,7 +1360,7 @@ RenderedFrame render(const SceneWorld& world, const CameraIntrinsics& K_in, cons
       double lambert = std::max(0.0, n.dot(sun));
       if (lambert > 0.0 && inShadow(scene, grid, p + n * 0.02, sun, inv_sun)) lambert = 0.0;
       const float sky = ambient * static_cast<float>(0.65 + 0.35 * n.z());
-      cv::Vec3f c = albedo.mul(sun_col * static_cast<float>(lambert) + sky_col * sky);
+      cv::Vec3f c = albedo.mul(sun_col * static_cast<float>(lambert * cfg.sun_intensity) + sky_col * sky);
       const float haze = 1.0f - std::exp(-t / static_cast<float>(cfg.haze_visibility_m));
       row[u] = mix(c, haze_col, haze);
     }

@@ -101,6 +101,24 @@ class Generator {
 
   void makeRoads(SceneWorld& w) {
     const int n = uniInt(cfg_.min_roads, cfg_.max_roads);
+    if (cfg_.town) {
+      // Straight streets along x or y (buildings are axis-aligned, so rows line up with them):
+      // side streets, avenues and boulevards.
+      const bool first_x = chance(0.5);
+      for (int i = 0; i < n; ++i) {
+        Road r;
+        const double kind = uni(0, 1);
+        r.width = kind < 0.45 ? uni(6.0, 9.0) : kind < 0.85 ? uni(10.0, 16.0) : uni(18.0, 28.0);
+        r.centre_line = chance(0.85);
+        const bool along_x = (i % 2 == 0) == first_x;
+        const double off = uni(-0.4, 0.4) * (along_x ? cfg_.size_y : cfg_.size_x);
+        const double len = std::hypot(cfg_.size_x, cfg_.size_y) * 0.75;
+        if (along_x) r.points_W = {Eigen::Vector2d(-len, off), Eigen::Vector2d(len, off)};
+        else r.points_W = {Eigen::Vector2d(off, -len), Eigen::Vector2d(off, len)};
+        w.roads.push_back(r);
+      }
+      return;
+    }
     for (int i = 0; i < n; ++i) {
       Road r;
       r.width = uni(4.0, 9.0);
@@ -117,7 +135,57 @@ class Generator {
     }
   }
 
+  // True when the footprint keeps `margin` from every road edge (edges sampled every 2 m).
+  bool clearOfRoads(const Footprint& f, const SceneWorld& w, double margin) const {
+    const int nx = std::max(2, static_cast<int>((f.hi.x() - f.lo.x()) / 2.0) + 1);
+    const int ny = std::max(2, static_cast<int>((f.hi.y() - f.lo.y()) / 2.0) + 1);
+    for (int i = 0; i <= nx; ++i)
+      for (int j = 0; j <= ny; ++j) {
+        if (i != 0 && i != nx && j != 0 && j != ny && (i + j) % 3 != 0) continue;  // edges + a sparse interior
+        const Eigen::Vector2d q(f.lo.x() + (f.hi.x() - f.lo.x()) * i / nx, f.lo.y() + (f.hi.y() - f.lo.y()) * j / ny);
+        if (roadDistance(q, w) < margin) return false;
+      }
+    return true;
+  }
+
+  void makeTownBuildings(SceneWorld& w) {
+    const int n = uniInt(cfg_.min_buildings, cfg_.max_buildings);
+    for (int tries = 0; tries < n * 60 && static_cast<int>(w.buildings.size()) < n; ++tries) {
+      Building b;
+      // Kinds with real proportions: garage/shed, house, villa/mid-rise, long block, hall/arena.
+      const double k = uni(0, 1);
+      double along, depth, gable_p;
+      if (k < 0.14) along = uni(3.0, 7.5), depth = uni(3.0, 6.0), b.height = uni(2.4, 3.6), gable_p = 0.3;
+      else if (k < 0.42) along = uni(7.0, 15.0), depth = uni(7.0, 12.0), b.height = uni(4.0, 10.0), gable_p = 0.7;
+      else if (k < 0.62) along = uni(14.0, 30.0), depth = uni(11.0, 22.0), b.height = uni(6.0, 22.0), gable_p = 0.3;
+      else if (k < 0.88) along = uni(25.0, 75.0), depth = uni(10.0, 17.0), b.height = uni(9.0, 36.0), gable_p = 0.12;
+      else along = uni(35.0, 95.0), depth = uni(28.0, 70.0), b.height = uni(7.0, 22.0), gable_p = 0.05;
+      Eigen::Vector2d c, dir(1, 0);
+      const bool by_road = chance(0.65) && roadside(w, uni(2.0, 10.0) + 0.5 * depth, c, dir);
+      if (!by_road) {
+        c = randomPoint(0.5 * std::max(along, depth) + 1.0);
+        if (chance(0.5)) dir = Eigen::Vector2d(0, 1);
+      }
+      const bool long_x = std::abs(dir.x()) > std::abs(dir.y());
+      b.size_x = long_x ? along : depth;
+      b.size_y = long_x ? depth : along;
+      Footprint f{c - Eigen::Vector2d(0.5 * b.size_x, 0.5 * b.size_y), c + Eigen::Vector2d(0.5 * b.size_x, 0.5 * b.size_y)};
+      if (!inside(f) || !freeOf(f, 2.0) || !clearOfRoads(f, w, 1.5)) continue;
+      b.roof = chance(gable_p) ? RoofStyle::Gable : RoofStyle::Flat;
+      if (b.roof == RoofStyle::Gable) {
+        b.roof_height = std::min(uni(0.2, 0.45) * std::min(b.size_x, b.size_y), 0.5 * b.height);
+        b.height = std::max(b.height, b.roof_height + 2.5);
+      }
+      b.centre_W = Vec3(c.x(), c.y(), 0.0);
+      b.look = look();
+      b.id = "B" + std::to_string(w.buildings.size());
+      w.buildings.push_back(b);
+      taken_.push_back(f);
+    }
+  }
+
   void makeBuildings(SceneWorld& w) {
+    if (cfg_.town) return makeTownBuildings(w);
     const int n = uniInt(cfg_.min_buildings, cfg_.max_buildings);
     for (int tries = 0; tries < n * 40 && static_cast<int>(w.buildings.size()) < n; ++tries) {
       Building b;
@@ -167,7 +235,7 @@ class Generator {
       p.radius = uni(cfg_.pole_radius_min, cfg_.pole_radius_max);
       p.height = uni(cfg_.pole_height_min, cfg_.pole_height_max);
       Eigen::Vector2d c, dir;
-      if (!(chance(0.7) && roadside(w, uni(0.8, 3.0), c, dir))) c = randomPoint(2.0);
+      if (!(chance(cfg_.town ? 0.85 : 0.7) && roadside(w, uni(0.8, 3.0), c, dir))) c = randomPoint(2.0);
       const Footprint f = square(c, p.radius);
       if (!inside(f) || !freeOf(f, 1.5) || roadDistance(c, w) < 0.5) continue;
       p.base_W = Vec3(c.x(), c.y(), 0.0);
@@ -200,7 +268,72 @@ class Generator {
     }
   }
 
+  Tree randomTree() {
+    Tree t;
+    t.canopy_radius = uni(cfg_.tree_canopy_radius_min, cfg_.tree_canopy_radius_max);
+    t.trunk_radius = std::clamp(t.canopy_radius * uni(0.06, 0.1), 0.1, 0.5);
+    t.trunk_height = cfg_.town ? uni(1.0, 0.9 * t.canopy_radius + 1.5) : uni(0.8, 3.5);
+    return t;
+  }
+
+  // Street-tree rows along the roads, then clumps whose crowns touch and overlap, then scattered
+  // trees (town layout).
+  void makeTownTrees(SceneWorld& w) {
+    const int n = uniInt(cfg_.min_trees, cfg_.max_trees);
+    std::vector<Footprint> trees;
+    auto tryPlace = [&](Tree t, const Eigen::Vector2d& c, double overlap) {
+      const Footprint f = square(c, t.canopy_radius);
+      if (!inside(f) || !freeOf(f, 0.5) || roadDistance(c, w) < t.canopy_radius * 0.35) return false;
+      for (const auto& o : w.trees) {
+        const double d = (Eigen::Vector2d(o.base_W.x(), o.base_W.y()) - c).norm();
+        if (d < overlap * (o.canopy_radius + t.canopy_radius)) return false;
+      }
+      t.base_W = Vec3(c.x(), c.y(), 0.0);
+      t.look = look();
+      t.id = "T" + std::to_string(w.trees.size());
+      w.trees.push_back(t);
+      trees.push_back(f);
+      return true;
+    };
+    for (const auto& r : w.roads) {
+      if (!chance(0.6) || static_cast<int>(w.trees.size()) >= n) continue;
+      const Eigen::Vector2d a = r.points_W.front(), b = r.points_W.back();
+      const Eigen::Vector2d d = (b - a).normalized(), nrm(-d.y(), d.x());
+      const double rr = uni(std::max(cfg_.tree_canopy_radius_min, 1.8), std::min(cfg_.tree_canopy_radius_max, 5.0));
+      const double spacing = uni(1.6, 3.0) * rr;
+      const int sides = chance(0.5) ? 2 : 1;
+      const double sgn0 = chance(0.5) ? 1.0 : -1.0;
+      for (int sd = 0; sd < sides; ++sd) {
+        const double off = 0.5 * r.width + uni(0.6, 1.2) * rr;
+        const double sgn = sd == 0 ? sgn0 : -sgn0;
+        for (double s = -(b - a).norm() * 0.5; s < (b - a).norm() * 0.5; s += spacing * uni(0.85, 1.15)) {
+          if (static_cast<int>(w.trees.size()) >= n) break;
+          Tree t = randomTree();
+          t.canopy_radius = rr * uni(0.85, 1.15);
+          t.trunk_radius = std::clamp(t.canopy_radius * uni(0.06, 0.1), 0.1, 0.5);
+          const Eigen::Vector2d c = 0.5 * (a + b) + d * s + nrm * (sgn * off);
+          tryPlace(t, c, 0.5);
+        }
+      }
+    }
+    std::vector<Eigen::Vector2d> clumps;
+    const int n_clumps = uniInt(0, 4);
+    for (int i = 0; i < n_clumps; ++i) clumps.push_back(randomPoint(15.0));
+    for (int tries = 0; tries < n * 40 && static_cast<int>(w.trees.size()) < n; ++tries) {
+      Tree t = randomTree();
+      if (!clumps.empty() && chance(0.65)) {
+        const auto& g = clumps[uniInt(0, static_cast<int>(clumps.size()) - 1)];
+        std::normal_distribution<double> nd(0.0, 9.0);
+        tryPlace(t, g + Eigen::Vector2d(nd(rng_), nd(rng_)), 0.55);
+      } else {
+        tryPlace(t, randomPoint(t.canopy_radius), 0.9);
+      }
+    }
+    taken_.insert(taken_.end(), trees.begin(), trees.end());
+  }
+
   void makeTrees(SceneWorld& w) {
+    if (cfg_.town) return makeTownTrees(w);
     const int n = uniInt(cfg_.min_trees, cfg_.max_trees);
     // A few groves plus scattered trees: real fields have both.
     std::vector<Eigen::Vector2d> groves;
@@ -237,7 +370,85 @@ class Generator {
     taken_.insert(taken_.end(), trees.begin(), trees.end());
   }
 
+  // A point on a lane of a random road (any lateral position inside the carriageway) or, with
+  // `parked`, along its edge; dir = the road direction.
+  bool lanePoint(const SceneWorld& w, double half_width, bool parked, Eigen::Vector2d& p, Eigen::Vector2d& dir) {
+    if (w.roads.empty()) return false;
+    const Road& r = w.roads[uniInt(0, static_cast<int>(w.roads.size()) - 1)];
+    const Eigen::Vector2d a = r.points_W.front(), b = r.points_W.back();
+    dir = (b - a).normalized();
+    const Eigen::Vector2d n2(-dir.y(), dir.x());
+    const double half = 0.5 * r.width - half_width - 0.3;
+    if (half <= 0.0) return false;
+    const double lat = parked ? (chance(0.5) ? half : -half) : uni(-half, half);
+    p = a + uni(0.0, 1.0) * (b - a) + n2 * lat;
+    return true;
+  }
+
+  // Oriented rectangle's axis-aligned footprint.
+  static Footprint rectFootprint(const Eigen::Vector2d& c, const Eigen::Vector2d& dir, double length, double width) {
+    const double ex = 0.5 * (std::abs(dir.x()) * length + std::abs(dir.y()) * width);
+    const double ey = 0.5 * (std::abs(dir.y()) * length + std::abs(dir.x()) * width);
+    return {c - Eigen::Vector2d(ex, ey), c + Eigen::Vector2d(ex, ey)};
+  }
+
+  void addVehicle(SceneWorld& w, Car c, const Eigen::Vector2d& p, Eigen::Vector2d dir, double margin) {
+    const Footprint f = rectFootprint(p, dir, c.length, c.width);
+    if (!inside(f) || !freeOf(f, margin)) return;
+    c.heading_deg = std::fmod(std::atan2(dir.x(), dir.y()) / kDegToRad + (chance(0.5) ? 180.0 : 0.0) + 360.0, 360.0);
+    c.centre_W = Vec3(p.x(), p.y(), 0.0);
+    c.look = look();
+    c.id = "V" + std::to_string(w.cars.size());
+    w.cars.push_back(c);
+    taken_.push_back(f);
+  }
+
+  // Town distractors: cars on lanes and parked, buses on lanes, people anywhere off the roads'
+  // carriageways and buildings.
+  void makeTownCars(SceneWorld& w) {
+    const int n = uniInt(cfg_.min_cars, cfg_.max_cars);
+    for (int tries = 0; tries < n * 20 && static_cast<int>(w.cars.size()) < n; ++tries) {
+      Car c;
+      const bool van = chance(0.12);
+      c.length = van ? uni(5.0, 7.0) : uni(3.6, 5.2);
+      c.width = van ? uni(1.9, 2.3) : uni(1.65, 2.0);
+      c.height = van ? uni(2.0, 2.8) : uni(1.35, 1.9);
+      Eigen::Vector2d p, dir;
+      if (!(chance(0.85) && lanePoint(w, 0.5 * c.width, chance(0.35), p, dir))) {
+        p = randomPoint(4.0);
+        dir = chance(0.5) ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1);
+      }
+      addVehicle(w, c, p, dir, 0.4);
+    }
+    const int n_bus = uniInt(cfg_.min_buses, cfg_.max_buses);
+    for (int tries = 0, made = 0; tries < n_bus * 20 && made < n_bus; ++tries) {
+      Car c;
+      c.length = uni(9.0, 18.0);
+      c.width = uni(2.4, 2.6);
+      c.height = uni(2.9, 3.4);
+      Eigen::Vector2d p, dir;
+      if (!lanePoint(w, 0.5 * c.width, false, p, dir)) break;
+      const size_t before = w.cars.size();
+      addVehicle(w, c, p, dir, 0.6);
+      made += static_cast<int>(w.cars.size() - before);
+    }
+    const int n_people = uniInt(cfg_.min_people, cfg_.max_people);
+    for (int tries = 0, made = 0; tries < n_people * 10 && made < n_people; ++tries) {
+      Car c;
+      c.length = uni(0.4, 0.6);
+      c.width = uni(0.3, 0.45);
+      c.height = uni(1.55, 1.9);
+      const Eigen::Vector2d p = randomPoint(2.0);
+      if (roadDistance(p, w) < 0.0 && chance(0.85)) continue;  // mostly on pavements and plazas
+      const double a = uni(0, 2 * M_PI);
+      const size_t before = w.cars.size();
+      addVehicle(w, c, p, Eigen::Vector2d(std::cos(a), std::sin(a)), 0.15);
+      made += static_cast<int>(w.cars.size() - before);
+    }
+  }
+
   void makeCars(SceneWorld& w) {
+    if (cfg_.town) return makeTownCars(w);
     const int n = uniInt(cfg_.min_cars, cfg_.max_cars);
     for (int tries = 0; tries < n * 40 && static_cast<int>(w.cars.size()) < n; ++tries) {
       Car c;
@@ -274,6 +485,24 @@ class Generator {
 
 std::uint64_t deriveSeed(std::uint64_t seed, std::uint64_t index) {
   return splitmix64(seed ^ splitmix64(index * 0xD1B54A32D192ED03ull + 1));
+}
+
+WorldGenConfig townWorldGenConfig() {
+  WorldGenConfig c;
+  c.town = true;
+  c.size_x = c.size_y = 260.0;
+  c.min_roads = 1, c.max_roads = 4;
+  c.min_buildings = 5, c.max_buildings = 22;
+  c.min_trees = 12, c.max_trees = 90;
+  c.min_poles = 6, c.max_poles = 24;
+  c.min_signs = 4, c.max_signs = 14;
+  c.min_cars = 5, c.max_cars = 60;
+  c.min_buses = 0, c.max_buses = 4;
+  c.min_people = 0, c.max_people = 70;
+  c.tree_canopy_radius_min = 1.5, c.tree_canopy_radius_max = 7.0;
+  c.pole_radius_min = 0.1, c.pole_radius_max = 0.3;
+  c.pole_height_min = 5.0, c.pole_height_max = 14.0;
+  return c;
 }
 
 SceneWorld generateWorld(const WorldGenConfig& cfg, std::uint64_t seed) {

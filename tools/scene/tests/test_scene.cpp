@@ -10,10 +10,12 @@
 #include "gapf/common/log.hpp"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace gapf::scene {
@@ -427,6 +429,141 @@ TEST(Sequence, WritesPosesCameraTelemetryAndGroundTruth) {
   EXPECT_NE(srt.find("gb_pitch: -90.0"), std::string::npos);
   EXPECT_EQ(loadWorld(cfg.out / "world.json").buildings.size(),
             generateWorld(cfg.world, deriveSeed(cfg.seed, 0)).buildings.size());
+}
+
+
+// ---- town worlds and the real-photo look ---------------------------------------------------------
+
+TEST(World, TownWorldsAreSeededValidAndHoldDistractors) {
+  const WorldGenConfig cfg = townWorldGenConfig();
+  EXPECT_EQ(worldToJson(generateWorld(cfg, 5)), worldToJson(generateWorld(cfg, 5)));
+  size_t buses = 0, people = 0, big = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const SceneWorld w = generateWorld(cfg, seed);
+    EXPECT_NO_THROW(validate(w)) << seed;
+    EXPECT_FALSE(w.trees.empty()) << seed;
+    EXPECT_FALSE(w.poles.empty()) << seed;
+    EXPECT_FALSE(w.buildings.empty()) << seed;
+    for (const auto& c : w.cars) {
+      buses += c.length > 8.0;
+      people += c.length < 1.2;
+    }
+    for (size_t i = 0; i < w.buildings.size(); ++i) {
+      const auto& p = w.buildings[i];
+      big += std::max(p.size_x, p.size_y) > 30.0;
+      for (size_t j = i + 1; j < w.buildings.size(); ++j) {
+        const auto& q = w.buildings[j];
+        EXPECT_TRUE(std::abs(p.centre_W.x() - q.centre_W.x()) >= 0.5 * (p.size_x + q.size_x) ||
+                    std::abs(p.centre_W.y() - q.centre_W.y()) >= 0.5 * (p.size_y + q.size_y))
+            << p.id << " overlaps " << q.id;
+      }
+    }
+  }
+  EXPECT_GT(buses, 0u);
+  EXPECT_GT(people, 10u);
+  EXPECT_GT(big, 0u);  // blocks and halls of real size
+  // Buses and people belong to the town layout: the classic generator ignores them.
+  WorldGenConfig classic;
+  classic.max_buses = 4, classic.max_people = 10;
+  EXPECT_EQ(worldToJson(generateWorld(classic, 7)), worldToJson(generateWorld(WorldGenConfig{}, 7)));
+}
+
+TEST(Render, RealLookIsSeededAndKeepsTreeBoxesInsideTheCanopySphere) {
+  RenderConfig rc;
+  rc.realistic = true;
+  const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
+  const auto T = cameraPose(Vec3(0, 0, 45), 0, -90, 0);
+  int thin = 0;
+  for (std::uint64_t look = 1; look <= 12; ++look) {
+    SceneWorld w = emptyWorld();
+    Tree t;
+    t.id = "T0";
+    t.canopy_radius = 3.0, t.trunk_height = 2.0, t.trunk_radius = 0.25;
+    t.look = look;
+    w.trees.push_back(t);
+    const RenderedFrame r = render(w, K, T, rc, 1);
+    const GtBox* got = boxOf(r, "T0", ObstacleClass::Tree);
+    ASSERT_NE(got, nullptr) << look;
+    const double dist = 45.0 - t.canopyCentre().z();
+    const double radius_px = K.fx * std::tan(std::asin(t.canopy_radius / dist));
+    EXPECT_LE(got->box_px.width, 2 * radius_px + 1.5) << look;
+    EXPECT_GE(got->box_px.width, 0.6 * 2 * radius_px) << look;
+    // Leafless crowns and gaps: the ground shows through part of the box.
+    thin += got->visible_pixels < 0.6 * got->box_px.area();
+  }
+  EXPECT_GT(thin, 0);
+  const SceneWorld w = generateWorld(townWorldGenConfig(), 3);
+  const auto T2 = cameraPose(Vec3(0, -60, 70), 0, -50, 0);
+  const RenderedFrame a = render(w, K, T2, rc, 9), b = render(w, K, T2, rc, 9);
+  EXPECT_EQ(cv::norm(a.bgr, b.bgr, cv::NORM_INF), 0.0);
+  rc.threads = 3;
+  EXPECT_EQ(cv::norm(a.bgr, render(w, K, T2, rc, 9).bgr, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a.bgr, render(w, K, T2, RenderConfig{}, 9).bgr, cv::NORM_L1), 0.0);  // another look
+}
+
+TEST(Render, RealLookBusesAndPeopleGiveNoBoxAndArmsBelongToTheirPole) {
+  SceneWorld w = emptyWorld();
+  Car bus;
+  bus.id = "V0";
+  bus.centre_W = Vec3(-8, 0, 0);
+  bus.length = 12.0, bus.width = 2.5, bus.height = 3.2;
+  Car person;
+  person.id = "V1";
+  person.centre_W = Vec3(6, 6, 0);
+  person.length = 0.5, person.width = 0.4, person.height = 1.8;
+  w.cars = {bus, person};
+  for (std::uint64_t look = 1; look <= 10; ++look) w.poles.push_back(pole(("P" + std::to_string(look)).c_str(), Vec3(-20.0 + 4.0 * look, -12, 0), 0.15, 9.0));
+  for (std::uint64_t k = 0; k < w.poles.size(); ++k) w.poles[k].look = k + 1;
+  RenderConfig rc;
+  rc.realistic = true;
+  const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
+  const auto T = cameraPose(Vec3(0, 0, 40), 0, -90, 0);
+  const RenderedFrame r = render(w, K, T, rc, 1);
+  EXPECT_EQ(findBox(r.boxes, "V0"), nullptr);
+  EXPECT_EQ(findBox(r.boxes, "V1"), nullptr);
+  int wide = 0;
+  for (const auto& p : w.poles) {
+    const GtBox* got = boxOf(r, p.id, ObstacleClass::Pole);
+    ASSERT_NE(got, nullptr);
+    // The box holds the pole's foot, and an arm widens some boxes beyond the bare column.
+    const cv::Rect2d foot = projectedBox(K, T, {p.base_W});
+    EXPECT_TRUE(got->box_px.contains(cv::Point2d(foot.x, foot.y)) ||
+                std::abs(got->box_px.x - foot.x) < 1.5 || std::abs(got->box_px.br().x - foot.x) < 1.5)
+        << p.id;
+    const cv::Rect2d bare = renderNadir([&] { SceneWorld v = emptyWorld(); v.poles = {p}; return v; }(), 640, 640, 70, 40)
+                                .frame.boxes.at(0).box_px;
+    wide += got->box_px.area() > 1.5 * bare.area();
+  }
+  EXPECT_GT(wide, 0);
+}
+
+TEST(Dataset, RealStyleWritesDronePhotoAspectsAndValidLabels) {
+  DatasetConfig cfg = realStyle(DatasetConfig{});
+  cfg.out = fs::path(GAPF_SCENE_TEST_TMP) / "dataset-real";
+  fs::remove_all(cfg.out);
+  cfg.count = 6;
+  cfg.seed = 21;
+  cfg.size = 160;
+  cfg.world_per_frames = 3;
+  writeDataset(cfg);
+  std::set<int> heights;
+  for (int i = 0; i < cfg.count; ++i) {
+    const std::string stem = "00000" + std::to_string(i);
+    const cv::Mat img = cv::imread((cfg.out / "images" / (stem + ".jpg")).string());
+    ASSERT_FALSE(img.empty());
+    EXPECT_EQ(img.cols, 160);
+    heights.insert(img.rows);
+    std::istringstream labels(readFile(cfg.out / "labels" / (stem + ".txt")));
+    int cls;
+    double cx, cy, w, h;
+    while (labels >> cls >> cx >> cy >> w >> h) {
+      EXPECT_GE(cls, 0);
+      EXPECT_LE(cls, 3);
+      EXPECT_LE(cy + 0.5 * h, 1.0 + 1e-6);
+    }
+  }
+  EXPECT_GT(heights.size(), 1u);  // 16:9, 4:3 and square frames
+  EXPECT_NE(readFile(cfg.out / "dataset.json").find("\"style\": \"real\""), std::string::npos);
 }
 
 }  // namespace

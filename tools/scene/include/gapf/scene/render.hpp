@@ -32,6 +32,14 @@ struct RenderConfig {
   double blur_sigma_px = 0.0;        // Gaussian blur after shading (optics / motion)
   double noise_sigma = 0.0;          // additive sensor noise, in 8-bit units
   double vignetting = 0.0;           // darkening at the corners, 0..0.5
+  double sun_intensity = 1.0;        // direct sun relative to full sunlight (overcast < 0.5)
+
+  // Real-photo look (false: the classic look, unchanged for existing worlds and tests): leafy
+  // crowns with gaps and self-shadow, leafless winter trees (branches and twigs), conifers,
+  // lamp poles with arms, roofs with tiles/metal/membrane/gravel, roof units and skylights,
+  // facades with windows, balconies and shop fronts, buses and people, paved plazas, sidewalks,
+  // lane markings and zebra crossings, dead grass, snow patches and water.
+  bool realistic = false;
 
   // Ground-truth filters (documented in README.md):
   double min_box_side_px = 4.0;        // drop if both sides are shorter than this
@@ -42,6 +50,9 @@ struct RenderConfig {
 
 // A RenderConfig with sun, colour, haze, blur and noise drawn for training-data variety.
 RenderConfig randomRenderConfig(std::mt19937_64& rng);
+// The same for the real-photo look: realistic = true, overcast skies as well as sun, wider white
+// balance, stronger haze, blur and noise.
+RenderConfig randomRealRenderConfig(std::mt19937_64& rng);
 
 struct GtBox {
   ObstacleClass cls = ObstacleClass::Tree;

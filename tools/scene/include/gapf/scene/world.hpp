@@ -105,7 +105,18 @@ struct WorldGenConfig {
   double pole_height_min = 6.0, pole_height_max = 15.0;
   double building_size_min = 5.0, building_size_max = 20.0;
   double building_height_min = 3.0, building_height_max = 18.0;
+
+  // Town layout, for training data that looks like real drone photos (off by default, so the
+  // default worlds are unchanged): axis-aligned streets, buildings of real kinds and proportions
+  // (garages, houses, villas, blocks, halls and arenas) in rows along the streets, street-tree
+  // rows, clumps with touching crowns, parked cars, buses and people as distractors.
+  bool town = false;
+  int min_buses = 0, max_buses = 0;    // distractors: Car objects 9-18 m long
+  int min_people = 0, max_people = 0;  // distractors: Car objects under 1 m long (a person)
 };
+
+// The town preset (town = true, a 260 m area, more of everything): see tools/scene/README.md.
+WorldGenConfig townWorldGenConfig();
 
 // A random world with objects of every class (counts and sizes drawn from cfg), no two objects
 // overlapping, none on a road except cars. Same (cfg, seed) -> same world.
