@@ -182,7 +182,7 @@ def main() -> int:
         val_ds = YoloDataset(args.val, args.val_imgsz or args.frame_size, nc, augment=False, limit=args.val_limit,
                              log=log)
     else:  # frames never trained on (train skips them); a different render seed is used for the final figure
-        val_ds = YoloDataset(args.train, args.val_imgsz or args.frame_size, nc, augment=False,
+        val_ds = YoloDataset(args.train.split(",")[0], args.val_imgsz or args.frame_size, nc, augment=False,
                              limit=args.val_limit or args.holdout, log=log)
     log(f"train {len(train_ds)} images / {train_ds.instances} boxes; val {len(val_ds)} / {val_ds.instances}")
 

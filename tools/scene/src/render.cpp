@@ -330,12 +330,33 @@ void addBuilding(Scene& s, const Building& b, bool real) {
     s.planes.push_back({across, across.dot(c) + half_across, kWall});
     s.planes.push_back({-across, -across.dot(c) + half_across, kWall});
     s.planes.push_back({-Vec3::UnitZ(), -z0, kWall});
-    for (int sgn : {1, -1}) {
-      const Vec3 n = (sgn * b.roof_height * across + half_across * Vec3::UnitZ()).normalized();
-      const Vec3 eave_pt = c + sgn * half_across * across + Vec3(0, 0, eave - z0);
-      s.planes.push_back({n, n.dot(eave_pt), kGableRoof});
+    if (real && b.size_x * b.size_y > 800.0 && lr.uni(0, 1) < 0.6) {
+      // Barrel roof of a hall or arena: facets of a circular arc from eave to eave (still convex,
+      // still inside the planning Box).
+      const int k = 8;
+      const double hr = b.roof_height, rad = (half_across * half_across + hr * hr) / (2.0 * hr);
+      const double a0 = std::asin(std::min(1.0, half_across / rad));
+      auto arc = [&](int i) {
+        const double a = -a0 + 2.0 * a0 * i / k;
+        return Vec3(rad * std::sin(a), 0.0, rad * std::cos(a) - (rad - hr));
+      };
+      for (int i = 0; i < k; ++i) {
+        const Vec3 p0 = arc(i), p1 = arc(i + 1);
+        const Vec3 t = (p1 - p0).normalized();
+        const Vec3 n2(-t.z(), 0.0, t.x());  // outward (up) normal in (across, z)
+        const Vec3 n = (n2.x() * across + n2.z() * Vec3::UnitZ()).normalized();
+        const Vec3 pt = c + p0.x() * across + Vec3(0, 0, eave - z0 + p0.z());
+        s.planes.push_back({n, n.dot(pt), kGableRoof});
+      }
+      s.parts.push_back(convexFromLastPlanes(s, 5 + k));
+    } else {
+      for (int sgn : {1, -1}) {
+        const Vec3 n = (sgn * b.roof_height * across + half_across * Vec3::UnitZ()).normalized();
+        const Vec3 eave_pt = c + sgn * half_across * across + Vec3(0, 0, eave - z0);
+        s.planes.push_back({n, n.dot(eave_pt), kGableRoof});
+      }
+      s.parts.push_back(convexFromLastPlanes(s, 7));
     }
-    s.parts.push_back(convexFromLastPlanes(s, 7));
     o.ax = along;  // tile rows run along the ridge
     if (lr.uni(0, 1) < 0.6) {
       // A chimney on one slope near the ridge, its top below the ridge (inside the bounds).
@@ -421,9 +442,9 @@ void addTreeReal(Scene& s, const Tree& t) {
   beginObj(s, o);
   if (kind < 0.4) {
     o.variant = 1;
-    const cv::Vec3f twigs[] = {rgb(0.36, 0.32, 0.28), rgb(0.30, 0.27, 0.25), rgb(0.42, 0.37, 0.32),
-                               rgb(0.33, 0.28, 0.30), rgb(0.40, 0.38, 0.34)};
-    o.col[0] = lr.jitter(twigs[lr.pick(5)], 0.2);
+    const cv::Vec3f twigs[] = {rgb(0.44, 0.39, 0.33), rgb(0.36, 0.32, 0.29), rgb(0.50, 0.45, 0.38),
+                               rgb(0.40, 0.34, 0.33), rgb(0.48, 0.46, 0.41), rgb(0.30, 0.27, 0.24)};
+    o.col[0] = lr.jitter(twigs[lr.pick(6)], 0.2);
     const double fork = t.base_W.z() + t.trunk_height + lr.uni(0.0, 0.5) * R;
     s.parts.push_back(cylinder(t.base_W, t.trunk_radius, fork, kTrunk));
     const Vec3 fork_pt(t.base_W.x(), t.base_W.y(), fork);
@@ -442,7 +463,7 @@ void addTreeReal(Scene& s, const Tree& t) {
       const Vec3 end2 = c + 0.72 * R * Vec3(std::cos(a2), std::sin(a2), lr.uni(0.0, 0.9)).normalized();
       s.parts.push_back(capsule(mid, end2, 0.6 * rb, kTwig));
     }
-    s.parts.push_back(porous(c, 0.97 * R, 2, lr.u32(), lr.uni(1.4, 2.6), lr.uni(0.07, 0.13), kTwig));
+    s.parts.push_back(porous(c, 0.97 * R, 2, lr.u32(), lr.uni(1.4, 2.6), lr.uni(0.045, 0.1), kTwig));
   } else if (kind < 0.55) {
     o.variant = 2;
     const cv::Vec3f greens[] = {rgb(0.10, 0.20, 0.12), rgb(0.14, 0.24, 0.14), rgb(0.08, 0.16, 0.10),

@@ -181,6 +181,33 @@ class Generator {
       b.id = "B" + std::to_string(w.buildings.size());
       w.buildings.push_back(b);
       taken_.push_back(f);
+      // Street frontage: neighbours of similar depth and height continue the row along the road.
+      if (!by_road || !chance(0.6)) continue;
+      const Eigen::Vector2d along_dir = long_x ? Eigen::Vector2d(chance(0.5) ? 1 : -1, 0) : Eigen::Vector2d(0, chance(0.5) ? 1 : -1);
+      Eigen::Vector2d prev = c;
+      double prev_along = along;
+      const int n_row = uniInt(1, 5);
+      for (int m = 0; m < n_row && static_cast<int>(w.buildings.size()) < n; ++m) {
+        Building nb = b;
+        const double along2 = std::clamp(along * uni(0.6, 1.4), 5.0, 80.0);
+        const Eigen::Vector2d c2 = prev + along_dir * (0.5 * prev_along + uni(2.1, 6.0) + 0.5 * along2);
+        nb.size_x = long_x ? along2 : depth * uni(0.9, 1.1);
+        nb.size_y = long_x ? depth * uni(0.9, 1.1) : along2;
+        nb.height = std::max(2.5, b.height * uni(0.7, 1.3));
+        if (nb.roof == RoofStyle::Gable) {
+          nb.roof_height = std::min(uni(0.2, 0.45) * std::min(nb.size_x, nb.size_y), 0.5 * nb.height);
+          nb.height = std::max(nb.height, nb.roof_height + 2.5);
+        }
+        const Footprint f2{c2 - Eigen::Vector2d(0.5 * nb.size_x, 0.5 * nb.size_y), c2 + Eigen::Vector2d(0.5 * nb.size_x, 0.5 * nb.size_y)};
+        if (!inside(f2) || !freeOf(f2, 2.0) || !clearOfRoads(f2, w, 1.5)) break;
+        nb.centre_W = Vec3(c2.x(), c2.y(), 0.0);
+        nb.look = look();
+        nb.id = "B" + std::to_string(w.buildings.size());
+        w.buildings.push_back(nb);
+        taken_.push_back(f2);
+        prev = c2;
+        prev_along = along2;
+      }
     }
   }
 
@@ -491,8 +518,8 @@ WorldGenConfig townWorldGenConfig() {
   WorldGenConfig c;
   c.town = true;
   c.size_x = c.size_y = 260.0;
-  c.min_roads = 1, c.max_roads = 4;
-  c.min_buildings = 5, c.max_buildings = 22;
+  c.min_roads = 1, c.max_roads = 5;
+  c.min_buildings = 10, c.max_buildings = 50;
   c.min_trees = 12, c.max_trees = 90;
   c.min_poles = 6, c.max_poles = 24;
   c.min_signs = 4, c.max_signs = 14;

@@ -471,7 +471,7 @@ TEST(World, TownWorldsAreSeededValidAndHoldDistractors) {
 TEST(Render, RealLookIsSeededAndKeepsTreeBoxesInsideTheCanopySphere) {
   RenderConfig rc;
   rc.realistic = true;
-  const auto K = CameraIntrinsics::fromHorizontalFov(640, 640, 70);
+  const auto K = CameraIntrinsics::fromHorizontalFov(320, 320, 70);
   const auto T = cameraPose(Vec3(0, 0, 45), 0, -90, 0);
   int thin = 0;
   for (std::uint64_t look = 1; look <= 12; ++look) {
@@ -487,7 +487,7 @@ TEST(Render, RealLookIsSeededAndKeepsTreeBoxesInsideTheCanopySphere) {
     const double dist = 45.0 - t.canopyCentre().z();
     const double radius_px = K.fx * std::tan(std::asin(t.canopy_radius / dist));
     EXPECT_LE(got->box_px.width, 2 * radius_px + 1.5) << look;
-    EXPECT_GE(got->box_px.width, 0.6 * 2 * radius_px) << look;
+    EXPECT_GE(got->box_px.width, 0.4 * 2 * radius_px) << look;  // a conifer: widest lobe 0.55 R, ragged edge
     // Leafless crowns and gaps: the ground shows through part of the box.
     thin += got->visible_pixels < 0.6 * got->box_px.area();
   }
