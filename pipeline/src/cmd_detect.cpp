@@ -211,13 +211,15 @@ void runImages(const std::vector<fs::path>& files, Runner& run) {
 }
 
 void runVideo(const fs::path& path, Runner& run) {
-  // FFmpeg first (quiet when the file is not a video); the other backends only as a fallback, with
-  // OpenCV's own logging silenced while they probe (they print exceptions for non-video files).
+  // FFmpeg first (quiet when the file is not a video); then the other backends that read files,
+  // with OpenCV's own logging silenced while they probe (they print exceptions for non-video
+  // files). Not CAP_ANY: its camera backends (gPhoto2, DC1394) scan the USB bus for a file name.
   cv::VideoCapture cap(path.string(), cv::CAP_FFMPEG);
   if (!cap.isOpened()) {
     const auto level = cv::utils::logging::getLogLevel();
     cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-    cap.open(path.string(), cv::CAP_ANY);
+    for (const int api : {cv::CAP_GSTREAMER, cv::CAP_OPENCV_MJPEG})
+      if (!cap.isOpened()) cap.open(path.string(), api);
     cv::utils::logging::setLogLevel(level);
   }
   if (!cap.isOpened()) throw InputError(path.string() + " is neither an image nor a video OpenCV can open");
