@@ -71,16 +71,6 @@ std::string trimmed(std::string s) {
   return s.substr(b);
 }
 
-// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
-long long daysFromCivil(int y, int m, int d) {
-  y -= m <= 2;
-  const long long era = (y >= 0 ? y : y - 399) / 400;
-  const unsigned yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * static_cast<unsigned>(m + (m > 2 ? -3 : 9)) + 2) / 5 + static_cast<unsigned>(d) - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<long long>(doe) - 719468;
-}
-
 // "YYYY:MM:DD HH:MM:SS" (EXIF 2.3, 4.6.5) plus the SubSecTime digits as a fraction.
 std::optional<double> exifTime(const std::string& dt, const std::string& subsec, const std::string& file) {
   if (dt.empty() || dt.find_first_not_of(" :") == std::string::npos) return std::nullopt;  // "    :  :     :  :  ": unknown
@@ -89,7 +79,7 @@ std::optional<double> exifTime(const std::string& dt, const std::string& subsec,
   if (std::sscanf(dt.c_str(), "%4d:%2d:%2d %2d:%2d:%2d%c", &y, &mo, &d, &h, &mi, &s, &tail) != 6 || mo < 1 || mo > 12 || d < 1 ||
       d > 31 || h > 24 || mi > 59 || s > 60 || y < 1900)
     fieldError(file, "Exif.Photo.DateTimeOriginal", "\"" + dt + "\" is not a date \"YYYY:MM:DD HH:MM:SS\"");
-  double t = static_cast<double>(daysFromCivil(y, mo, d)) * 86400.0 + h * 3600.0 + mi * 60.0 + s;
+  double t = static_cast<double>(detail::daysFromCivil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d))) * 86400.0 + h * 3600.0 + mi * 60.0 + s;
   if (!subsec.empty()) {
     if (subsec.find_first_not_of("0123456789") != std::string::npos || subsec.size() > 9)
       fieldError(file, "Exif.Photo.SubSecTimeOriginal", "\"" + subsec + "\" is not a run of decimal digits");

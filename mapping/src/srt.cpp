@@ -130,16 +130,6 @@ std::optional<double> timecodeLine(std::string_view s, bool& has_arrow) {
   return t0;
 }
 
-// Days from 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
-long long daysFromCivil(long long y, unsigned m, unsigned d) {
-  y -= m <= 2;
-  const long long era = (y >= 0 ? y : y - 399) / 400;
-  const unsigned yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<long long>(doe) - 719468;
-}
-
 // A date-time "YYYY[-.]M[-.]D H:MM:SS" anywhere in the line, with an optional fraction: ".fff"
 // (decimal) or DJI's ",mmm,uuu" (milliseconds, microseconds). Seconds since 1970 (the zone does
 // not matter: only differences are used).
@@ -180,7 +170,7 @@ std::optional<double> dateTime(std::string_view s) {
         frac += *us / 1e6;
       }
     }
-    const long long days = daysFromCivil(*y, static_cast<unsigned>(*mo), static_cast<unsigned>(*d));
+    const long long days = detail::daysFromCivil(*y, static_cast<unsigned>(*mo), static_cast<unsigned>(*d));
     return static_cast<double>(days) * 86400.0 + *h * 3600.0 + *mi * 60.0 + *sec + frac;
   }
   return std::nullopt;
