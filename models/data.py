@@ -85,7 +85,12 @@ class YoloDataset(torch.utils.data.Dataset):
                  flip: float = 0.5, seed: int = 0, limit: int = 0, skip: int = 0, focus: float = 0.6,
                  focus_weights=None, photo: float = 0.0, log=print):
         self.root = root
-        self.roots = [r for r in root.split(",") if r]
+        # "folder*N" repeats that folder's frames N times per epoch (weights one source against another).
+        self.roots, self.weights = [], []
+        for r in (r for r in root.split(",") if r):
+            path, _, w = r.partition("*")
+            self.roots.append(path)
+            self.weights.append(int(w) if w else 1)
         self.imgsz, self.nc, self.augment = imgsz, nc, augment
         self.train_size = train_size or imgsz
         self.mosaic, self.scale, self.translate, self.hsv, self.flip = mosaic, scale, translate, hsv, flip
@@ -104,7 +109,7 @@ class YoloDataset(torch.utils.data.Dataset):
     def refresh(self, final: bool = False) -> int:
         """Load frames not loaded yet; while a renderer is still writing (final=False), the newest two
         are left for later. Returns how many were added."""
-        files = []
+        files, weight = [], {}
         for k, root in enumerate(self.roots):
             fs = list_images(root) if os.path.isdir(os.path.join(root, "images")) else []
             if not final:
@@ -114,6 +119,7 @@ class YoloDataset(torch.utils.data.Dataset):
             if self.limit:
                 fs = fs[:self.limit]
             files += fs
+            weight.update((f, self.weights[k]) for f in fs)
         known = set(self.files)
         new = [f for f in files if f not in known and os.path.exists(label_path(f))]
         step = max(len(new) // 10, 1)
@@ -135,9 +141,10 @@ class YoloDataset(torch.utils.data.Dataset):
             xyxy[:, 2] = (lab[:, 2] - lab[:, 4] / 2) * h0 * r + py
             xyxy[:, 3] = (lab[:, 1] + lab[:, 3] / 2) * w0 * r + px
             xyxy[:, 4] = (lab[:, 2] + lab[:, 4] / 2) * h0 * r + py
-            self.files.append(f)
-            self.blobs.append(blob)
-            self.labels.append(xyxy)
+            for _ in range(weight[f]):
+                self.files.append(f)
+                self.blobs.append(blob)
+                self.labels.append(xyxy)
             if self.log and len(new) > 50 and (i + 1) % step == 0:
                 self.log(f"  loaded {i + 1}/{len(new)} new images from {self.root}")
         return len(new)

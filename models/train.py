@@ -110,7 +110,7 @@ def save_atomic(obj, path: str) -> None:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--train", help="YOLO folder (images/, labels/), or several separated by commas")
+    ap.add_argument("--train", help="YOLO folder (images/, labels/), or several separated by commas; folder*N repeats one N times")
     ap.add_argument("--val", help="held-out YOLO folder(s), comma-separated (default: the first --holdout frames of --train)")
     ap.add_argument("--holdout", type=int, default=150, help="without --val: frames of --train kept for validation")
     ap.add_argument("--imgsz", type=int, default=320, help="training sample size (a window of the frame)")
@@ -182,7 +182,7 @@ def main() -> int:
         val_ds = YoloDataset(args.val, args.val_imgsz or args.frame_size, nc, augment=False, limit=args.val_limit,
                              log=log)
     else:  # frames never trained on (train skips them); a different render seed is used for the final figure
-        val_ds = YoloDataset(args.train.split(",")[0], args.val_imgsz or args.frame_size, nc, augment=False,
+        val_ds = YoloDataset(args.train.split(",")[0].partition("*")[0], args.val_imgsz or args.frame_size, nc, augment=False,
                              limit=args.val_limit or args.holdout, log=log)
     log(f"train {len(train_ds)} images / {train_ds.instances} boxes; val {len(val_ds)} / {val_ds.instances}")
 
