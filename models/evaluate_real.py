@@ -317,6 +317,7 @@ def main(argv=None) -> int:
     ap.add_argument("--conf", type=float, help="passed to gapf detect --conf (default: gapf's, 0.25)")
     ap.add_argument("--iou", type=float, help="passed to gapf detect --iou (default: gapf's, 0.45)")
     ap.add_argument("--imgsz", type=int, help="passed to gapf detect --imgsz (default: as exported)")
+    ap.add_argument("--tiles", help="passed to gapf detect --tiles (off, auto, CxR; default: gapf's, off)")
     ap.add_argument("--json", help="write the figures (totals and per image) to this file")
     ap.add_argument("--annotate", help="write annotated copies of the images to this folder")
     ap.add_argument("--annotate-width", type=int, default=0, help="downscale annotated images to this width (0: full size)")
@@ -375,7 +376,7 @@ def main(argv=None) -> int:
         return 2
 
     extra = []
-    for opt in ("conf", "iou", "imgsz"):
+    for opt in ("conf", "iou", "imgsz", "tiles"):
         if getattr(a, opt) is not None:
             extra += [f"--{opt}", str(getattr(a, opt))]
     tmp = None
