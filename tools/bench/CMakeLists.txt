@@ -12,7 +12,9 @@ list(FILTER OMPL_LIBRARIES EXCLUDE REGEX "boost|^ode$")
 
 add_library(gapf_bench_core STATIC
   src/random_world.cpp
+  src/voxel_grid.cpp
   src/voxel_maze.cpp
+  src/halls.cpp
   src/ompl_planners.cpp
   src/trials.cpp
   src/report.cpp)

@@ -64,10 +64,15 @@ BenchScenario makeRandomScenario(std::size_t obstacles, std::uint64_t seed = 1, 
 std::vector<BenchScenario> loadMovingAiScenarios(const std::filesystem::path& scen, std::size_t max_problems, double resolution = 1.0);
 
 // Seeded generated voxel worlds like Moving AI's (README.md "Generated voxel worlds"): "maze"
-// (rooms with doors and narrow windows on stacked floors with stairwells, 33 x 33 x 13) or
-// "forest" (dense columns with canopies, 40 x 40 x 12); `problems` start/goal voxel pairs, each
-// with its optimal 26-connected grid length from an A* (no corner cutting), 1 voxel = 1 m.
+// (rooms with doors and narrow windows on stacked floors with stairwells, 33 x 33 x 13),
+// "forest" (dense columns with canopies, 40 x 40 x 12) or "halls" (voxel_grid.hpp HallsConfig:
+// halls, doors, corridors, pillars and shafts over three storeys, 200 x 200 x 36); `problems`
+// start/goal voxel pairs, each with its optimal 26-connected grid length from an A* (no corner
+// cutting), 1 voxel = 1 m.
 std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::size_t problems, std::uint64_t seed = 1);
+// The same map and problems as files: <dir>/voxel-<kind>-<seed>.3dmap and .3dscen (Moving AI's
+// format, so `gapf plan` and --movingai read them), written atomically.
+void writeVoxelMazeFiles(const std::string& kind, std::size_t problems, std::uint64_t seed, const std::filesystem::path& dir);
 
 struct PathCheck {
   bool ok = false;

@@ -5,6 +5,7 @@
 
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
+#include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
 
 #include <CLI/CLI.hpp>
@@ -56,6 +57,10 @@ int main(int argc, char** argv) {
   CLI::App app{"gapf-bench: planners x scenarios x seeds; tables as CSV and Markdown, a Fig. 10/14-style PNG"};
   std::size_t trials = 100, random_trials = 20, movingai_problems = 10, voxel_problems = 10;
   bool no_voxel = false;
+  std::vector<std::string> voxel_kinds{"maze", "forest", "halls"};
+  std::size_t halls_maps = 2;
+  std::string write_maps;
+  std::string planners_json;
   bool quick = false, no_ompl = false, no_random = false, no_spec = false;
   int jobs = 1;
   std::string out_dir = "bench-results";
@@ -76,7 +81,12 @@ int main(int argc, char** argv) {
   app.add_flag("--no-spec", no_spec, "Leave the SPEC worlds out");
   app.add_option("--voxel-problems", voxel_problems, "Problems per generated voxel world (maze, forest; 3 seeds each)")
       ->capture_default_str();
-  app.add_flag("--no-voxel", no_voxel, "Leave the generated voxel mazes and forests out");
+  app.add_flag("--no-voxel", no_voxel, "Leave the generated voxel worlds (maze, forest, halls) out");
+  app.add_option("--voxel-kinds", voxel_kinds, "Generated voxel worlds to run: maze, forest, halls")->capture_default_str();
+  app.add_option("--halls-maps", halls_maps, "Halls-and-doors maps (world seeds 1..N)")->capture_default_str();
+  app.add_option("--planners-json", planners_json,
+                 "Planner parameters for every scenario, as a scenario file's \"planners\" object, e.g. '{\"gapf\": {\"connect\": {\"range\": 10}}}'");
+  app.add_option("--write-maps", write_maps, "Also write each generated voxel map as a Moving AI .3dmap and its problems as a .3dscen into this folder");
   app.add_option("--scenario-dir", scenario_dir, "Folder with paper-simple.json and paper-complex.json")->capture_default_str();
   app.add_option("--jobs", jobs, "Worker processes (trials are timed inside one process each)")->capture_default_str();
   app.add_option("--time-limit", opt.time_limit_s, "Give-up time of our planners and RRTConnect [s]")->each([&](const std::string&) { limit_set = true; });
@@ -129,11 +139,20 @@ int main(int argc, char** argv) {
         add_tasks(scenarios.size() - 1, quick ? 1 : 3, true);
       }
     if (!no_voxel && voxel_problems > 0)
-      for (const char* kind : {"maze", "forest"})
-        for (auto& s : makeVoxelMazeScenarios(kind, voxel_problems)) {
-          scenarios.push_back(std::move(s));
-          add_tasks(scenarios.size() - 1, quick ? 1 : 3, true);
+      for (const std::string& kind : voxel_kinds) {
+        const std::size_t maps = kind == "halls" ? (quick ? std::min<std::size_t>(halls_maps, 1) : halls_maps) : 1;
+        for (std::uint64_t world_seed = 1; world_seed <= maps; ++world_seed) {
+          if (!write_maps.empty()) writeVoxelMazeFiles(kind, voxel_problems, world_seed, write_maps);
+          for (auto& s : makeVoxelMazeScenarios(kind, voxel_problems, world_seed)) {
+            scenarios.push_back(std::move(s));
+            add_tasks(scenarios.size() - 1, quick ? 1 : 3, true);
+          }
         }
+      }
+    if (!planners_json.empty()) {
+      const auto j = nlohmann::json::parse(planners_json);
+      for (auto& s : scenarios) planning::applyPlannerJson(j, "--planners-json", s.configs);
+    }
     std::fprintf(stderr, "gapf-bench: %zu trials over %zu scenarios, %d job(s)\n", tasks.size(), scenarios.size(), jobs);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<TrialRecord> records = runTasks(scenarios, tasks, opt, jobs, true);

@@ -1,51 +1,26 @@
 // Seeded 3D voxel mazes and forests in the Moving AI mould (README.md "Generated voxel worlds"),
-// with the optimal 26-connected grid length of each problem from an A* here.
+// and the scenarios of every generated kind (halls: halls.cpp), each problem with its optimal
+// 26-connected grid length from the A* of voxel_grid.cpp.
 #include "bench.hpp"
+#include "voxel_grid.hpp"
 
+#include "gapf/common/atomic_file.hpp"
 #include "gapf/planning/movingai.hpp"
 #include "gapf/planning/voxel_world.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
-#include <functional>
-#include <limits>
-#include <queue>
-#include <random>
+#include <cstdio>
 #include <stdexcept>
 
 namespace gapf::bench {
-namespace {
-
-struct Grid {
-  Eigen::Vector3i size;
-  std::vector<std::uint8_t> blocked;
-  bool inside(int x, int y, int z) const { return x >= 0 && y >= 0 && z >= 0 && x < size.x() && y < size.y() && z < size.z(); }
-  std::size_t at(int x, int y, int z) const {
-    return (static_cast<std::size_t>(z) * static_cast<std::size_t>(size.y()) + static_cast<std::size_t>(y)) *
-               static_cast<std::size_t>(size.x()) + static_cast<std::size_t>(x);
-  }
-  bool isBlocked(int x, int y, int z) const { return !inside(x, y, z) || blocked[at(x, y, z)]; }
-  void set(int x, int y, int z, bool b) {
-    if (inside(x, y, z)) blocked[at(x, y, z)] = b ? 1 : 0;
-  }
-};
-
-// Portable draws (std::uniform_int_distribution is implementation-defined).
-struct Draw {
-  std::mt19937_64 engine;
-  explicit Draw(std::uint64_t seed) : engine(seed) {}
-  double uniform() { return static_cast<double>(engine() >> 11) * 0x1.0p-53; }
-  int below(int n) { return std::min(n - 1, static_cast<int>(uniform() * n)); }
-};
 
 // Rooms with doors on stacked floors: walls every `room` voxels in x and y, one door (1 x 2
 // voxels) per wall segment per storey, a narrow window (1 x 1) in some, and floor slabs every
 // `storey` voxels with one 2 x 2 stairwell hole per room.
-Grid makeMaze(std::uint64_t seed) {
+VoxelGrid makeMazeGrid(std::uint64_t seed) {
   Draw d(seed);
-  Grid g{Eigen::Vector3i(33, 33, 13), {}};
-  g.blocked.assign(static_cast<std::size_t>(g.size.prod()), 0);
+  VoxelGrid g(Eigen::Vector3i(33, 33, 13));
   const int room = 8, storey = 6;
   for (int z = 0; z < g.size.z(); ++z) {
     for (int k = 0; k < g.size.x(); k += room)
@@ -84,10 +59,9 @@ Grid makeMaze(std::uint64_t seed) {
 
 // A dense forest: 1 x 1 or 2 x 2 columns of random height over a 40 x 40 x 12 ground, 18% of the
 // ground cells a trunk, with canopy blocks on some.
-Grid makeForest(std::uint64_t seed) {
+VoxelGrid makeForestGrid(std::uint64_t seed) {
   Draw d(seed);
-  Grid g{Eigen::Vector3i(40, 40, 12), {}};
-  g.blocked.assign(static_cast<std::size_t>(g.size.prod()), 0);
+  VoxelGrid g(Eigen::Vector3i(40, 40, 12));
   const int trunks = static_cast<int>(0.18 * g.size.x() * g.size.y() / 2.0);
   for (int t = 0; t < trunks; ++t) {
     const int x = d.below(g.size.x()), y = d.below(g.size.y());
@@ -103,68 +77,15 @@ Grid makeForest(std::uint64_t seed) {
   return g;
 }
 
-// Optimal 26-connected grid length (steps 1, sqrt 2, sqrt 3; Moving AI's rule: a move is allowed
-// only if every voxel of the box it spans is free, so no corner or edge is cut). -1 if unreachable.
-double astar(const Grid& g, const Eigen::Vector3i& s, const Eigen::Vector3i& t) {
-  const std::size_t n = static_cast<std::size_t>(g.size.prod());
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
-  std::vector<std::uint8_t> closed(n, 0);
-  auto h = [&](int x, int y, int z) {
-    // Octile distance in 3D: admissible and consistent for these step costs.
-    int a[3] = {std::abs(x - t.x()), std::abs(y - t.y()), std::abs(z - t.z())};
-    std::sort(a, a + 3);
-    return (std::sqrt(3.0) - std::sqrt(2.0)) * a[0] + (std::sqrt(2.0) - 1.0) * a[1] + 1.0 * a[2];
-  };
-  using Item = std::pair<double, std::size_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  cost[g.at(s.x(), s.y(), s.z())] = 0.0;
-  open.push({h(s.x(), s.y(), s.z()), g.at(s.x(), s.y(), s.z())});
-  const std::size_t goal = g.at(t.x(), t.y(), t.z());
-  const auto sx = static_cast<std::size_t>(g.size.x()), sy = static_cast<std::size_t>(g.size.y());
-  while (!open.empty()) {
-    const std::size_t cur = open.top().second;
-    open.pop();
-    if (closed[cur]) continue;
-    closed[cur] = 1;
-    if (cur == goal) return cost[cur];
-    const int x = static_cast<int>(cur % sx), y = static_cast<int>((cur / sx) % sy), z = static_cast<int>(cur / (sx * sy));
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (!dx && !dy && !dz) continue;
-          bool ok = true;
-          for (int ex = 0; ex <= std::abs(dx) && ok; ++ex)
-            for (int ey = 0; ey <= std::abs(dy) && ok; ++ey)
-              for (int ez = 0; ez <= std::abs(dz) && ok; ++ez)
-                if ((ex || ey || ez) && g.isBlocked(x + ex * dx, y + ey * dy, z + ez * dz)) ok = false;
-          if (!ok) continue;
-          const std::size_t next = g.at(x + dx, y + dy, z + dz);
-          const double c = cost[cur] + std::sqrt(double(dx * dx + dy * dy + dz * dz));
-          if (c < cost[next]) {
-            cost[next] = c;
-            open.push({c + h(x + dx, y + dy, z + dz), next});
-          }
-        }
-  }
-  return -1.0;
+VoxelGrid makeVoxelGrid(const std::string& kind, std::uint64_t seed) {
+  if (kind == "maze") return makeMazeGrid(seed);
+  if (kind == "forest") return makeForestGrid(seed);
+  if (kind == "halls") return makeHallsGrid(seed);
+  throw std::invalid_argument("voxel world kind must be maze, forest or halls, not '" + kind + "'");
 }
 
-}  // namespace
-
-std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::size_t problems, std::uint64_t seed) {
-  if (kind != "maze" && kind != "forest") throw std::invalid_argument("voxel world kind must be maze or forest");
-  const Grid g = kind == "maze" ? makeMaze(seed) : makeForest(seed);
-  planning::MovingAiMap map;
-  map.size = g.size;
-  for (int z = 0; z < g.size.z(); ++z)
-    for (int y = 0; y < g.size.y(); ++y)
-      for (int x = 0; x < g.size.x(); ++x)
-        if (g.blocked[g.at(x, y, z)]) map.blocked.emplace_back(x, y, z);
-  planning::VoxelWorldConfig cfg;
-  cfg.resolution = 1.0;
-  auto world = std::make_shared<planning::VoxelWorld>(planning::VoxelWorld::fromMovingAiMap(map, cfg));
-  auto oracle = std::make_shared<VoxelOracle>(map.size, map.blocked, 1.0);
-  std::vector<BenchScenario> out;
+std::vector<VoxelProblem> pickVoxelProblems(const VoxelGrid& g, std::size_t problems, std::uint64_t seed) {
+  std::vector<VoxelProblem> out;
   Draw d(seed * 7919 + 17);
   // Problems: free voxel pairs at least half the diagonal apart that the A* connects.
   const double min_apart = 0.5 * Eigen::Vector3d(g.size.cast<double>()).norm();
@@ -173,22 +94,66 @@ std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::
     const Eigen::Vector3i b(d.below(g.size.x()), d.below(g.size.y()), d.below(g.size.z()));
     if (g.isBlocked(a.x(), a.y(), a.z()) || g.isBlocked(b.x(), b.y(), b.z())) continue;
     if ((a - b).cast<double>().norm() < min_apart) continue;
-    const double optimal = astar(g, a, b);
+    const double optimal = astarLength(g, a, b);
     if (optimal <= 0.0) continue;
+    out.push_back({a, b, optimal});
+  }
+  return out;
+}
+
+namespace {
+
+planning::MovingAiMap toMap(const VoxelGrid& g) {
+  planning::MovingAiMap map;
+  map.size = g.size;
+  for (int z = 0; z < g.size.z(); ++z)
+    for (int y = 0; y < g.size.y(); ++y)
+      for (int x = 0; x < g.size.x(); ++x)
+        if (g.blocked[g.at(x, y, z)]) map.blocked.emplace_back(x, y, z);
+  return map;
+}
+
+}  // namespace
+
+std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::size_t problems, std::uint64_t seed) {
+  const VoxelGrid g = makeVoxelGrid(kind, seed);
+  const planning::MovingAiMap map = toMap(g);
+  planning::VoxelWorldConfig cfg;
+  cfg.resolution = 1.0;
+  auto world = std::make_shared<planning::VoxelWorld>(planning::VoxelWorld::fromMovingAiMap(map, cfg));
+  auto oracle = std::make_shared<VoxelOracle>(map.size, map.blocked, 1.0);
+  std::vector<BenchScenario> out;
+  for (const VoxelProblem& p : pickVoxelProblems(g, problems, seed)) {
     BenchScenario s;
     s.name = "voxel-" + kind + "-" + std::to_string(seed) + "#" + std::to_string(out.size());
     s.kind = "voxel-" + kind;
     s.world = world;
     s.voxels = oracle;
     s.bounds = world->bounds();
-    s.start_W = planning::voxelCentre(a, 1.0);
-    s.goal_W = planning::voxelCentre(b, 1.0);
+    s.start_W = planning::voxelCentre(p.start, 1.0);
+    s.goal_W = planning::voxelCentre(p.goal, 1.0);
     s.safety_radius = 0.3;
-    s.optimal_length = optimal;
+    s.optimal_length = p.optimal;
     s.obstacle_count = map.blocked.size();
     out.push_back(std::move(s));
   }
   return out;
+}
+
+void writeVoxelMazeFiles(const std::string& kind, std::size_t problems, std::uint64_t seed, const std::filesystem::path& dir) {
+  const VoxelGrid g = makeVoxelGrid(kind, seed);
+  const std::string stem = "voxel-" + kind + "-" + std::to_string(seed);
+  std::filesystem::create_directories(dir);
+  writeFileAtomically(dir / (stem + ".3dmap"), g.toMovingAiText());
+  std::string scen = "version 1\n" + stem + ".3dmap\n";
+  char line[160];
+  for (const VoxelProblem& p : pickVoxelProblems(g, problems, seed)) {
+    const double straight = (p.goal - p.start).cast<double>().norm();
+    std::snprintf(line, sizeof line, "%d %d %d %d %d %d %.6f %.6f\n", p.start.x(), p.start.y(),
+                  p.start.z(), p.goal.x(), p.goal.y(), p.goal.z(), p.optimal, p.optimal / straight);
+    scen += line;
+  }
+  writeFileAtomically(dir / (stem + ".3dscen"), scen);
 }
 
 }  // namespace gapf::bench
