@@ -46,6 +46,7 @@ add_subdirectory(mapping)
 add_subdirectory(pipeline)
 add_subdirectory(quality)
 add_subdirectory(cluster)
+add_subdirectory(bench)
 
 # libFuzzer targets (clang; tools/setup/sanitize.sh turns them on).
 option(GAPF_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)

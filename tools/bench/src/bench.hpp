@@ -5,6 +5,7 @@
 #include "gapf/planning/config.hpp"
 #include "gapf/common/obstacle.hpp"
 #include "gapf/planning/planner.hpp"
+#include "voxel_grid.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -70,6 +71,10 @@ std::vector<BenchScenario> loadMovingAiScenarios(const std::filesystem::path& sc
 // start/goal voxel pairs, each with its optimal 26-connected grid length from an A* (no corner
 // cutting), 1 voxel = 1 m.
 std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::size_t problems, std::uint64_t seed = 1);
+// The scenarios of any grid: kind names them ("<kind>-<seed>#<problem>"), the seed picks the
+// problems (pickVoxelProblems).
+std::vector<BenchScenario> makeVoxelGridScenarios(const VoxelGrid& g, const std::string& kind, std::size_t problems,
+                                                  std::uint64_t seed);
 // The same map and problems as files: <dir>/voxel-<kind>-<seed>.3dmap and .3dscen (Moving AI's
 // format, so `gapf plan` and --movingai read them), written atomically.
 void writeVoxelMazeFiles(const std::string& kind, std::size_t problems, std::uint64_t seed, const std::filesystem::path& dir);

@@ -33,8 +33,10 @@ class Storey {
  public:
   Storey(VoxelGrid& g, const HallsConfig& cfg, Draw& d, int z_lo, int z_hi) : g_(g), cfg_(cfg), d_(d), z_lo_(z_lo), z_hi_(z_hi) {}
 
-  void build() {
-    split({{0, 0}, {g_.size.x() - 1, g_.size.y() - 1}});
+  // The halls' walls and corridors.
+  void partition() { split({{0, 0}, {g_.size.x() - 1, g_.size.y() - 1}}); }
+  // After the shafts: pillars (none over or under a shaft), then the doors.
+  void furnish() {
     for (const Rect& hall : halls_) pillars(hall);
     for (const Cut& c : cuts_) {
       if (c.corridor == 0) {
@@ -88,10 +90,17 @@ class Storey {
   void pillars(const Rect& r) {
     const int s = cfg_.pillar_spacing;
     if (r.side(0) < 2 * s || r.side(1) < 2 * s) return;
-    // Pillars keep 4 voxels from the hall's walls, so that doors and their approaches stay open.
+    // Pillars keep 4 voxels from the hall's walls, so that doors and their approaches stay open,
+    // and a voxel from the shafts in the slabs below and above.
     for (int x = r.lo[0] + 4; x + 1 <= r.hi[0] - 4; x += s)
-      for (int y = r.lo[1] + 4; y + 1 <= r.hi[1] - 4; y += s)
-        g_.fill({x, y, z_lo_}, {x + 1, y + 1, z_hi_}, true);
+      for (int y = r.lo[1] + 4; y + 1 <= r.hi[1] - 4; y += s) {
+        bool by_shaft = false;
+        for (int px = x - 1; px <= x + 2; ++px)
+          for (int py = y - 1; py <= y + 2; ++py)
+            by_shaft = by_shaft || (z_lo_ > 0 && !g_.isBlocked(px, py, z_lo_ - 1)) ||
+                       (z_hi_ + 1 < g_.size.z() && !g_.isBlocked(px, py, z_hi_ + 1));
+        if (!by_shaft) g_.fill({x, y, z_lo_}, {x + 1, y + 1, z_hi_}, true);
+      }
   }
 
   // Two doors through the wall at u = wall of cut c, and a third with probability 1/2 (loops, as
@@ -134,32 +143,33 @@ VoxelGrid makeHallsGrid(std::uint64_t seed, const HallsConfig& cfg) {
   VoxelGrid g(cfg.size);
   const int h = cfg.storey_height;
   const int storeys = (cfg.size.z() + h - 1) / h;
+  std::vector<Storey> plan;
+  plan.reserve(static_cast<std::size_t>(storeys));
   for (int k = 0; k < storeys; ++k) {
     const int z_lo = k == 0 ? 0 : k * h + 1;
     const int z_hi = std::min(cfg.size.z() - 1, (k + 1) * h - 1);
     if (k > 0) g.fill({0, 0, k * h}, {cfg.size.x() - 1, cfg.size.y() - 1, k * h}, true);  // the floor slab
-    Storey(g, cfg, d, z_lo, z_hi).build();
+    plan.emplace_back(g, cfg, d, z_lo, z_hi);
+    plan.back().partition();
   }
-  // Shafts: a footprint (with a 1-voxel margin) free over the whole height of both storeys.
+  // Shafts: a footprint (with a 1-voxel margin) clear of walls and corridors just below the slab
+  // and just above it.
   for (int k = 1; k < storeys; ++k) {
-    const int z_lo = k == 1 ? 0 : (k - 1) * h + 1;
-    const int z_hi = std::min(cfg.size.z() - 1, (k + 1) * h - 1);
     int made = 0;
     for (int attempt = 0; attempt < 20000 && made < cfg.shafts_per_slab; ++attempt) {
       const int sx = d.between(cfg.shaft_min, cfg.shaft_max), sy = d.between(cfg.shaft_min, cfg.shaft_max);
       const int x0 = d.between(1, cfg.size.x() - sx - 1), y0 = d.between(1, cfg.size.y() - sy - 1);
       bool clear = true;
-      for (int z = z_lo; z <= z_hi && clear; ++z) {
-        if (z == k * h) continue;
+      for (int z : {k * h - 1, k * h + 1})
         for (int y = y0 - 1; y <= y0 + sy && clear; ++y)
           for (int x = x0 - 1; x <= x0 + sx && clear; ++x) clear = !g.isBlocked(x, y, z);
-      }
       if (!clear) continue;
       g.fill({x0, y0, k * h}, {x0 + sx - 1, y0 + sy - 1, k * h}, false);
       ++made;
     }
     if (made == 0) throw std::logic_error("halls: no place for a shaft");
   }
+  for (Storey& st : plan) st.furnish();
   return g;
 }
 

@@ -65,14 +65,14 @@ struct HallsConfig {
   // Storey k spans z in [k h, (k + 1) h): a 1-voxel floor slab at z = k h (none on the ground) and
   // free space above it up to the next slab or the top of the grid.
   int storey_height = 12;
-  int min_hall = 30;       // smallest hall side [voxels]
-  int max_hall = 90;       // halls longer than this are always split
+  int min_hall = 40;       // smallest hall side [voxels]
+  int max_hall = 110;      // halls longer than this are always split
   double corridor_probability = 0.35;  // a split becomes a corridor between two walls
-  int corridor_width = 3, corridor_height = 5;
-  int door_width = 3, door_height = 4;
+  int corridor_width = 4, corridor_height = 6;
+  int door_width = 4, door_height = 5;
   int pillar_spacing = 9;  // 2 x 2 pillars on this grid in halls at least 2 spacings across
-  int shafts_per_slab = 4;
-  int shaft_min = 5, shaft_max = 9;  // shaft footprint side [voxels]
+  int shafts_per_slab = 6;
+  int shaft_min = 8, shaft_max = 16;  // shaft footprint side [voxels]
 };
 VoxelGrid makeHallsGrid(std::uint64_t seed, const HallsConfig& cfg = {});
 

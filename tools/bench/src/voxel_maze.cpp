@@ -2,7 +2,6 @@
 // and the scenarios of every generated kind (halls: halls.cpp), each problem with its optimal
 // 26-connected grid length from the A* of voxel_grid.cpp.
 #include "bench.hpp"
-#include "voxel_grid.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/planning/movingai.hpp"
@@ -116,7 +115,11 @@ planning::MovingAiMap toMap(const VoxelGrid& g) {
 }  // namespace
 
 std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::size_t problems, std::uint64_t seed) {
-  const VoxelGrid g = makeVoxelGrid(kind, seed);
+  return makeVoxelGridScenarios(makeVoxelGrid(kind, seed), "voxel-" + kind, problems, seed);
+}
+
+std::vector<BenchScenario> makeVoxelGridScenarios(const VoxelGrid& g, const std::string& kind, std::size_t problems,
+                                                  std::uint64_t seed) {
   const planning::MovingAiMap map = toMap(g);
   planning::VoxelWorldConfig cfg;
   cfg.resolution = 1.0;
@@ -125,8 +128,8 @@ std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::
   std::vector<BenchScenario> out;
   for (const VoxelProblem& p : pickVoxelProblems(g, problems, seed)) {
     BenchScenario s;
-    s.name = "voxel-" + kind + "-" + std::to_string(seed) + "#" + std::to_string(out.size());
-    s.kind = "voxel-" + kind;
+    s.name = kind + "-" + std::to_string(seed) + "#" + std::to_string(out.size());
+    s.kind = kind;
     s.world = world;
     s.voxels = oracle;
     s.bounds = world->bounds();
