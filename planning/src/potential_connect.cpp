@@ -47,255 +47,314 @@ struct Tree {
 enum class Extend { Reached, Advanced, Trapped, Rejected };
 constexpr auto kAcceptAll = [] { return true; };
 
-}  // namespace
+void label(std::vector<Waypoint>& path) {
+  for (Waypoint& w : path) w.stage = Stage::Irrt;
+  path.front().stage = Stage::Start;
+  path.back().stage = Stage::Goal;
+}
 
-GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig& cfg, const StopCondition& stop,
-                            std::uint64_t first_iteration) {
-  const World& world = *problem.world;
-  const double radius = problem.safety_radius;
-  const Aabb box = samplingBounds(world.bounds());
-  const double longest = (box.max - box.min).maxCoeff();
-  const double range = cfg.range > 0.0 ? cfg.range : std::clamp(0.2 * longest, 1e-3, kMaxDefaultRange);
-  Random rng(problem.seed);
-  std::vector<NearObstacle> scratch;
-  GlobalPath out;
+// From node n back to the root.
+std::vector<Vec3> branch(const Tree& t, int n) {
+  std::vector<Vec3> b;
+  for (; n >= 0; n = t.parent[static_cast<size_t>(n)]) b.push_back(t.nodes[static_cast<size_t>(n)]);
+  return b;
+}
 
-  auto label = [](std::vector<Waypoint>& path) {
-    for (Waypoint& w : path) w.stage = Stage::Irrt;
-    path.front().stage = Stage::Start;
-    path.back().stage = Stage::Goal;
-  };
+// One potentialConnect call: the candidates' searches, one after the other, and the best route.
+class ConnectSearch {
+ public:
+  ConnectSearch(const PlanningProblem& problem, const ConnectConfig& cfg, const StopCondition& stop, std::uint64_t first_iteration)
+      : problem_(problem),
+        world_(*problem.world),
+        cfg_(cfg),
+        stop_(stop),
+        radius_(problem.safety_radius),
+        box_(samplingBounds(world_.bounds())),
+        range_(cfg.range > 0.0 ? cfg.range : std::clamp(0.2 * (box_.max - box_.min).maxCoeff(), 1e-3, kMaxDefaultRange)),
+        // Without either retry a blocked extension is trapped, as in RRT-Connect.
+        retry_(cfg.clearance_retry || cfg.short_step > 0.0),
+        rng_(problem.seed),
+        first_iteration_(first_iteration),
+        iteration_(first_iteration) {}
 
-  // The straight line, when free, is the shortest path of all: nothing to search for.
-  if (world.isSegmentFree(problem.start_W, problem.goal_W, radius)) {
-    out.status = PlanStatus::Exact;
-    out.path = {{problem.start_W, Stage::Start}, {problem.goal_W, Stage::Goal}};
-    out.tree.nodes_W = {problem.start_W, problem.goal_W};
-    out.tree.parent = {-1, 0};
-    out.candidates = 1;
-    return out;
-  }
+  GlobalPath run();
 
+ private:
+  enum class Outcome { Connected, Stopped, OutOfExtra, NodeCap };
+
+  bool straightLineFree();
+  double potential(const Vec3& p, const Vec3& target);
+  template <class Accept>
+  Extend extend(Tree& tree, const Vec3& x, bool adaptive, int& id, int from, Accept&& accept);
+  bool retryWithin(const Vec3& x_near, const Vec3& delta, double d, double& step, Vec3& x_new);
+  Outcome searchCandidate(int candidate, Tree& from_start, Tree& from_goal);
+  Vec3 sample();
+  bool connectOther(Tree& b, const Vec3& x_new, int& reached, bool& deadline);
+  void keepRoute(const Tree& a, int grown, const Tree& b, int reached, const Tree& from_start, const Tree& from_goal);
+  void keepPartial(const Tree& from_start);
+
+  const PlanningProblem& problem_;
+  const World& world_;
+  const ConnectConfig& cfg_;
+  const StopCondition& stop_;
+  const double radius_;
+  const Aabb box_;
+  const double range_;
+  const bool retry_;
+  Random rng_;
+  std::vector<NearObstacle> scratch_;
+  GlobalPath out_;
+  const std::uint64_t first_iteration_;
+  std::uint64_t iteration_;
+  double best_length_ = std::numeric_limits<double>::infinity();
+  std::vector<Vec3> partial_{problem_.start_W};
+  // Candidates after the first share a budget of extra_iterations_factor x the iterations the
+  // first took (counts, not time, so that a seed gives the same path on any machine).
+  std::uint64_t extra_end_ = std::numeric_limits<std::uint64_t>::max();
+  bool out_of_extra_ = false;
   // The last evaluation, kept: a sample within `range` of its tree becomes the new node itself,
   // whose U(X_new) Alg. 2 needs next, so the same Eq. 5 sum is not done twice.
   struct {
     Vec3 p = Vec3::Constant(std::numeric_limits<double>::quiet_NaN()), target = Vec3::Zero();
     double u = 0.0;
-  } memo;
-  auto potential = [&](const Vec3& p, const Vec3& target) {
-    if (p == memo.p && target == memo.target) return memo.u;
-    memo.p = p;
-    memo.target = target;
-    memo.u = totalPotential(world, p, target, radius, cfg.potential, scratch);
-    return memo.u;
-  };
-  // One step of `tree` towards x: up to `range`, else (when `adaptive`) within the clearance
-  // sphere of the near node. Segments are always checked exactly.
-  // `from` >= 0: step from that node (the connect loop's last one, which is the nearest to its
-  // fixed target after the first step) instead of querying the index. `accept` decides a free
-  // step before its node is added (the grow step's potential test; see the loop).
-  auto extend = [&](Tree& tree, const Vec3& x, bool adaptive, int& id, int from, auto&& accept) {
-    const int near = from >= 0 ? from : tree.index.nearest(x);
-    if (near < 0) return Extend::Trapped;
-    const Vec3 x_near = tree.nodes[static_cast<size_t>(near)];
-    const Vec3 delta = x - x_near;
-    const double d = delta.norm();
-    if (d < 1e-9) {
-      if (!accept()) return Extend::Rejected;
-      id = near;
-      return Extend::Reached;
-    }
-    double step = std::min(d, range);
-    // Reaching x: the node is x itself (x_near + delta need not round back to it).
-    Vec3 x_new = step == d ? x : Vec3(x_near + delta * (step / d));
-    if (!world.isSegmentFree(x_near, x_new, radius)) {
-      if (!adaptive) return Extend::Trapped;
-      // Blocked: retry within the clearance sphere of the near node (surface distance minus the
-      // safety radius) when clearance_retry; with short_step > 0, with the longer of the two
-      // first, then the shorter. Each retry is checked exactly.
-      const double sphere = cfg.clearance_retry ? 0.99 * (world.clearance(x_near) - radius) : 0.0;
-      const double first = std::min(step, std::max(sphere, cfg.short_step));
-      const double second = cfg.short_step > 0.0 ? std::min(step, std::min(sphere, cfg.short_step)) : first;
-      bool found = false;
-      for (const double len : {first, second}) {
-        if (!(len >= cfg.min_step) || len >= step) continue;
-        x_new = x_near + delta * (len / d);
-        if (world.isSegmentFree(x_near, x_new, radius)) {
-          step = len;
-          found = true;
-          break;
-        }
-      }
-      if (!found) return Extend::Trapped;
-    }
-    if (!accept()) return Extend::Rejected;
-    id = tree.add(x_new, near);
-    return step == d ? Extend::Reached : Extend::Advanced;
-  };
-  // Without either retry a blocked extension is trapped, as in RRT-Connect.
-  const bool retry = cfg.clearance_retry || cfg.short_step > 0.0;
-  auto branch = [](const Tree& t, int n) {
-    std::vector<Vec3> b;
-    for (; n >= 0; n = t.parent[static_cast<size_t>(n)]) b.push_back(t.nodes[static_cast<size_t>(n)]);
-    return b;  // from n back to the root
-  };
+  } memo_;
+};
 
-  std::uint64_t iteration = first_iteration;
-  double best_length = std::numeric_limits<double>::infinity();
-  bool stopped = false;
-  std::vector<Vec3> partial{problem.start_W};
-  // Candidates after the first share a budget of extra_iterations_factor x the iterations the
-  // first took (counts, not time, so that a seed gives the same path on any machine).
-  std::uint64_t extra_end = std::numeric_limits<std::uint64_t>::max();
-  bool out_of_extra = false;
-  for (int candidate = 0; candidate < cfg.candidates && !stopped && !out_of_extra; ++candidate) {
-    Tree from_start, from_goal;
-    from_start.target = problem.goal_W;
-    from_goal.target = problem.start_W;
-    from_start.add(problem.start_W, -1);
-    from_goal.add(problem.goal_W, -1);
-    from_start.u_last = potential(problem.start_W, problem.goal_W);
-    from_goal.u_last = potential(problem.goal_W, problem.start_W);
-    Tree* a = &from_start;
-    Tree* b = &from_goal;
-    bool connected = false;
-    for (;; ++iteration, std::swap(a, b)) {
-      if (stop.shouldStop(iteration)) {
-        stopped = true;
-        break;
-      }
-      if (iteration >= extra_end) {
-        out_of_extra = true;
-        break;
-      }
-      if (a->nodes.size() >= cfg.max_nodes || b->nodes.size() >= cfg.max_nodes) {
-        if (stop.expired()) {  // the deadline came while the cap filled: it is what stopped us
-          stopped = true;
-          break;
-        }
-        const Tree* full = a->nodes.size() >= cfg.max_nodes ? a : b;
-        out.message = std::string("node cap reached without connecting the trees (the ") +
-                      (full == &from_start ? "start" : "goal") + " tree grew to " + std::to_string(full->nodes.size()) +
-                      " nodes, the cap per tree)";
-        break;
-      }
-      Vec3 x;
-      for (int i = 0; i < 3; ++i) x[i] = rng.uniform(box.min[i], box.max[i]);
-      // After a first route: a sample outside the prolate spheroid with foci start and goal and
-      // transverse diameter best_length cannot lie on a shorter route (informed sampling's bound,
-      // Gammell et al.), so it is rejected before any obstacle query or tree search. Both roots
-      // are foci and the spheroid is convex, so the candidate's trees stay inside it.
-      if (candidate > 0 && (x - problem.start_W).norm() + (x - problem.goal_W).norm() >= best_length) {
-        ++out.rejected;
-        continue;
-      }
-      // Alg. 2's test towards this tree's target, lazily: U >= U_att, so a sample whose attractive
-      // term alone is not below U(X_new) is rejected without an obstacle query. Eq. 5 in full is
-      // evaluated only once the extension's segment is known to be free: the sample is kept iff
-      // both pass, so the order changes no decision, and in clutter most extensions are blocked
-      // (issue 12, sixth pass: at 10,000 obstacles a segment check costs a third of an Eq. 5 sum).
-      const bool test = a->failures < cfg.max_rejections;
-      if (test && attractivePotential((x - a->target).norm(), cfg.potential) >= a->u_last) {
-        ++a->failures;
-        ++out.rejected;
-        continue;
-      }
-      auto passes = [&] { return !test || potential(x, a->target) < a->u_last; };
-      int grown = -1;
-      const Extend grow = extend(*a, x, retry, grown, -1, passes);
-      if (grow == Extend::Trapped || grow == Extend::Rejected) {
-        ++a->failures;
-        if (grow == Extend::Rejected) ++out.rejected;
-        continue;
-      }
-      a->failures = 0;
-      a->u_last = potential(a->nodes[static_cast<size_t>(grown)], a->target);
-      // Connect: the other tree steps greedily towards the new node until it reaches or is blocked.
-      const Vec3 x_new = a->nodes[static_cast<size_t>(grown)];
-      int reached = -1;
-      Extend e = Extend::Advanced;
-      // The greedy walk is bounded too: by the node cap (memory stays bounded with no deadline)
-      // and by the deadline, which then ends the search as the deadline.
-      bool deadline = false;
-      for (std::uint64_t k = 1; e == Extend::Advanced && b->nodes.size() < cfg.max_nodes; ++k) {
-        e = extend(*b, x_new, false, reached, k == 1 ? -1 : reached, kAcceptAll);
-        if (k % 64 == 0 && stop.expired()) {
-          deadline = true;
-          break;
-        }
-      }
-      if (deadline && e != Extend::Reached) {
-        stopped = true;
-        break;
-      }
-      if (e != Extend::Reached) continue;
-      connected = true;
-      // start .. x_new .. goal
-      std::vector<Vec3> half_a = branch(*a, grown), half_b = branch(*b, reached);
-      std::vector<Vec3> joined(half_a.rbegin(), half_a.rend());
-      joined.insert(joined.end(), half_b.begin() + 1, half_b.end());  // x_new is in both
-      if (a == &from_goal) std::reverse(joined.begin(), joined.end());
-      std::vector<Waypoint> path;
-      for (const Vec3& p : joined) path.push_back({p, Stage::Irrt});
-      label(path);
-      // Compare candidates after a greedy shortcut (the cheap part of the post-processing).
-      const double spacing = std::max(kShortcutSpacing, pathLength(path) / kMaxShortcutPoints);
-      std::vector<Waypoint> cut = shortcutGreedy(world, resamplePath(path, spacing), radius + kShortcutMargin, &stop);
-      for (Waypoint& w : cut) w.shortcut = false;
-      label(cut);
-      const double length = pathLength(cut);
-      ++out.candidates;
-      if (out.candidates == 1) {
-        const std::uint64_t first = iteration + 1 - first_iteration;
-        if (cfg.extra_candidates_max_iterations > 0 && first > cfg.extra_candidates_max_iterations)
-          out_of_extra = true;  // a hard world: keep the first candidate (checked after this one is kept)
-        const double extra = cfg.extra_iterations_factor * static_cast<double>(iteration + 1 - first_iteration);
-        extra_end = extra >= 1e18 ? extra_end : iteration + 1 + static_cast<std::uint64_t>(extra);
-      }
-      // Satisficing: a path this close to the straight line leaves too little to gain.
-      if (length <= cfg.good_enough_ratio * (problem.goal_W - problem.start_W).norm()) out_of_extra = true;
-      if (length < best_length) {
-        best_length = length;
-        out.path = std::move(cut);
-        out.tree.nodes_W = from_start.nodes;
-        out.tree.parent = from_start.parent;
-        const int offset = static_cast<int>(from_start.nodes.size());
-        for (size_t i = 0; i < from_goal.nodes.size(); ++i) {
-          out.tree.nodes_W.push_back(from_goal.nodes[i]);
-          out.tree.parent.push_back(from_goal.parent[i] < 0 ? -1 : from_goal.parent[i] + offset);
-        }
-      }
+// The straight line, when free, is the shortest path of all: nothing to search for.
+bool ConnectSearch::straightLineFree() {
+  if (!world_.isSegmentFree(problem_.start_W, problem_.goal_W, radius_)) return false;
+  out_.status = PlanStatus::Exact;
+  out_.path = {{problem_.start_W, Stage::Start}, {problem_.goal_W, Stage::Goal}};
+  out_.tree.nodes_W = {problem_.start_W, problem_.goal_W};
+  out_.tree.parent = {-1, 0};
+  out_.candidates = 1;
+  return true;
+}
+
+double ConnectSearch::potential(const Vec3& p, const Vec3& target) {
+  if (p == memo_.p && target == memo_.target) return memo_.u;
+  memo_.p = p;
+  memo_.target = target;
+  memo_.u = totalPotential(world_, p, target, radius_, cfg_.potential, scratch_);
+  return memo_.u;
+}
+
+// A blocked extension retried within the clearance sphere of the near node (surface distance minus
+// the safety radius) when clearance_retry; with short_step > 0, with the longer of the two first,
+// then the shorter. Each retry is checked exactly.
+bool ConnectSearch::retryWithin(const Vec3& x_near, const Vec3& delta, double d, double& step, Vec3& x_new) {
+  const double sphere = cfg_.clearance_retry ? 0.99 * (world_.clearance(x_near) - radius_) : 0.0;
+  const double first = std::min(step, std::max(sphere, cfg_.short_step));
+  const double second = cfg_.short_step > 0.0 ? std::min(step, std::min(sphere, cfg_.short_step)) : first;
+  for (const double len : {first, second}) {
+    if (!(len >= cfg_.min_step) || len >= step) continue;
+    x_new = x_near + delta * (len / d);
+    if (world_.isSegmentFree(x_near, x_new, radius_)) {
+      step = len;
+      return true;
+    }
+  }
+  return false;
+}
+
+// One step of `tree` towards x: up to `range`, else (when `adaptive`) within the clearance sphere
+// of the near node. Segments are always checked exactly. `from` >= 0: step from that node (the
+// connect loop's last one, which is the nearest to its fixed target after the first step) instead
+// of querying the index. `accept` decides a free step before its node is added (the grow step's
+// potential test; see searchCandidate).
+template <class Accept>
+Extend ConnectSearch::extend(Tree& tree, const Vec3& x, bool adaptive, int& id, int from, Accept&& accept) {
+  const int near = from >= 0 ? from : tree.index.nearest(x);
+  if (near < 0) return Extend::Trapped;
+  const Vec3 x_near = tree.nodes[static_cast<size_t>(near)];
+  const Vec3 delta = x - x_near;
+  const double d = delta.norm();
+  if (d < 1e-9) {
+    if (!accept()) return Extend::Rejected;
+    id = near;
+    return Extend::Reached;
+  }
+  double step = std::min(d, range_);
+  // Reaching x: the node is x itself (x_near + delta need not round back to it).
+  Vec3 x_new = step == d ? x : Vec3(x_near + delta * (step / d));
+  if (!world_.isSegmentFree(x_near, x_new, radius_) && !(adaptive && retryWithin(x_near, delta, d, step, x_new)))
+    return Extend::Trapped;
+  if (!accept()) return Extend::Rejected;
+  id = tree.add(x_new, near);
+  return step == d ? Extend::Reached : Extend::Advanced;
+}
+
+Vec3 ConnectSearch::sample() {
+  Vec3 x;
+  for (int i = 0; i < 3; ++i) x[i] = rng_.uniform(box_.min[i], box_.max[i]);
+  return x;
+}
+
+// Connect: the other tree steps greedily towards the new node until it reaches or is blocked. The
+// greedy walk is bounded too: by the node cap (memory stays bounded with no deadline) and by the
+// deadline (`deadline` set), which then ends the search as the deadline.
+bool ConnectSearch::connectOther(Tree& b, const Vec3& x_new, int& reached, bool& deadline) {
+  Extend e = Extend::Advanced;
+  deadline = false;
+  for (std::uint64_t k = 1; e == Extend::Advanced && b.nodes.size() < cfg_.max_nodes; ++k) {
+    e = extend(b, x_new, false, reached, k == 1 ? -1 : reached, kAcceptAll);
+    if (k % 64 == 0 && stop_.expired()) {
+      deadline = true;
       break;
     }
-    if (!connected && out.candidates == 0) {
-      // The best partial path: the start tree's node closest to the goal.
-      int closest = 0;
-      double closest_d = std::numeric_limits<double>::infinity();
-      for (size_t i = 0; i < from_start.nodes.size(); ++i) {
-        const double d = (from_start.nodes[i] - problem.goal_W).norm();
-        if (d < closest_d) {
-          closest_d = d;
-          closest = static_cast<int>(i);
-        }
-      }
-      partial = branch(from_start, closest);
-      std::reverse(partial.begin(), partial.end());
-      out.tree.nodes_W = from_start.nodes;
-      out.tree.parent = from_start.parent;
+  }
+  return e == Extend::Reached;
+}
+
+// The connected route start .. x_new .. goal, compared with the best so far after a greedy
+// shortcut (the cheap part of the post-processing); sets the extra candidates' budget after the
+// first.
+void ConnectSearch::keepRoute(const Tree& a, int grown, const Tree& b, int reached, const Tree& from_start, const Tree& from_goal) {
+  std::vector<Vec3> half_a = branch(a, grown), half_b = branch(b, reached);
+  std::vector<Vec3> joined(half_a.rbegin(), half_a.rend());
+  joined.insert(joined.end(), half_b.begin() + 1, half_b.end());  // x_new is in both
+  if (&a == &from_goal) std::reverse(joined.begin(), joined.end());
+  std::vector<Waypoint> path;
+  for (const Vec3& p : joined) path.push_back({p, Stage::Irrt});
+  label(path);
+  const double spacing = std::max(kShortcutSpacing, pathLength(path) / kMaxShortcutPoints);
+  std::vector<Waypoint> cut = shortcutGreedy(world_, resamplePath(path, spacing), radius_ + kShortcutMargin, &stop_);
+  for (Waypoint& w : cut) w.shortcut = false;
+  label(cut);
+  const double length = pathLength(cut);
+  ++out_.candidates;
+  if (out_.candidates == 1) {
+    const std::uint64_t first = iteration_ + 1 - first_iteration_;
+    if (cfg_.extra_candidates_max_iterations > 0 && first > cfg_.extra_candidates_max_iterations)
+      out_of_extra_ = true;  // a hard world: keep the first candidate (checked after this one is kept)
+    const double extra = cfg_.extra_iterations_factor * static_cast<double>(iteration_ + 1 - first_iteration_);
+    extra_end_ = extra >= 1e18 ? extra_end_ : iteration_ + 1 + static_cast<std::uint64_t>(extra);
+  }
+  // Satisficing: a path this close to the straight line leaves too little to gain.
+  if (length <= cfg_.good_enough_ratio * (problem_.goal_W - problem_.start_W).norm()) out_of_extra_ = true;
+  if (length < best_length_) {
+    best_length_ = length;
+    out_.path = std::move(cut);
+    out_.tree.nodes_W = from_start.nodes;
+    out_.tree.parent = from_start.parent;
+    const int offset = static_cast<int>(from_start.nodes.size());
+    for (size_t i = 0; i < from_goal.nodes.size(); ++i) {
+      out_.tree.nodes_W.push_back(from_goal.nodes[i]);
+      out_.tree.parent.push_back(from_goal.parent[i] < 0 ? -1 : from_goal.parent[i] + offset);
     }
+  }
+}
+
+// The best partial path when nothing connected: the start tree's node closest to the goal.
+void ConnectSearch::keepPartial(const Tree& from_start) {
+  int closest = 0;
+  double closest_d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < from_start.nodes.size(); ++i) {
+    const double d = (from_start.nodes[i] - problem_.goal_W).norm();
+    if (d < closest_d) {
+      closest_d = d;
+      closest = static_cast<int>(i);
+    }
+  }
+  partial_ = branch(from_start, closest);
+  std::reverse(partial_.begin(), partial_.end());
+  out_.tree.nodes_W = from_start.nodes;
+  out_.tree.parent = from_start.parent;
+}
+
+// One candidate: the two trees grow (Alg. 2's potential test on the growing one) and connect
+// (RRT-Connect), swapping roles every sample, until they meet or a budget ends the search.
+ConnectSearch::Outcome ConnectSearch::searchCandidate(int candidate, Tree& from_start, Tree& from_goal) {
+  Tree* a = &from_start;
+  Tree* b = &from_goal;
+  for (;; ++iteration_, std::swap(a, b)) {
+    if (stop_.shouldStop(iteration_)) return Outcome::Stopped;
+    if (iteration_ >= extra_end_) return Outcome::OutOfExtra;
+    if (a->nodes.size() >= cfg_.max_nodes || b->nodes.size() >= cfg_.max_nodes) {
+      if (stop_.expired()) return Outcome::Stopped;  // the deadline came while the cap filled: it is what stopped us
+      const Tree* full = a->nodes.size() >= cfg_.max_nodes ? a : b;
+      out_.message = std::string("node cap reached without connecting the trees (the ") +
+                     (full == &from_start ? "start" : "goal") + " tree grew to " + std::to_string(full->nodes.size()) +
+                     " nodes, the cap per tree)";
+      return Outcome::NodeCap;
+    }
+    const Vec3 x = sample();
+    // After a first route: a sample outside the prolate spheroid with foci start and goal and
+    // transverse diameter best_length cannot lie on a shorter route (informed sampling's bound,
+    // Gammell et al.), so it is rejected before any obstacle query or tree search. Both roots are
+    // foci and the spheroid is convex, so the candidate's trees stay inside it.
+    if (candidate > 0 && (x - problem_.start_W).norm() + (x - problem_.goal_W).norm() >= best_length_) {
+      ++out_.rejected;
+      continue;
+    }
+    // Alg. 2's test towards this tree's target, lazily: U >= U_att, so a sample whose attractive
+    // term alone is not below U(X_new) is rejected without an obstacle query. Eq. 5 in full is
+    // evaluated only once the extension's segment is known to be free: the sample is kept iff both
+    // pass, so the order changes no decision, and in clutter most extensions are blocked (at
+    // 10,000 obstacles a segment check costs a third of an Eq. 5 sum).
+    const bool test = a->failures < cfg_.max_rejections;
+    if (test && attractivePotential((x - a->target).norm(), cfg_.potential) >= a->u_last) {
+      ++a->failures;
+      ++out_.rejected;
+      continue;
+    }
+    const Tree& grower = *a;
+    int grown = -1;
+    const Extend grow = extend(*a, x, retry_, grown, -1, [&] { return !test || potential(x, grower.target) < grower.u_last; });
+    if (grow == Extend::Trapped || grow == Extend::Rejected) {
+      ++a->failures;
+      if (grow == Extend::Rejected) ++out_.rejected;
+      continue;
+    }
+    a->failures = 0;
+    a->u_last = potential(a->nodes[static_cast<size_t>(grown)], a->target);
+    const Vec3 x_new = a->nodes[static_cast<size_t>(grown)];
+    int reached = -1;
+    bool deadline = false;
+    const bool met = connectOther(*b, x_new, reached, deadline);
+    if (deadline && !met) return Outcome::Stopped;
+    if (!met) continue;
+    keepRoute(*a, grown, *b, reached, from_start, from_goal);
+    return Outcome::Connected;
+  }
+}
+
+GlobalPath ConnectSearch::run() {
+  if (straightLineFree()) return std::move(out_);
+  bool stopped = false;
+  for (int candidate = 0; candidate < cfg_.candidates && !stopped && !out_of_extra_; ++candidate) {
+    Tree from_start, from_goal;
+    from_start.target = problem_.goal_W;
+    from_goal.target = problem_.start_W;
+    from_start.add(problem_.start_W, -1);
+    from_goal.add(problem_.goal_W, -1);
+    from_start.u_last = potential(problem_.start_W, problem_.goal_W);
+    from_goal.u_last = potential(problem_.goal_W, problem_.start_W);
+    const Outcome outcome = searchCandidate(candidate, from_start, from_goal);
+    if (outcome == Outcome::Stopped) stopped = true;
+    if (outcome == Outcome::OutOfExtra) out_of_extra_ = true;
+    const bool connected = outcome == Outcome::Connected;
+    if (!connected && out_.candidates == 0) keepPartial(from_start);
     if (!connected) break;  // the stop condition, the node cap or the extra budget ended it
   }
-  out.iterations = iteration - first_iteration;
-  if (out.candidates > 0) {
-    out.status = PlanStatus::Exact;
-    out.message.clear();
-    return out;
+  out_.iterations = iteration_ - first_iteration_;
+  if (out_.candidates > 0) {
+    out_.status = PlanStatus::Exact;
+    out_.message.clear();
+    return std::move(out_);
   }
-  out.status = stopped ? PlanStatus::Timeout : PlanStatus::Infeasible;
-  if (stopped) out.message = "stop condition reached before the trees connected";
-  for (const Vec3& p : partial) out.path.push_back({p, Stage::Irrt});
-  out.path.front().stage = Stage::Start;
-  return out;
+  out_.status = stopped ? PlanStatus::Timeout : PlanStatus::Infeasible;
+  if (stopped) out_.message = "stop condition reached before the trees connected";
+  for (const Vec3& p : partial_) out_.path.push_back({p, Stage::Irrt});
+  out_.path.front().stage = Stage::Start;
+  return std::move(out_);
+}
+
+}  // namespace
+
+GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig& cfg, const StopCondition& stop,
+                            std::uint64_t first_iteration) {
+  return ConnectSearch(problem, cfg, stop, first_iteration).run();
 }
 
 }  // namespace gapf::planning::detail
