@@ -82,7 +82,10 @@ int main(int argc, char** argv) {
   app.add_option("--voxel-problems", voxel_problems, "Problems per generated voxel world (maze, forest; 3 seeds each)")
       ->capture_default_str();
   app.add_flag("--no-voxel", no_voxel, "Leave the generated voxel worlds (maze, forest, halls) out");
-  app.add_option("--voxel-kinds", voxel_kinds, "Generated voxel worlds to run: maze, forest, halls")->capture_default_str();
+  bool kinds_set = false;
+  app.add_option("--voxel-kinds", voxel_kinds, "Generated voxel worlds to run: maze, forest, halls (--quick: maze, forest)")
+      ->capture_default_str()
+      ->each([&](const std::string&) { kinds_set = true; });
   app.add_option("--halls-maps", halls_maps, "Halls-and-doors maps (world seeds 1..N)")->capture_default_str();
   app.add_option("--planners-json", planners_json,
                  "Planner parameters for every scenario, as a scenario file's \"planners\" object, e.g. '{\"gapf\": {\"connect\": {\"range\": 10}}}'");
@@ -104,6 +107,9 @@ int main(int argc, char** argv) {
     voxel_problems = std::min<std::size_t>(voxel_problems, 1);
     if (!budget_set) opt.anytime_budget_s = 0.05;
     if (!limit_set) opt.time_limit_s = 5.0;
+    // The halls maps take seconds per problem for the sampling planners; tests/bench runs every
+    // planner on a small one instead.
+    if (!kinds_set) voxel_kinds = {"maze", "forest"};
   }
   if (planners.empty()) {
     planners = planning::plannerNames();
@@ -140,7 +146,7 @@ int main(int argc, char** argv) {
       }
     if (!no_voxel && voxel_problems > 0)
       for (const std::string& kind : voxel_kinds) {
-        const std::size_t maps = kind == "halls" ? (quick ? std::min<std::size_t>(halls_maps, 1) : halls_maps) : 1;
+        const std::size_t maps = kind == "halls" ? halls_maps : 1;
         for (std::uint64_t world_seed = 1; world_seed <= maps; ++world_seed) {
           if (!write_maps.empty()) writeVoxelMazeFiles(kind, voxel_problems, world_seed, write_maps);
           for (auto& s : makeVoxelMazeScenarios(kind, voxel_problems, world_seed)) {
