@@ -6,8 +6,10 @@ gapf_add_module(common DIR common SOURCES
   common/src/obstacle_class.cpp
   common/src/camera.cpp
   common/src/input_error.cpp
-  common/src/obstacle.cpp)
-target_link_libraries(gapf_common PUBLIC Eigen3::Eigen spdlog::spdlog)
+  common/src/obstacle.cpp
+  common/src/param_visitor.cpp)
+# nlohmann_json: the declared settings' JSON reader and writer (gapf/common/param_visitor.hpp).
+target_link_libraries(gapf_common PUBLIC Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json)
 
 # gapf::planning: worlds, planners, scenario/path JSON adapter.
 # nanoflann (libnanoflann-dev, header-only): the k-d tree behind the RRT planners' nearest-node

@@ -1,6 +1,7 @@
 #include "gapf/mapping/fusion.hpp"
 
 #include "gapf/common/log.hpp"
+#include "gapf/mapping/params.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -15,21 +16,8 @@
 
 namespace gapf::mapping {
 
-ObstacleFuser::ObstacleFuser(FusionConfig cfg) : cfg_(std::move(cfg)) {
-  if (!(cfg_.gate_base_m >= 0.0) || !(cfg_.gate_size_factor >= 0.0) || !(cfg_.gate_range_factor >= 0.0))
-    throw std::invalid_argument("fusion: gate parameters must be non-negative");
-  if (cfg_.min_observations < 1) throw std::invalid_argument("fusion: min_observations must be >= 1");
-  if (cfg_.confidence_top_k < 1) throw std::invalid_argument("fusion: confidence_top_k must be >= 1");
-  if (!(cfg_.outlier_mads > 0.0) || !(cfg_.outlier_floor_m >= 0.0))
-    throw std::invalid_argument("fusion: outlier_mads must be positive, outlier_floor_m >= 0");
-  if (!(cfg_.truncated_weight > 0.0 && cfg_.truncated_weight <= 1.0))
-    throw std::invalid_argument("fusion: truncated_weight must be in (0, 1]");
-  const UncertaintyModel& u = cfg_.uncertainty;
-  if (!(u.pose.gps_sigma_m >= 0.0) || !(u.pose.heading_sigma_deg >= 0.0) || !(u.pose.altitude_sigma_m >= 0.0))
-    throw std::invalid_argument("fusion: gps_sigma_m, heading_sigma_deg and altitude_sigma_m must be >= 0");
-  if (!(u.lift_sigma_m >= 0.0) || !(u.lift_sigma_per_m >= 0.0) || !(u.interval_sigmas >= 0.0))
-    throw std::invalid_argument("fusion: lift_sigma_m, lift_sigma_per_m and interval_sigmas must be >= 0");
-}
+// Every declared range (params.cpp); a misuse is an InputError naming the key.
+ObstacleFuser::ObstacleFuser(FusionConfig cfg) : cfg_(std::move(cfg)) { checkParams(cfg_, "fusion"); }
 
 double ObstacleFuser::Track::height() const {
   // Heights measured by the view win over class defaults (nadir views), which only fill in.

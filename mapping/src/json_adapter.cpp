@@ -4,6 +4,7 @@
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/config.hpp"
 #include "gapf/mapping/json_adapter.hpp"
+#include "gapf/mapping/params.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "pose_record.hpp"
 #include "text_util.hpp"
@@ -58,33 +59,6 @@ json parseObject(std::string_view text, const std::string& where) {
   }
   if (!j.is_object()) fail(where, "expected a JSON object");
   return j;
-}
-
-// Fills `field` from j[key] if present, with the field's own type; unknown keys are rejected.
-template <typename T>
-void read(const json& j, const char* key, T& field, const std::string& where) {
-  if (!j.contains(key)) return;
-  const json& v = j.at(key);
-  if constexpr (std::is_same_v<T, bool>) {
-    if (!v.is_boolean()) fail(where, std::string("\"") + key + "\" must be true or false");
-    field = v.get<bool>();
-  } else if constexpr (std::is_integral_v<T>) {
-    if (!v.is_number_integer()) fail(where, std::string("\"") + key + "\" must be an integer");
-    field = v.get<T>();
-  } else if constexpr (std::is_floating_point_v<T>) {
-    field = number(j, key, where);
-  } else {
-    if (!v.is_string()) fail(where, std::string("\"") + key + "\" must be a string");
-    field = v.get<std::string>();
-  }
-}
-
-void rejectUnknown(const json& j, std::initializer_list<const char*> known, const std::string& where) {
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    bool ok = false;
-    for (const char* k : known) ok = ok || it.key() == k;
-    if (!ok) fail(where, "unknown key \"" + it.key() + "\"");
-  }
 }
 
 }  // namespace
@@ -253,120 +227,10 @@ PoseRecord parsePoseJsonLine(std::string_view line, const std::string& where) {
 
 MappingConfig parseMappingConfig(std::string_view text, std::string_view source) {
   const std::string where(source);
-  const json j = parseObject(text, where);
-  rejectUnknown(j, {"lift", "fusion", "srt", "attitude", "resolve", "octomap"}, where);
   MappingConfig c;
-  if (j.contains("lift")) {
-    const json& l = j.at("lift");
-    const std::string w = where + ": lift";
-    if (!l.is_object()) fail(w, "must be an object");
-    rejectUnknown(l, {"ground_z", "max_range_m", "min_ray_depression",
-                      "min_top_ray_angle_deg", "max_height_m", "default_height_m", "min_radius_m",
-                      "min_box_px", "border_margin_px", "reject_truncated_foot", "min_uncut_edges", "reject_building_side_cut", "partial_building_min_uncut_edges", "tree_canopy_aspect", "tree_clear_height_m",
-                      "tree_clear_height_weight", "tree_max_clear_height_m", "refine",
-                      "refine_iterations", "refine_max_rms_px"}, w);
-    LiftConfig& L = c.lift;
-    read(l, "ground_z", L.ground_z, w);
-    read(l, "max_range_m", L.max_range_m, w);
-    read(l, "min_ray_depression", L.min_ray_depression, w);
-    read(l, "min_top_ray_angle_deg", L.min_top_ray_angle_deg, w);
-    read(l, "max_height_m", L.max_height_m, w);
-    read(l, "min_radius_m", L.min_radius_m, w);
-    read(l, "min_box_px", L.min_box_px, w);
-    read(l, "border_margin_px", L.border_margin_px, w);
-    read(l, "reject_truncated_foot", L.reject_truncated_foot, w);
-    read(l, "min_uncut_edges", L.min_uncut_edges, w);
-    read(l, "partial_building_min_uncut_edges", L.partial_building_min_uncut_edges, w);
-    read(l, "reject_building_side_cut", L.reject_building_side_cut, w);
-    read(l, "tree_canopy_aspect", L.tree_canopy_aspect, w);
-    read(l, "tree_clear_height_m", L.tree_clear_height_m, w);
-    read(l, "tree_clear_height_weight", L.tree_clear_height_weight, w);
-    read(l, "tree_max_clear_height_m", L.tree_max_clear_height_m, w);
-    read(l, "refine", L.refine, w);
-    read(l, "refine_iterations", L.refine_iterations, w);
-    read(l, "refine_max_rms_px", L.refine_max_rms_px, w);
-    if (l.contains("default_height_m")) {
-      const json& d = l.at("default_height_m");
-      const std::string wd = w + ".default_height_m";
-      if (!d.is_object()) fail(wd, "must be an object {\"tree\": m, ...}");
-      for (auto it = d.begin(); it != d.end(); ++it) {
-        auto cls = parseObstacleClass(it.key());
-        if (!cls) fail(wd, "unknown class \"" + it.key() + "\"");
-        if (!it.value().is_number() || !(it.value().get<double>() > 0.0))
-          fail(wd, "\"" + it.key() + "\" must be a positive number");
-        L.default_height_m[static_cast<std::size_t>(*cls)] = it.value().get<double>();
-      }
-    }
-  }
-  if (j.contains("fusion")) {
-    const json& f = j.at("fusion");
-    const std::string w = where + ": fusion";
-    if (!f.is_object()) fail(w, "must be an object");
-    rejectUnknown(f, {"gate_base_m", "gate_size_factor", "gate_range_factor", "min_observations",
-                      "confidence_top_k", "id_prefix", "rho0", "tau_floor", "truncated_weight", "outlier_mads", "outlier_floor_m", "range_scale_m",
-                      "gps_sigma_m", "heading_sigma_deg", "altitude_sigma_m", "lift_sigma_m", "lift_sigma_per_m",
-                      "interval_sigmas"}, w);
-    FusionConfig& F = c.fusion;
-    read(f, "gate_base_m", F.gate_base_m, w);
-    read(f, "gate_size_factor", F.gate_size_factor, w);
-    read(f, "gate_range_factor", F.gate_range_factor, w);
-    read(f, "min_observations", F.min_observations, w);
-    read(f, "confidence_top_k", F.confidence_top_k, w);
-    read(f, "truncated_weight", F.truncated_weight, w);
-    read(f, "outlier_mads", F.outlier_mads, w);
-    read(f, "outlier_floor_m", F.outlier_floor_m, w);
-    read(f, "range_scale_m", F.range_scale_m, w);
-    read(f, "id_prefix", F.id_prefix, w);
-    read(f, "rho0", F.threat.rho0, w);
-    read(f, "tau_floor", F.threat.tau_floor, w);
-    read(f, "gps_sigma_m", F.uncertainty.pose.gps_sigma_m, w);
-    read(f, "heading_sigma_deg", F.uncertainty.pose.heading_sigma_deg, w);
-    read(f, "altitude_sigma_m", F.uncertainty.pose.altitude_sigma_m, w);
-    read(f, "lift_sigma_m", F.uncertainty.lift_sigma_m, w);
-    read(f, "lift_sigma_per_m", F.uncertainty.lift_sigma_per_m, w);
-    read(f, "interval_sigmas", F.uncertainty.interval_sigmas, w);
-  }
-  auto readAttitude = [&](const json& a, AttitudeDefaults& A, const std::string& w) {
-    if (!a.is_object()) fail(w, "must be an object");
-    rejectUnknown(a, {"heading_deg", "pitch_deg", "roll_deg"}, w);
-    read(a, "heading_deg", A.heading_deg, w);
-    read(a, "pitch_deg", A.pitch_deg, w);
-    read(a, "roll_deg", A.roll_deg, w);
-  };
-  if (j.contains("attitude")) readAttitude(j.at("attitude"), c.attitude, where + ": attitude");
+  readParams(parseObject(text, where), where, "", c);  // the declarations of params.cpp
   c.srt.defaults = c.attitude;
-  if (j.contains("srt")) {
-    const json& s = j.at("srt");
-    const std::string w = where + ": srt";
-    if (!s.is_object()) fail(w, "must be an object");
-    rejectUnknown(s, {"allow_truncated_last_block", "skip_no_fix", "skip_bad_blocks", "altitude_m"}, w);
-    read(s, "allow_truncated_last_block", c.srt.allow_truncated_last_block, w);
-    read(s, "skip_no_fix", c.srt.skip_no_fix, w);
-    read(s, "skip_bad_blocks", c.srt.skip_bad_blocks, w);
-    c.srt.altitude_m = optNumber(s, "altitude_m", w);
-    if (c.srt.altitude_m && !(*c.srt.altitude_m >= 0.0)) fail(w, "\"altitude_m\" must be a height above the ground >= 0 m");
-  }
-  if (j.contains("resolve")) {
-    const json& r = j.at("resolve");
-    const std::string w = where + ": resolve";
-    if (!r.is_object()) fail(w, "must be an object");
-    rejectUnknown(r, {"heading_from_track", "track_min_displacement_m"}, w);
-    read(r, "heading_from_track", c.resolve.heading_from_track, w);
-    read(r, "track_min_displacement_m", c.resolve.track_min_displacement_m, w);
-  }
   c.resolve.default_heading_deg = c.attitude.heading_deg;
-  if (j.contains("octomap")) {
-    const json& o = j.at("octomap");
-    const std::string w = where + ": octomap";
-    if (!o.is_object()) fail(w, "must be an object");
-    rejectUnknown(o, {"resolution_m"}, w);
-    read(o, "resolution_m", c.octomap_resolution_m, w);
-  }
-  try {
-    validate(c);
-  } catch (const InputError& e) {  // name the file
-    fail(where, e.what());
-  }
   return c;
 }
 

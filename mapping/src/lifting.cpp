@@ -1,5 +1,7 @@
 #include "gapf/mapping/lifting.hpp"
 
+#include "gapf/mapping/params.hpp"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -195,6 +197,7 @@ gapf::Obstacle LiftedObservation::toObstacle(const std::string& id) const {
 
 Lifter::Lifter(const CameraIntrinsics& k, LiftConfig cfg) : k_(k), cfg_(cfg), undistort_(k) {
   k_.validate();
+  checkParams(cfg_, "lift");  // the declared ranges (params.cpp)
 }
 
 LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_index) const {

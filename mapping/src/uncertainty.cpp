@@ -1,4 +1,5 @@
 #include "gapf/mapping/uncertainty.hpp"
+#include "gapf/mapping/params.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -29,7 +30,7 @@ gapf::Obstacle inflatedObstacle(const gapf::Obstacle& o, double horizontal_m, do
 
 InflatedMap inflateForPlanning(const std::vector<FusedObstacle>& fused, const InflationConfig& cfg,
                                const std::vector<Vec3>& keep_free, double clearance) {
-  if (!(cfg.k_sigma >= 0.0)) throw std::invalid_argument("inflation: k_sigma must be >= 0");
+  checkParams(cfg, "inflation");  // the declared ranges (params.cpp): an InputError naming the key
   InflatedMap out;
   for (const FusedObstacle& f : fused) {
     const gapf::Obstacle& o = f.obstacle;

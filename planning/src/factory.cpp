@@ -1,3 +1,4 @@
+#include "gapf/common/input_error.hpp"
 #include "gapf/planning/baselines.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/path_processing.hpp"
@@ -59,7 +60,7 @@ PathProcessingConfig& pathProcessingFor(const std::string& planner, PathProcessi
 
 std::unique_ptr<Planner> makePlanner(const std::string& name, const PlannerConfigs& configs) {
   const PlannerEntry* entry = findPlanner(name);
-  if (entry == nullptr) throw std::invalid_argument(unknownPlannerMessage(name));
+  if (entry == nullptr) throw InputError(unknownPlannerMessage(name));
   auto planner = entry->make(configs);
   // Post-processing wraps the planner (path_processing.hpp), so no planner's own code changes.
   const PathProcessingConfig& post = configs.post.*entry->post;

@@ -93,91 +93,6 @@ class Fields {
   mutable std::set<std::string> seen_;
 };
 
-// Reads the declared parameters (params.cpp) from one JSON object; absent keys keep their value.
-class ParamReader final : public ParamVisitor {
- public:
-  explicit ParamReader(const Fields& f) : f_(f) {}
-  void number(const char* key, double& value, const Range& range, const char*) override {
-    if (!f_.has(key)) return;
-    value = f_.number(key);
-    check(key, value, range);
-  }
-  void integer(const char* key, int& value, const Range& range, const char*) override {
-    if (!f_.has(key)) return;
-    value = static_cast<int>(f_.count(key, 0));
-    check(key, value, range);
-  }
-  void count(const char* key, std::uint64_t& value, const Range& range, const char*) override {
-    if (!f_.has(key)) return;
-    value = f_.count(key, 0);
-    check(key, static_cast<double>(value), range);
-  }
-  void flag(const char* key, bool& value, const char*) override { value = f_.boolean(key, value); }
-  void choice(const char* key, std::string& value, const std::vector<std::string>& options, const char*) override {
-    if (!f_.has(key)) return;
-    value = f_.string(key);
-    std::string list;
-    for (const auto& o : options) {
-      if (value == o) return;
-      list += (list.empty() ? "" : ", ") + o;
-    }
-    f_.fail(key, "'" + value + "' is not one of " + list);
-  }
-  // A [min, max] pair, e.g. "k_att_range": [1, 30].
-  void interval(const char* key, double& lo, double& hi, const Range& range, const char*) override {
-    if (!f_.has(key)) return;
-    const json& v = f_.raw(key);
-    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) f_.fail(key, "must be [min, max]");
-    const double a = v[0].get<double>(), b = v[1].get<double>();
-    if (!(std::isfinite(a) && std::isfinite(b) && range.contains(a) && range.contains(b) && b >= a))
-      f_.fail(key, "must satisfy " + std::string(range.min_open ? "0 < " : "0 <= ") + "min <= max");
-    lo = a;
-    hi = b;
-  }
-  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
-    if (!f_.has(key)) return;
-    const Fields sub = f_.object(key);
-    ParamReader r(sub);
-    body(r);
-    sub.rejectUnknown();
-  }
-
- private:
-  void check(const char* key, double value, const Range& range) const {
-    if (range.bounded() && !range.contains(value)) f_.fail(key, range.requirement());
-  }
-  const Fields& f_;
-};
-
-// Writes the declared parameters into one JSON object.
-class ParamWriter final : public ParamVisitor {
- public:
-  void number(const char* key, double& value, const Range&, const char*) override { j_[key] = value; }
-  void integer(const char* key, int& value, const Range&, const char*) override { j_[key] = value; }
-  void count(const char* key, std::uint64_t& value, const Range&, const char*) override { j_[key] = value; }
-  void flag(const char* key, bool& value, const char*) override { j_[key] = value; }
-  void choice(const char* key, std::string& value, const std::vector<std::string>&, const char*) override { j_[key] = value; }
-  void interval(const char* key, double& lo, double& hi, const Range&, const char*) override { j_[key] = json::array({lo, hi}); }
-  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
-    ParamWriter w;
-    body(w);
-    j_[key] = std::move(w.j_);
-  }
-  json take() { return std::move(j_); }
-
- private:
-  json j_ = json::object();
-};
-
-// The "post" object of a planner section (path_processing.hpp).
-void readPost(const Fields& section, PathProcessingConfig& c) {
-  if (!section.has("post")) return;
-  const Fields f = section.object("post");
-  ParamReader r(f);
-  visitParams(r, c);
-  f.rejectUnknown();
-}
-
 Obstacle readObstacle(const Fields& f, size_t index) {
   Obstacle o;
   o.id = f.string("id", "o" + std::to_string(index + 1));
@@ -215,26 +130,24 @@ void applyPlannerJson(const json& j, const std::string& where, PlannerConfigs& c
   const Fields f(j, where, "planner");
   for (const PlannerEntry& e : plannerTable()) {
     if (!f.has(e.name)) continue;
-    const Fields s = f.object(e.name);
-    // The section's "post" object (path post-processing) is read first, so that the section's
-    // rejectUnknown() knows it.
-    readPost(s, configs.post.*e.post);
-    ParamReader r(s);
+    // The section's declared parameters, then its "post" object (path post-processing).
+    JsonParamReader r(f.raw(e.name), "planner", f.path(e.name));
     e.params(r, configs);
-    s.rejectUnknown();
+    if (f.has(e.name) && f.raw(e.name).contains("post"))
+      readParams(f.raw(e.name).at("post"), "planner", f.path(e.name) + ".post", configs.post.*e.post);
+    r.rejectUnknown({"post"});
   }
+  f.rejectUnknown();
 }
 
 json plannerConfigJson(const std::string& planner, const PlannerConfigs& c) {
   const PlannerEntry* e = findPlanner(planner);
   if (e == nullptr) return json::object();
   PlannerConfigs copy = c;  // the visitor interface is non-const (the reader writes through it)
-  ParamWriter w;
+  JsonParamWriter w;
   e->params(w, copy);
   json j = w.take();
-  ParamWriter post;
-  visitParams(post, copy.post.*e->post);
-  j["post"] = post.take();
+  j["post"] = writeParams(copy.post.*e->post);
   return j;
 }
 

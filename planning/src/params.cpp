@@ -4,10 +4,7 @@
 
 #include "gapf/planning/planners.hpp"
 
-#include <cmath>
-#include <cstdio>
 #include <sstream>
-#include <stdexcept>
 
 namespace gapf::planning {
 
@@ -114,129 +111,12 @@ void visitParams(ParamVisitor& v, PathProcessingConfig& c) {
   v("clearance_margin", c.clearance_margin, kNonNegative, "[m] added to the safety radius for every new segment (ours)");
 }
 
-namespace {
-
-std::string formatNumber(double x) {
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", x);
-  return buf;
-}
-
-// Checks each declared range; the first violation throws.
-class Validator final : public ParamVisitor {
- public:
-  explicit Validator(std::string owner) : owner_(std::move(owner)) {}
-  void number(const char* key, double& value, const Range& range, const char*) override { check(key, value, range); }
-  void integer(const char* key, int& value, const Range& range, const char*) override { check(key, value, range); }
-  void count(const char* key, std::uint64_t& value, const Range& range, const char*) override {
-    check(key, static_cast<double>(value), range);
-  }
-  void flag(const char*, bool&, const char*) override {}
-  void choice(const char* key, std::string& value, const std::vector<std::string>& options, const char*) override {
-    for (const auto& o : options)
-      if (value == o) return;
-    std::string list;
-    for (const auto& o : options) list += (list.empty() ? "" : ", ") + o;
-    fail(key, "must be one of " + list + ", not '" + value + "'");
-  }
-  void interval(const char* key, double& lo, double& hi, const Range& range, const char*) override {
-    if (!(range.contains(lo) && range.contains(hi) && lo <= hi)) fail(key, intervalRequirement(range));
-  }
-  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
-    const std::string saved = prefix_;
-    prefix_ += std::string(key) + ".";
-    body(*this);
-    prefix_ = saved;
-  }
-
-  static std::string intervalRequirement(const Range& r) {
-    return "must satisfy " + formatNumber(r.min) + (r.min_open ? " < " : " <= ") + "min <= max";
-  }
-
- private:
-  void check(const char* key, double value, const Range& range) {
-    if (range.bounded() && !range.contains(value)) fail(key, range.requirement());
-  }
-  [[noreturn]] void fail(const char* key, const std::string& why) const {
-    throw std::invalid_argument(owner_ + ": " + prefix_ + key + " " + why);
-  }
-  std::string owner_;
-  std::string prefix_;
-};
-
-template <class C>
-void validateWith(const C& config, const std::string& owner) {
-  C copy = config;  // the visitor interface is non-const (the reader writes through it)
-  Validator v(owner);
-  visitParams(v, copy);
-}
-
-// Rows of the README parameter table.
-class TableWriter final : public ParamVisitor {
- public:
-  explicit TableWriter(std::string prefix) : prefix_(std::move(prefix)) {}
-  void number(const char* key, double& value, const Range& range, const char* doc) override {
-    row(key, "number", formatNumber(value), range.requirement(), doc);
-  }
-  void integer(const char* key, int& value, const Range& range, const char* doc) override {
-    row(key, "integer", std::to_string(value), integerRequirement(range), doc);
-  }
-  void count(const char* key, std::uint64_t& value, const Range& range, const char* doc) override {
-    row(key, "integer", std::to_string(value), integerRequirement(range), doc);
-  }
-  void flag(const char* key, bool& value, const char* doc) override { row(key, "bool", value ? "true" : "false", "", doc); }
-  void choice(const char* key, std::string& value, const std::vector<std::string>& options, const char* doc) override {
-    std::string list;
-    for (const auto& o : options) list += (list.empty() ? "" : ", ") + ("`" + o + "`");
-    row(key, "string", "`" + value + "`", "one of " + list, doc);
-  }
-  void interval(const char* key, double& lo, double& hi, const Range& range, const char* doc) override {
-    row(key, "[min, max]", "[" + formatNumber(lo) + ", " + formatNumber(hi) + "]", Validator::intervalRequirement(range), doc);
-  }
-  void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override {
-    const std::string saved = prefix_;
-    prefix_ += std::string(key) + ".";
-    body(*this);
-    prefix_ = saved;
-  }
-  std::string str() const { return out_.str(); }
-
- private:
-  static std::string integerRequirement(const Range& r) {
-    // Every integer is read as a non-negative integer; only a stronger bound is worth a word.
-    return r.min > 0.0 || r.max < std::numeric_limits<double>::infinity() ? r.requirement() : "must be >= 0";
-  }
-  void row(const char* key, const char* type, const std::string& def, const std::string& req, const char* doc) {
-    std::string range = req.rfind("must be ", 0) == 0 ? req.substr(8) : req;
-    if (range.rfind("must satisfy ", 0) == 0) range = range.substr(13);
-    std::string text;
-    for (const char* p = doc; *p != '\0'; ++p) text += *p == '|' ? std::string("\\|") : std::string(1, *p);  // markdown cell
-    out_ << "| `" << prefix_ << key << "` | " << type << " | " << def << " | " << range << " | " << text << " |\n";
-  }
-  std::string prefix_;
-  std::ostringstream out_;
-};
-
-}  // namespace
-
-std::string Range::requirement() const {
-  std::string s;
-  const bool has_min = min > -std::numeric_limits<double>::infinity();
-  const bool has_max = max < std::numeric_limits<double>::infinity();
-  if (has_min && has_max) s = "must be in " + std::string(min_open ? "(" : "[") + formatNumber(min) + ", " + formatNumber(max) + "]";
-  else if (has_min) s = std::string("must be ") + (min_open ? "> " : ">= ") + formatNumber(min);
-  else if (has_max) s = "must be <= " + formatNumber(max);
-  if (!s.empty() && note != nullptr) s += std::string(" (") + note + ")";
-  return s;
-}
-
-void validateParams(const ApfConfig& c, const std::string& owner) { validateWith(c, owner); }
-void validateParams(const RrtConfig& c, const std::string& owner) { validateWith(c, owner); }
-void validateParams(const GapfConfig& c, const std::string& owner) { validateWith(c, owner); }
-void validateParams(const ApfPsoConfig& c, const std::string& owner) { validateWith(c, owner); }
-void validateParams(const ModRrtStarConfig& c, const std::string& owner) { validateWith(c, owner); }
-void validateParams(const PathProcessingConfig& c, const std::string& owner) { validateWith(c, owner); }
+void validateParams(const ApfConfig& c, const std::string& owner) { checkParams(c, owner); }
+void validateParams(const RrtConfig& c, const std::string& owner) { checkParams(c, owner); }
+void validateParams(const GapfConfig& c, const std::string& owner) { checkParams(c, owner); }
+void validateParams(const ApfPsoConfig& c, const std::string& owner) { checkParams(c, owner); }
+void validateParams(const ModRrtStarConfig& c, const std::string& owner) { checkParams(c, owner); }
+void validateParams(const PathProcessingConfig& c, const std::string& owner) { checkParams(c, owner); }
 
 std::string parameterTableMarkdown() {
   PlannerConfigs defaults;
@@ -256,12 +136,12 @@ std::string parameterTableMarkdown() {
   }
   out << "\n| key (in `planners`) | type | default | range | meaning |\n|---|---|---|---|---|\n";
   for (const PlannerEntry& e : plannerTable()) {
-    TableWriter t(std::string(e.name) + ".");
+    ParamTableWriter t(std::string(e.name) + ".");
     e.params(t, defaults);
     out << t.str();
   }
   PathProcessingConfig post{};
-  TableWriter t("<planner>.post.");
+  ParamTableWriter t("<planner>.post.");
   visitParams(t, post);
   out << t.str();
   return out.str();

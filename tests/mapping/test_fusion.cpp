@@ -1,5 +1,6 @@
 // Fusion across frames: noisy repeated views of known objects (seeded) must give one obstacle per
 // object, with the right observation counts and a position error that shrinks with more views.
+#include "gapf/common/input_error.hpp"
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/mapping/lifting.hpp"
 #include "synthetic.hpp"
@@ -263,7 +264,7 @@ TEST(Fusion, MeasuredHeightsWinOverDefaults) {
 TEST(Fusion, RejectsBadConfigAndObservations) {
   FusionConfig cfg;
   cfg.min_observations = 0;
-  EXPECT_THROW(ObstacleFuser{cfg}, std::invalid_argument);
+  EXPECT_THROW(ObstacleFuser{cfg}, gapf::InputError);  // a misuse at the constructor: the declared range
   ObstacleFuser fuser;
   auto bad = obsAt(ObstacleClass::Pole, 0, 0, 0.9, 0);
   bad.radius = -1;

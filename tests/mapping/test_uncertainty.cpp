@@ -180,7 +180,7 @@ TEST(Uncertainty, InflationIsReducedOnlyWhereAStartOrGoalNeedsIt) {
   EXPECT_DOUBLE_EQ(j[1]["inflation"]["horizontal_m"].get<double>(), 4.0);
   EXPECT_EQ(j[0]["inflation"]["reduced"], true);
   EXPECT_EQ(j[1]["uncertainty"]["height_bounds_m"].size(), 2u);
-  EXPECT_THROW(inflateForPlanning(fused, InflationConfig{-1.0}, {}, 0.3), std::invalid_argument);
+  EXPECT_THROW(inflateForPlanning(fused, InflationConfig{-1.0}, {}, 0.3), gapf::InputError);
 }
 
 TEST(Uncertainty, TheMappingConfigCarriesThePoseNoiseModel) {
@@ -198,5 +198,5 @@ TEST(Uncertainty, TheMappingConfigCarriesThePoseNoiseModel) {
   } catch (const gapf::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fusion.gps_sigma_m"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(ObstacleFuser(noiseOnly(-1.0, 0.0)), std::invalid_argument);
+  EXPECT_THROW(ObstacleFuser(noiseOnly(-1.0, 0.0)), gapf::InputError);
 }

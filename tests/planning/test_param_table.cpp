@@ -6,6 +6,7 @@
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/path_processing.hpp"
 #include "gapf/planning/planners.hpp"
+#include "param_perturb.hpp"
 
 #include <gtest/gtest.h>
 
@@ -48,19 +49,42 @@ TEST(ParamTable, ReadmeTableIsTheGeneratedOne) {
                                    "  GAPF_WRITE_PARAM_TABLE=1 build/tests/planning/planning_test_param_table";
 }
 
-// What the writer writes, the reader reads back to the same configuration, for every planner of
-// the table (so the writer names no key the reader rejects, and the reader misses none).
+// Every JSON leaf of `a` differs from the same leaf of `b` (the keys are the same).
+void expectEveryLeafDiffers(const json& a, const json& b, const std::string& where) {
+  ASSERT_EQ(a.type(), b.type()) << where;
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      ASSERT_TRUE(b.contains(it.key())) << where << "." << it.key();
+      expectEveryLeafDiffers(it.value(), b.at(it.key()), where + "." + it.key());
+    }
+  } else if (a.is_array() && a.size() == 2) {
+    EXPECT_TRUE(a[0] != b[0] || a[1] != b[1]) << where;
+  } else {
+    EXPECT_NE(a, b) << where;
+  }
+}
+
+// What the writer writes, the reader reads back, for every planner of the table, with every
+// declared field moved off its default (tests/support/param_perturb.hpp): a reader that ignored
+// any key, or a writer that dropped one, leaves that field at its default and fails here.
 TEST(ParamTable, WriterAndReaderAgreeForEveryPlanner) {
   const PlannerConfigs defaults;
-  for (const std::string& name : plannerNames()) {
+  for (const PlannerEntry& e : plannerTable()) {
+    const std::string name = e.name;
     PlannerConfigs changed;
-    json written = plannerConfigJson(name, defaults);
+    gapf::testing::Perturb perturb;
+    e.params(perturb, changed);
+    visitParams(perturb, changed.post.*e.post);
+    const json written = plannerConfigJson(name, changed);
     ASSERT_TRUE(written.is_object()) << name;
     ASSERT_TRUE(written.contains("post")) << name;
-    applyPlannerJson(json{{name, written}}, "planners", changed);
-    EXPECT_EQ(plannerConfigJson(name, changed), written) << name;
+    expectEveryLeafDiffers(written, plannerConfigJson(name, defaults), name);  // the test moves every field
+    PlannerConfigs back;
+    applyPlannerJson(json{{name, written}}, "planners", back);
+    EXPECT_EQ(plannerConfigJson(name, back), written) << name;
+    EXPECT_NO_THROW(makePlanner(name, back)) << name;  // the moved values stay in range
   }
-  // A changed field survives the round trip.
+  // Spot checks through the structs themselves, not only through the writer.
   PlannerConfigs c;
   c.gapf.connect.candidates = 5;
   c.gapf.iapf.step = 0.3;
@@ -85,7 +109,7 @@ std::string readerError(const std::string& text) {
 std::string constructorError(const std::function<void()>& make) {
   try {
     make();
-  } catch (const std::invalid_argument& e) {
+  } catch (const gapf::InputError& e) {  // a misuse at the constructor: exit 2 in the CLI
     return e.what();
   }
   return "(accepted)";
@@ -128,6 +152,7 @@ TEST(ParamTable, ReaderAndConstructorCheckTheSameRanges) {
             "planners.mod_rrt_star.post.shortcut_rounds: must be >= 1");
   EXPECT_EQ(readerError(R"({"apf": {"stall_window": 0}})"), "planners.apf.stall_window: must be >= 1");
   EXPECT_EQ(readerError(R"({"apf": {"goal_tolerance": 0.2}})"), "planners.apf.goal_tolerance: is not a known field");
+  EXPECT_EQ(readerError(R"({"astar": {}})"), "planners.astar: is not a known field");
   // Every default is in its own range.
   const PlannerConfigs defaults;
   for (const std::string& name : plannerNames()) EXPECT_NO_THROW(makePlanner(name, defaults)) << name;

@@ -1,4 +1,5 @@
 // The contract every planner passes (instantiated for each name of the factory).
+#include "gapf/common/input_error.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "independent_checker.hpp"
@@ -118,7 +119,7 @@ TEST(PlannerFactory, UnknownNameListsTheKnownOnes) {
   try {
     makePlanner("astar");
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const gapf::InputError& e) {  // a misuse at the factory: exit 2 in the CLI
     EXPECT_NE(std::string(e.what()).find("gapf"), std::string::npos);
   }
 }

@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+namespace gapf {
+class ParamVisitor;  // gapf/common/param_visitor.hpp
+}
+
 namespace gapf::planning {
 
 // APF (Eq. 1-5) and IAPF (Eq. 8-13): a potential-field walk with local-minimum detection. Without
@@ -47,8 +51,6 @@ class GapfPlanner final : public Planner {
   GapfConfig cfg_;
 };
 
-class ParamVisitor;  // params.hpp
-
 // One row per planner, the only place planner names are spelt out (factory.cpp): the factory,
 // the JSON reader and writer of the "planners" sections, the post-processing lookup and the
 // README's parameter table all go through it. Order: the order of plannerNames().
@@ -66,7 +68,7 @@ const PlannerEntry* findPlanner(const std::string& name);
 // The explicit factory over plannerTable(): "apf", "iapf", "rrt", "irrt", "gapf", "apf_pso",
 // "mod_rrt_star" (baselines.hpp). A planner whose PathProcessingConfig (configs.post) enables
 // shortcutting or smoothing comes wrapped in a ProcessedPlanner (path_processing.hpp); G-APF's
-// default has both. Throws std::invalid_argument for an unknown name, listing the known ones.
+// default has both. Throws gapf::InputError for an unknown name, listing the known ones.
 std::unique_ptr<Planner> makePlanner(const std::string& name, const PlannerConfigs& configs = {});
 std::vector<std::string> plannerNames();
 // "unknown planner '<name>' (known: apf, iapf, ...)": makePlanner's message, and the CLI's.
