@@ -9,6 +9,7 @@
 #include "speed_options.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "cli_checks.hpp"
+#include "common_flags.hpp"
 #include "image_read.hpp"
 #include "gapf/pipeline/prefetch.hpp"
 #include "gapf/pipeline/resources.hpp"
@@ -39,6 +40,7 @@ struct DetectOptions {
   std::string out;
   bool annotate = false;
   bool keep_discarded = false;
+  bool quiet = false;  // --quiet: no summary line, no info logs
   float conf = 0.25f;
   float iou = 0.45f;
   int imgsz = 0;
@@ -147,8 +149,9 @@ class Runner {
     }
     int total = 0;
     for (const auto& f : frames_) total += f.detections;
-    std::fprintf(stderr, "detect     %zu frame(s), %d detection(s), %zu skipped%s%s\n", frames_.size(), total,
-                 skipped_.size(), opt_.out.empty() ? "" : ", written to ", opt_.out.c_str());
+    if (!opt_.quiet)
+      std::fprintf(stderr, "detect     %zu frame(s), %d detection(s), %zu skipped%s%s\n", frames_.size(), total,
+                   skipped_.size(), opt_.out.empty() ? "" : ", written to ", opt_.out.c_str());
     if (frames_.empty()) throw InputError("no frame of " + opt_.input + " could be read");
     return skipped_.empty() ? 0 : 1;
   }
@@ -339,7 +342,9 @@ void addDetectCommand(CLI::App& app, CommandContext& ctx) {
                   "Run the network at this square input size (multiple of 32) instead of the exported one")
       ->check(CLI::Range(32, 4096));
   addDetectorSpeedOptions(*sub, opt->tiles, opt->rect, opt->threads);
+  addQuietFlag(*sub, opt->quiet);
   sub->callback([opt, &ctx] {
+    applyQuiet(opt->quiet);
     opt->model = resolveModel(opt->model);  // no --model: the bundled one (gapf/pipeline/resources.hpp)
     ctx.exit_code = runDetect(*opt);
   });

@@ -3,6 +3,7 @@
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "cli_checks.hpp"
+#include "common_flags.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -23,9 +24,11 @@ struct ExportOptions {
   bool allow_partial = false;
   double cruise_speed = 15.0;
   double hover_speed = 5.0;
+  bool quiet = false;
 };
 
 int runExport(const ExportOptions& opt) {
+  applyQuiet(opt.quiet);
   const auto format = parseExportFormat(opt.format);
   if (!format) throw InputError("--format: '" + opt.format + "' is not one of plan, wpl, geojson, kml, csv, html");
   ExportConfig cfg;
@@ -48,6 +51,7 @@ int runExport(const ExportOptions& opt) {
   refuseOutputOverInput(out, {opt.path, opt.raw_path});
   std::FILE* const so = summaryStream(out.string());
   const ExportSummary s = exportPath(doc, *format, cfg, out);
+  if (opt.quiet) return 0;
   std::fprintf(so, "format     %s\n", std::string(toString(s.format)).c_str());
   std::fprintf(so, "waypoints  %zu of %zu", s.written_waypoints, s.input_waypoints);
   if (*format != ExportFormat::Html && cfg.thin)
@@ -76,6 +80,7 @@ void addExportCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--firmware", opt->firmware, "px4 (firmwareType 12) | ardupilot (3), for .plan")->capture_default_str();
   sub->add_option("--cruise-speed", opt->cruise_speed, ".plan cruiseSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
   sub->add_option("--hover-speed", opt->hover_speed, ".plan hoverSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
+  addQuietFlag(*sub, opt->quiet);
   sub->callback([opt, &ctx] { ctx.exit_code = runExport(*opt); });
 }
 

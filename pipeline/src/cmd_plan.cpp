@@ -7,6 +7,7 @@
 #include "gapf/planning/planners.hpp"
 #include "gapf/planning/primitive_world.hpp"
 #include "cli_checks.hpp"
+#include "common_flags.hpp"
 #include "path_document.hpp"
 
 #include <charconv>
@@ -26,9 +27,11 @@ struct PlanOptions {
   std::string out = "path.json";
   bool tree = false;
   bool timings = true;
+  bool quiet = false;
 };
 
 int runPlan(const PlanOptions& opt) {
+  applyQuiet(opt.quiet);
   refuseOutputOverInput(opt.out, {opt.scenario});
   std::FILE* const so = summaryStream(opt.out);
   planning::Scenario scenario = planning::loadScenario(opt.scenario);
@@ -60,6 +63,7 @@ int runPlan(const PlanOptions& opt) {
   }
   writeFileAtomically(opt.out, doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 
+  if (opt.quiet) return result.status == planning::PlanStatus::Exact ? 0 : 1;
   std::fprintf(so, "scenario   %s (%s)\n", scenario.name.c_str(), opt.scenario.c_str());
   std::fprintf(so, "planner    %s, seed %llu\n", planner->name().c_str(), static_cast<unsigned long long>(scenario.seed));
   std::fprintf(so, "status     %s%s\n", std::string(planning::toString(result.status)).c_str(),
@@ -104,7 +108,8 @@ void addPlanCommand(CLI::App& app, CommandContext& ctx) {
       ->check(kTimeLimitValidator);
   sub->add_option("--out", opt->out, "Output path JSON")->capture_default_str();
   sub->add_flag("--tree", opt->tree, "Also write the RRT tree into path.json (for plots)");
-  sub->add_flag("!--no-timings", opt->timings, "Leave planning times out, so that reruns are byte-identical");
+  addNoTimingsFlag(*sub, opt->timings, "path.json");
+  addQuietFlag(*sub, opt->quiet);
   sub->callback([opt, &ctx] { ctx.exit_code = runPlan(*opt); });
 }
 

@@ -4,6 +4,7 @@
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "cli_checks.hpp"
+#include "common_flags.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -22,9 +23,11 @@ struct PlotOptions {
   std::string detect_summary;
   std::string video;
   double fps = 5.0;
+  bool quiet = false;
 };
 
 int runPlot(const PlotOptions& opt) {
+  applyQuiet(opt.quiet);
   if (opt.path.empty() && opt.detect_summary.empty())
     throw InputError("give --path (top/side pictures) or --detect-summary with --video (overlay video)");
   if (!opt.path.empty()) {
@@ -35,13 +38,13 @@ int runPlot(const PlotOptions& opt) {
     cfg.draw_tree = opt.tree;
     cfg.draw_threat_zones = opt.threat;
     const PlotFiles files = plotPath(doc, opt.out, cfg, opt.stem);
-    std::printf("written    %s\nwritten    %s\n", files.top.string().c_str(), files.side.string().c_str());
+    if (!opt.quiet) std::printf("written    %s\nwritten    %s\n", files.top.string().c_str(), files.side.string().c_str());
   }
   if (!opt.detect_summary.empty()) {
     if (opt.video.empty()) throw InputError("--detect-summary needs --video OUT.avi");
     if (!(opt.fps > 0.0)) throw InputError("--fps must be > 0");
     const std::size_t frames = writeOverlayVideo(opt.detect_summary, opt.video, opt.fps);
-    std::printf("written    %s (%zu frames)\n", opt.video.c_str(), frames);
+    if (!opt.quiet) std::printf("written    %s (%zu frames)\n", opt.video.c_str(), frames);
   }
   return 0;
 }
@@ -62,6 +65,7 @@ void addPlotCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--detect-summary", opt->detect_summary, "summary.json of a `gapf detect --annotate` run");
   sub->add_option("--video", opt->video, "Overlay video to write (MJPG .avi)");
   sub->add_option("--fps", opt->fps, "Overlay video frame rate")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
+  addQuietFlag(*sub, opt->quiet);
   sub->callback([opt, &ctx] { ctx.exit_code = runPlot(*opt); });
 }
 

@@ -10,6 +10,10 @@
 #include "gapf/pipeline/mission.hpp"
 #include "gapf/pipeline/run.hpp"
 #include "cli_checks.hpp"
+#include "cli_params.hpp"
+#include "common_flags.hpp"
+#include "gapf/mapping/params.hpp"
+#include "gapf/pipeline/run_params.hpp"
 #include "speed_options.hpp"
 #include "gapf/pipeline/resources.hpp"
 #include "gapf/planning/planners.hpp"
@@ -115,22 +119,19 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
 struct RunOptions {
   std::string exports;
   std::string input, model, out = "out", class_map, telemetry, camera, mission, start, goal, start_geo, goal_geo, pose, home, shard;
-  std::optional<double> hfov, conf, time_limit, altitude;
-  std::optional<std::uint64_t> seed;
-  std::string planner = "gapf";
-  int frame_step = 1;
+  std::optional<double> hfov, conf;
   std::string keyframes;
-  double safety_radius = 0.3;
-  double map_margin = RunConfig{}.map_margin_m;
-  double gps_sigma = mapping::PoseNoise{}.gps_sigma_m, heading_sigma = mapping::PoseNoise{}.heading_sigma_deg;
-  double k_sigma = mapping::InflationConfig{}.k_sigma;
+  // The options generated from the declarations (run_params.cpp, mapping/src/params.cpp):
+  // applied onto the configuration after --config, so that a given option wins over the file.
+  DeclaredOptions run_settings;   // RunConfig: --planner, --seed, --time-limit, --safety-radius, ...
+  DeclaredOptions pose_noise;     // mapping::PoseNoise: --gps-sigma, --heading-sigma
+  DeclaredOptions srt;            // mapping::SrtConfig: --altitude (as gapf telemetry's)
   bool quiet = false, force = false, timings = true;
   bool allow_unobserved = false;
   std::string config;                                // --config: a mapping configuration
   std::string tiles = "off";                         // detector speed options (speed_options.hpp)
   bool rect = false;
   int threads = 0;
-  bool gps_sigma_given = false, heading_sigma_given = false;  // over the configuration's
 };
 
 // --config F: mapping's settings (mapping/include/gapf/mapping/config.hpp, read by its JSON
@@ -145,8 +146,7 @@ void applyMappingConfig(const mapping::MappingConfig& m, RunConfig& cfg) {
 }
 
 int runCommand(const RunOptions& o) {
-  // --quiet: no progress, no summary and no info logs (warnings and errors stay).
-  if (o.quiet && log::level() < log::Level::Warn) log::setLevel(log::Level::Warn);
+  applyQuiet(o.quiet);  // no progress, no summary and no info logs (warnings and errors stay)
   RunConfig cfg;
   checkFileOption(o.config, "--config");
   if (!o.config.empty()) applyMappingConfig(mapping::loadMappingConfig(o.config), cfg);
@@ -160,26 +160,17 @@ int runCommand(const RunOptions& o) {
     checkFileOption(path, option);
   if (o.conf) cfg.detector.conf_threshold = static_cast<float>(*o.conf);
   applyDetectorSpeedOptions(cfg.detector, o.tiles, o.rect, o.threads);
-  if (o.time_limit) cfg.stop.time_limit_s = *o.time_limit;
-  if (o.seed) cfg.seed = *o.seed;
-  cfg.planner = o.planner;
-  planning::makePlanner(cfg.planner, cfg.planners);  // an unknown planner fails before any work
-  cfg.frame_step = o.frame_step;
-  if (cfg.frame_step < 1) throw InputError("--frame-step must be >= 1");
+  o.run_settings.apply(cfg);
+  o.pose_noise.apply(cfg.fusion.uncertainty.pose);
+  mapping::SrtConfig given_srt;
+  o.srt.apply(given_srt);
+  if (given_srt.altitude_m) cfg.altitude_m = given_srt.altitude_m;
+  checkParams(cfg, "gapf run");  // the options' checks ran already; this covers the defaults too
+  planning::makePlanner(cfg.planner, cfg.planners);  // the planners' own ranges fail before any work
   if (!o.keyframes.empty()) {
-    if (o.frame_step > 1) throw InputError("give either --keyframes or --frame-step (= --keyframes step:K), not both");
+    if (cfg.frame_step > 1) throw InputError("give either --keyframes or --frame-step (= --keyframes step:K), not both");
     cfg.keyframes = parseKeyframes(o.keyframes);
   }
-  cfg.safety_radius = o.safety_radius;
-  if (!(o.safety_radius >= 0.0)) throw InputError("--safety-radius must be >= 0");
-  cfg.map_margin_m = o.map_margin;
-  if (!(o.map_margin >= 0.0)) throw InputError("--map-margin must be >= 0");
-  if (!(o.gps_sigma >= 0.0)) throw InputError("--gps-sigma must be >= 0");
-  if (!(o.heading_sigma >= 0.0)) throw InputError("--heading-sigma must be >= 0");
-  if (!(o.k_sigma >= 0.0)) throw InputError("--k-sigma must be >= 0");
-  if (o.config.empty() || o.gps_sigma_given) cfg.fusion.uncertainty.pose.gps_sigma_m = o.gps_sigma;
-  if (o.config.empty() || o.heading_sigma_given) cfg.fusion.uncertainty.pose.heading_sigma_deg = o.heading_sigma;
-  cfg.inflation.k_sigma = o.k_sigma;
   cfg.timings = o.timings;
   cfg.allow_unobserved = o.allow_unobserved;
   if (!o.exports.empty()) {
@@ -198,11 +189,7 @@ int runCommand(const RunOptions& o) {
       cfg.attitude = mapping::AttitudeDefaults{p.heading_deg, p.pitch_deg, p.roll_deg, true};
     }
   }
-  if (o.altitude) {
-    if (!(*o.altitude >= 0.0)) throw InputError("--altitude must be a height above the ground >= 0 m");
-    if (cfg.fixed_pose) throw InputError("--altitude applies to telemetry files; --pose already gives the altitude");
-    cfg.altitude_m = o.altitude;
-  }
+  if (cfg.altitude_m && cfg.fixed_pose) throw InputError("--altitude applies to telemetry files; --pose already gives the altitude");
   if (!o.home.empty()) {
     cfg.home = mapping::parseHomePoint(o.home, "--home");
   }
@@ -274,7 +261,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--class-map", o->class_map, "Class map JSON (model class -> tree|pole|sign|building|discard)");
   sub->add_option("--telemetry", o->telemetry, "Pose file (.jsonl/.csv), DJI .srt or a folder of DJI photos (default: found beside the frames, else the photos' own metadata)");
   sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING[,ROLL]]] (m, deg, deg, deg); with --telemetry: the angles it lacks");
-  sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every frame (SRT telemetry without altitudes)");
+  o->srt.add(*sub, mapping::SrtConfig{}, {"altitude_m"});
   sub->add_option("--camera", o->camera, "Camera intrinsics JSON (default: camera.json beside the frames)");
   sub->add_option("--hfov", o->hfov, "Horizontal field of view [deg], when there is no camera file")
       ->check(finiteIn(0.0, 179.0, true));
@@ -284,43 +271,24 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--start-geo", o->start_geo, "Start LAT,LON,ALT (ALT relative to home)");
   sub->add_option("--goal-geo", o->goal_geo, "Goal LAT,LON,ALT (ALT relative to home)");
   sub->add_option("--mission", o->mission, "Mission JSON with start and goal");
-  std::string names;
-  for (const auto& n : planning::plannerNames()) names += (names.empty() ? "" : "|") + n;
-  sub->add_option("--planner", o->planner, names)->capture_default_str();
-  sub->add_option("--seed", o->seed, "Random seed (default 1)")->check(seedValidator());
-  sub->add_option("--time-limit", o->time_limit, "Planning time budget per sequence [s] (default 10)")
-      ->check(finiteIn(0.0, 86400.0, true));
-  sub->add_option("--safety-radius", o->safety_radius, "UAV safety radius [m]")->capture_default_str()->check(finiteIn(0.0, 1000.0));
-  sub->add_option("--map-margin", o->map_margin,
-                  "Extra distance [m] the path keeps from mapped obstacles, on top of their uncertainty")
-      ->capture_default_str()->check(finiteIn(0.0, 1000.0));
+  o->run_settings.add(*sub, RunConfig{}, {"planner", "seed", "time_limit_s", "safety_radius", "map_margin_m", "k_sigma"});
   sub->add_option("--config", o->config,
-                  "Mapping configuration JSON (lift, fusion, srt, attitude, resolve, octomap; README \"Mapping configuration\")");
-  auto* gps_sigma = sub->add_option("--gps-sigma", o->gps_sigma, "Horizontal GPS error of the telemetry, 1 sigma per axis [m] (default: consumer DJI)")
-      ->capture_default_str()->check(finiteIn(0.0, 1000.0));
-  auto* heading_sigma = sub->add_option("--heading-sigma", o->heading_sigma, "Camera heading error of the telemetry, 1 sigma [deg] (default: consumer DJI)")
-      ->capture_default_str()->check(finiteIn(0.0, 180.0));
-  sub->add_option("--k-sigma", o->k_sigma, "The path keeps safety radius + k sigma from each obstacle's estimate")
-      ->capture_default_str()->check(finiteIn(0.0, 100.0));
+                  "Mapping configuration JSON (lift, fusion, srt, attitude, resolve, octomap; mapping/README.md \"Settings\")");
+  o->pose_noise.add(*sub, mapping::PoseNoise{}, {"gps_sigma_m", "heading_sigma_deg"});
   sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)")->check(finiteIn(0.0, 0.999));
   addDetectorSpeedOptions(*sub, o->tiles, o->rect, o->threads);
-  sub->add_option("--frame-step", o->frame_step, "Use every k-th frame (the same as --keyframes step:K)")
-      ->capture_default_str()->check(CLI::Range(1, 1000000));
+  o->run_settings.add(*sub, RunConfig{}, {"frame_step"});
   sub->add_option("--keyframes", o->keyframes,
                   "Frames to detect: auto (by motion: moved > B m, turned > T deg, footprint overlap < O; auto:B,T,O sets them), all, "
                   "step:K (default auto)");
   sub->add_option("--shard", o->shard, "k/n: process only the sequences of shard k of n (Slurm/Kubernetes array jobs)");
   sub->add_option("--export", o->exports, "Also write OUT/<sequence>/path.<ext> in these formats: plan,wpl,geojson,kml,csv,html");
-  sub->add_flag("--quiet", o->quiet, "No progress, no summary and no info logs (warnings and errors only)");
+  addQuietFlag(*sub, o->quiet);
   sub->add_flag("--allow-unobserved", o->allow_unobserved,
                 "Accept a path over ground no frame observed, or a sequence with most frames skipped (README \"Coverage\")");
   sub->add_flag("--force", o->force, "Rerun sequences whose outputs are complete");
-  sub->add_flag("!--no-timings", o->timings, "Leave seconds out of path.json, so that reruns are byte-identical");
-  sub->callback([o, &ctx, gps_sigma, heading_sigma] {
-    o->gps_sigma_given = gps_sigma->count() > 0;
-    o->heading_sigma_given = heading_sigma->count() > 0;
-    ctx.exit_code = runCommand(*o);
-  });
+  addNoTimingsFlag(*sub, o->timings, "path.json");
+  sub->callback([o, &ctx] { ctx.exit_code = runCommand(*o); });
 }
 
 }  // namespace gapf::pipeline

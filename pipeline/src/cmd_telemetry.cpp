@@ -5,6 +5,9 @@
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/track.hpp"
 #include "cli_checks.hpp"
+#include "cli_params.hpp"
+#include "common_flags.hpp"
+#include "gapf/mapping/params.hpp"
 
 #include <cstdio>
 
@@ -13,7 +16,8 @@ namespace {
 
 struct TelemetryOptions {
   std::string input, format, out, home, pose;
-  std::optional<double> altitude;
+  DeclaredOptions srt;  // mapping::SrtConfig: --altitude
+  bool quiet = false;
 };
 
 int telemetryCommand(const TelemetryOptions& o) {
@@ -25,9 +29,11 @@ int telemetryCommand(const TelemetryOptions& o) {
     if (format == "json") format = "geojson";
   }
   if (format != "csv" && format != "geojson" && format != "kml") throw InputError("--format must be csv, geojson or kml, got '" + format + "'");
+  applyQuiet(o.quiet);
   TelemetrySettings settings;
-  settings.altitude_m = o.altitude;
-  if (o.altitude && !(*o.altitude >= 0.0)) throw InputError("--altitude must be a height above the ground >= 0 m");
+  mapping::SrtConfig given;
+  o.srt.apply(given);
+  settings.altitude_m = given.altitude_m;
   if (!o.pose.empty()) {
     const mapping::FixedPose p = mapping::parseFixedPose(o.pose, "--pose");  // ALT unused here
     settings.attitude = mapping::AttitudeDefaults{p.heading_deg, p.pitch_deg, p.roll_deg, true};
@@ -44,6 +50,7 @@ int telemetryCommand(const TelemetryOptions& o) {
   else if (format == "geojson") writeFileAtomically(o.out, trackGeoJson(rows, geo).dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   else writeFileAtomically(o.out, trackKml(rows, geo));
   const auto facts = telemetryJson(track, home, rows);
+  if (o.quiet) return 0;
   std::FILE* const so = summaryStream(o.out);
   std::fprintf(so, "%s: %s, %s; %zu poses", o.input.c_str(), track.info.format.c_str(), track.info.dialect.c_str(), track.poses().size());
   if (!track.info.skipped.empty())
@@ -68,8 +75,9 @@ void addTelemetryCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--out", o->out, "Output file")->required();
   sub->add_option("--format", o->format, "csv|geojson|kml (default: from --out's extension, else csv)");
   sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");
-  sub->add_option("--altitude", o->altitude, "Height above the ground [m] for every block (SRT without altitudes)");
+  o->srt.add(*sub, mapping::SrtConfig{}, {"altitude_m"});
   sub->add_option("--pose", o->pose, "ALT[,PITCH[,HEADING[,ROLL]]]: the angles the telemetry lacks (ALT unused)");
+  addQuietFlag(*sub, o->quiet);
   sub->callback([o, &ctx] { ctx.exit_code = telemetryCommand(*o); });
 }
 

@@ -67,7 +67,7 @@ TEST(Config, UnknownKeysAndBadValuesAreErrors) {
   std::ofstream(d / "typo.json") << R"({"fusion": {"gps_sigma": 2}})";
   CliResult r = runGapf(runArgs(d / "out") + " --config " + (d / "typo.json").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("typo.json: fusion: unknown key \"gps_sigma\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("typo.json: fusion.gps_sigma: is not a known field"), std::string::npos) << r.output;
   std::ofstream(d / "srt.json") << R"({"srt": {"altitude_m": -3}})";
   r = runGapf(runArgs(d / "out") + " --config " + (d / "srt.json").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
