@@ -40,31 +40,34 @@ inline std::string optionNameOf(const std::string& key) {
   return "--" + name;
 }
 
-// A number in `r` (NaN and inf are refused: CLI11's own Range lets NaN through).
+// A number in `r` (NaN and inf are refused: CLI11's own Range lets NaN through). Messages as
+// finiteIn's (cli_checks.hpp): "must be a finite number in [0, 1000], got '-1'".
 inline CLI::Validator rangeValidator(const Range& r, bool integer) {
   const std::string req = r.requirement();
-  const std::string what = integer ? "an integer" : "a number";
+  const std::string bound = req.empty() ? std::string() : " " + req.substr(8);  // " in [0, 1000]", " > 0"
+  const std::string what = std::string("finite ") + (integer ? "integer" : "number") + bound;
   return CLI::Validator(
       [r, integer, what](std::string& text) -> std::string {
         double v = 0.0;
+        const std::string not_one = "'" + text + "' is not a number (expected a " + what + ")";
         if (integer) {
           long long n = 0;
           const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
-          if (ec != std::errc() || ptr != text.data() + text.size()) return "'" + text + "' is not " + what;
+          if (ec != std::errc() || ptr != text.data() + text.size()) return not_one;
           v = static_cast<double>(n);
         } else {
           try {
             std::size_t used = 0;
             v = std::stod(text, &used);
-            if (used != text.size()) return "'" + text + "' is not " + what;
+            if (used != text.size()) return not_one;
           } catch (const std::exception&) {
-            return "'" + text + "' is not " + what;
+            return not_one;
           }
         }
-        if (!std::isfinite(v) || !r.contains(v)) return "'" + text + "': " + (r.requirement().empty() ? "must be finite" : r.requirement());
+        if (!std::isfinite(v) || !r.contains(v)) return "must be a " + what + ", got '" + text + "'";
         return {};
       },
-      req.empty() ? std::string() : req.substr(8));  // "in [0, 1000]", "> 0"
+      req.empty() ? std::string() : req.substr(8));  // the help's "NUMBER:in [0, 1000]"
 }
 
 // The options of one settings struct C, for the keys asked for.

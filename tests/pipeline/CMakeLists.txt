@@ -9,3 +9,5 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GAPF_TEST_EXIV2 REQUIRED exiv2>=0.27)
 target_include_directories(pipeline_test_photo_folder SYSTEM PRIVATE ${GAPF_TEST_EXIV2_INCLUDE_DIRS})
 target_link_libraries(pipeline_test_photo_folder PRIVATE ${GAPF_TEST_EXIV2_LINK_LIBRARIES})
+# The generated options (pipeline/src/cli_params.hpp) are tested in-process too.
+target_include_directories(pipeline_test_run_params PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/src)

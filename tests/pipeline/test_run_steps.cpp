@@ -174,15 +174,22 @@ TEST(RunSteps, PlanDocumentAndOutputs) {
   EXPECT_EQ(plan.result.status, planning::PlanStatus::Exact);
   SequenceReport report;
   report.frames_used = 2;
+  report.status = "stale";  // sequenceDocument sets it
   detect::ModelInfo model;
   model.path = "m.onnx";
   const nlohmann::json doc = sequenceDocument(in, model, cfg, poses, frames, map, plan, report);
   EXPECT_EQ(doc["format"], "gapf.path");
   EXPECT_EQ(doc["generator"].get<std::string>().rfind("gapf ", 0), 0u);
   EXPECT_EQ(doc["sequence"]["name"], in.name);
+  EXPECT_EQ(doc["sequence"]["frames_used"], 2);
   EXPECT_EQ(doc["model"]["file"], "m.onnx");
   EXPECT_EQ(doc["telemetry"]["source"], "fixed pose");
-  EXPECT_EQ(doc["status"], report.status);
+  // Both cameras see the whole route: the planner's status stands, in the document and the report.
+  EXPECT_EQ(doc["status"], "exact");
+  EXPECT_EQ(report.status, "exact");
+  EXPECT_EQ(doc["coverage"]["verdict"], "observed");
+  EXPECT_DOUBLE_EQ(doc["safety_radius_m"].get<double>(), cfg.safety_radius);
+  EXPECT_EQ(doc["obstacles"], map.obstacle_list);
   EXPECT_FALSE(doc.contains("timing"));
   EXPECT_FALSE(doc["statistics"].contains("total_seconds"));
   EXPECT_DOUBLE_EQ(doc["home"]["alt"].get<double>(), 400.0);
@@ -190,6 +197,23 @@ TEST(RunSteps, PlanDocumentAndOutputs) {
   writeMapFiles(in, cfg, map, out);
   writeSequenceOutputs(doc, cfg, frames, poses, out);
   for (const char* f : {"map.bt", "obstacles.json", "path.json", "path.csv", "track.csv", "track.geojson"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+
+  // The same plan seen only from a camera 60 m off the route: the coverage verdict replaces the
+  // planner's exact, in the document and in the report the batch summary prints.
+  FrameStage far_frames = emptyFrames(cfg, {Vec3(60, 0, 30)});
+  {
+    mapping::FramePose p = poses.track.poses().front();
+    p.p_W = Vec3(60, 0, 30);
+    far_frames.track_rows.push_back({0, "f", p});
+    far_frames.coverage.addFrame(*far_frames.camera, mapping::cameraPoseOf(p));
+  }
+  SequenceReport far_report;
+  far_report.frames_used = 1;
+  const nlohmann::json far_doc = sequenceDocument(in, model, cfg, poses, far_frames, map, plan, far_report);
+  EXPECT_EQ(far_doc["status"], "unobserved");
+  EXPECT_EQ(far_report.status, "unobserved");
+  EXPECT_EQ(far_doc["planner_status"], "exact");
+  EXPECT_FALSE(far_report.success());
 }
 
 }  // namespace
