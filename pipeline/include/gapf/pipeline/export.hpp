@@ -6,6 +6,7 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/frames.hpp"
 #include "gapf/common/obstacle.hpp"
+#include "gapf/planning/planner.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -50,7 +51,7 @@ struct PathDocument {
   std::string name;    // scenario or sequence name ("" if none)
   std::string planner;
   std::string status;
-  double safety_radius = 0.3;
+  double safety_radius = planning::kDefaultSafetyRadiusM;
   double length_m = 0.0;
   double min_clearance_m = 0.0;
   std::optional<Vec3> start_W, goal_W;

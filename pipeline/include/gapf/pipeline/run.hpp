@@ -65,7 +65,7 @@ struct RunConfig {
   planning::PlannerConfigs planners{};
   planning::StopConfig stop{};
   std::uint64_t seed = 1;
-  double safety_radius = 0.3;
+  double safety_radius = planning::kDefaultSafetyRadiusM;
   // Mapped obstacles are estimates (on the sample's exact boxes: tree tops up to 1.6 m low, feet
   // up to 1.3 m off; README "Map margin"): the planner keeps this much more than the safety
   // radius from them. Dropped, with a warning, when the start or goal lies within it.

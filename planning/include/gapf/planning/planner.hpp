@@ -39,11 +39,14 @@ struct Waypoint {
   bool shortcut = false;       // created or moved by post-processing (path_processing.hpp)
 };
 
+// The UAV safety radius when none is given (scenarios, gapf run, path documents): the one default.
+inline constexpr double kDefaultSafetyRadiusM = 0.3;
+
 struct PlanningProblem {
   const World* world = nullptr;  // not owned; must outlive solve()
   Vec3 start_W = Vec3::Zero();
   Vec3 goal_W = Vec3::Zero();
-  double safety_radius = 0.3;  // [m] no path point or segment comes closer to a surface
+  double safety_radius = kDefaultSafetyRadiusM;  // [m] no path point or segment comes closer to a surface
   std::uint64_t seed = 1;      // every random choice of a planner derives from this
 };
 

@@ -33,7 +33,7 @@ struct Scenario {
   Aabb bounds;
   Vec3 start_W = Vec3::Zero();
   Vec3 goal_W = Vec3::Zero();
-  double safety_radius = 0.3;
+  double safety_radius = kDefaultSafetyRadiusM;
   std::uint64_t seed = 1;
   ThreatConfig threat{};
   std::vector<Obstacle> obstacles;
