@@ -52,9 +52,9 @@ if(GAPF_DPKG_SHLIBDEPS AND GAPF_FILE_PROGRAM)
   set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 else()
   set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS
-    "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libopencv-videoio406, libopencv-dnn406, libopencv-calib3d406, liboctomap1.9, libdynamicedt3d1.9, libgeographiclib23, libexiv2-27, libprotobuf32, libonnx1, libspdlog1.10, libfmt9, libstdc++6")
+    "libopencv-core406, libopencv-imgproc406, libopencv-imgcodecs406, libopencv-videoio406, libopencv-dnn406, libopencv-calib3d406, liboctomap1.9, libdynamicedt3d1.9, libgeographiclib23, libexiv2-27, libgdal32, libprotobuf32, libonnx1, libspdlog1.10, libfmt9, libstdc++6")
 endif()
 # gapf-dev: the static libraries' headers and link dependencies (gapfConfig.cmake finds them).
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
-  "libeigen3-dev, libspdlog-dev, nlohmann-json3-dev, libnanoflann-dev, liboctomap-dev, libdynamicedt3d-dev, libopencv-dev, libprotobuf-dev, libonnx-dev, libgeographiclib-dev, libexiv2-dev")
+  "libeigen3-dev, libspdlog-dev, nlohmann-json3-dev, libnanoflann-dev, liboctomap-dev, libdynamicedt3d-dev, libopencv-dev, libprotobuf-dev, libonnx-dev, libgeographiclib-dev, libexiv2-dev, libgdal-dev")
 include(CPack)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace gapf::mapping {
@@ -193,7 +194,8 @@ gapf::Obstacle LiftedObservation::toObstacle(const std::string& id) const {
   return o;
 }
 
-Lifter::Lifter(const CameraIntrinsics& k, LiftConfig cfg) : k_(k), cfg_(cfg), undistort_(k) {
+Lifter::Lifter(const CameraIntrinsics& k, LiftConfig cfg, std::shared_ptr<const Terrain> terrain)
+    : k_(k), cfg_(cfg), undistort_(k), terrain_(terrain ? std::move(terrain) : std::make_shared<FlatTerrain>(cfg.ground_z)) {
   k_.validate();
 }
 
@@ -219,8 +221,16 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
 
   const Vec3 c = T_W_C.translation();
   const Eigen::Matrix3d R = T_W_C.linear();
-  const double g = cfg_.ground_z;
-  if (c.z() <= g + 0.1) return reject("camera at or below the ground plane");
+  const Terrain& ground = *terrain_;
+  const bool flat = ground.isFlat();
+  if (const auto g_cam = ground.heightAt(c.x(), c.y()); g_cam && c.z() <= *g_cam + 0.1)
+    return reject("camera at or below the ground plane");
+  constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+  // Over a DEM the ray search stops a little beyond the lifting range (nothing further is kept).
+  auto searchLimit = [&](const Vec3& ray, double range) {
+    const double horiz = ray.head<2>().norm();
+    return flat || horiz < 1e-9 ? kNoLimit : (range + 1.0) / horiz;
+  };
 
   // The foot: the box end nearest the nadir vanishing point (where all verticals meet in the
   // image). In an oblique view that is the bottom edge; looking straight down it is the edge
@@ -279,8 +289,14 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
 
   const Vec3 ray_foot = R * k_.ray(foot_px);
   if (ray_foot.z() > -cfg_.min_ray_depression) return reject("foot ray does not hit the ground in front of the camera");
-  const double s_ground = (g - c.z()) / ray_foot.z();
-  const Vec3 p0 = c + s_ground * ray_foot;
+  bool left_data = false;
+  const auto hit = ground.intersect(c, ray_foot, searchLimit(ray_foot, cfg_.max_range_m), &left_data);
+  if (!hit)
+    return reject(left_data ? "foot ray leaves the terrain's data (DEM)"
+                  : flat    ? "foot ray does not hit the ground in front of the camera"
+                            : "beyond the maximum range");
+  const Vec3 p0 = *hit;
+  const double g = flat ? *ground.heightAt(p0.x(), p0.y()) : p0.z();  // the ground where the foot ray meets it
   const Eigen::Vector2d horiz = (p0 - c).head<2>();
   const double range0 = horiz.norm();
   if (range0 > cfg_.max_range_m) return reject("beyond the maximum range");
@@ -300,6 +316,9 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   // further along the horizontal viewing direction. A tree's foot is its (thin) trunk.
   Vec3 foot = p0;
   if (!thin_foot && range0 > 1e-6) foot.head<2>() += r * horiz / range0;
+  // The ground under the shifted foot (a column's or box's centre): on a slope not the ray's.
+  if (!flat) foot.z() = ground.heightAt(foot.x(), foot.y()).value_or(g);
+  const double g_foot = flat ? g : foot.z();
 
   // Height: the far end's ray meets the vertical line through the foot (closest approach).
   LiftedObservation obs;
@@ -319,11 +338,12 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
     const double t = cut_top ? vT - k_.height : vT, b = cut_bottom ? vB + k_.height : vB;
     for (const Eigen::Vector2d& px : {Eigen::Vector2d(l, t), Eigen::Vector2d(r_, t), Eigen::Vector2d(r_, b), Eigen::Vector2d(l, b)}) {
       const Vec3 ray = R * k_.ray(px);
-      if (ray.z() > -cfg_.min_ray_depression) {
+      const auto corner = ray.z() > -cfg_.min_ray_depression ? std::nullopt : ground.intersect(c, ray, searchLimit(ray, 3.0 * cfg_.max_range_m));
+      if (!corner) {
         all = false;
         break;
       }
-      gb.extend((c + (g - c.z()) / ray.z() * ray).head<2>());
+      gb.extend(corner->head<2>());
     }
     if (all) obs.ground_box = gb;  // else stays empty
   }
@@ -350,7 +370,7 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   }
   if (tree && !obs.height_measured) r = std::min(r, 0.5 * h / cfg_.tree_canopy_aspect);
 
-  obs.foot_W = Vec3(foot.x(), foot.y(), g);
+  obs.foot_W = Vec3(foot.x(), foot.y(), g_foot);
   obs.radius = r;
   obs.height = h;
 
@@ -361,7 +381,9 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   constexpr Eigen::Index kPriors = 3;
   auto residuals = [&](const Eigen::Vector4d& q, Eigen::VectorXd& res) -> bool {
     bool hidden = false;
-    const auto box = modelBox(d.cls, Vec3(q[0], q[1], g), std::exp(q[2]), std::exp(q[3]), cfg_.tree_canopy_aspect,
+    const auto gq = flat ? std::optional<double>(g) : ground.heightAt(q[0], q[1]);
+    if (!gq) return false;
+    const auto box = modelBox(d.cls, Vec3(q[0], q[1], *gq), std::exp(q[2]), std::exp(q[3]), cfg_.tree_canopy_aspect,
                               k_, T_W_C, &hidden);
     if (!box) return false;
     // A cut edge only says that the object reaches at least to the border: a one-sided residual.
@@ -448,7 +470,7 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
       // Second start for crowns that hide their trunk: the box centre's ray meets the height of
       // a crown centre with the prior clear height under it.
       const Vec3 ray_c = R * k_.ray(ctr);
-      const double zc = g + cfg_.tree_clear_height_m + cfg_.tree_canopy_aspect * r;
+      const double zc = g_foot + cfg_.tree_clear_height_m + cfg_.tree_canopy_aspect * r;
       if (ray_c.z() < -1e-6 && c.z() > zc) {
         const Vec3 pc = c + (zc - c.z()) / ray_c.z() * ray_c;
         const double depth_c = (R.transpose() * (pc - c)).z();
@@ -472,9 +494,10 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
       }
     }
     const double rms = rmsOf(best_res);
-    const double range_fit = (Vec3(best_q[0], best_q[1], g) - c).head<2>().norm();
-    if (rms <= cfg_.refine_max_rms_px && range_fit <= cfg_.max_range_m && std::exp(best_q[3]) <= cfg_.max_height_m) {
-      obs.foot_W = Vec3(best_q[0], best_q[1], g);
+    const double range_fit = (Eigen::Vector2d(best_q[0], best_q[1]) - c.head<2>()).norm();
+    const auto g_fit = flat ? std::optional<double>(g) : ground.heightAt(best_q[0], best_q[1]);
+    if (g_fit && rms <= cfg_.refine_max_rms_px && range_fit <= cfg_.max_range_m && std::exp(best_q[3]) <= cfg_.max_height_m) {
+      obs.foot_W = Vec3(best_q[0], best_q[1], *g_fit);
       obs.radius = std::max(cfg_.min_radius_m, std::exp(best_q[2]));
       obs.height = std::exp(best_q[3]);
       obs.fit_rms_px = rms;

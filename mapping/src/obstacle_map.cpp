@@ -8,8 +8,34 @@
 
 namespace gapf::mapping {
 
-ObstacleMapper::ObstacleMapper(const CameraIntrinsics& k, const LiftConfig& lift, const FusionConfig& fusion)
-    : k_(k), lift_(lift), lifter_(k, lift), fuser_(fusion) {}
+ObstacleMapper::ObstacleMapper(const CameraIntrinsics& k, const LiftConfig& lift, const FusionConfig& fusion,
+                               std::shared_ptr<const Terrain> terrain)
+    : k_(k), lift_(lift), terrain_(terrain ? std::move(terrain) : std::make_shared<FlatTerrain>(lift.ground_z)),
+      lifter_(k, lift, terrain_), fuser_(fusion) {}
+
+std::vector<FusedObstacle> ObstacleMapper::obstacles() const {
+  std::vector<FusedObstacle> out = fuser_.obstacles();
+  if (terrain_->isFlat()) return out;
+  for (FusedObstacle& f : out) {
+    gapf::Obstacle& o = f.obstacle;
+    if (o.shape == gapf::Shape::Sphere) continue;  // a crown: its trunk is not part of the shape
+    const double r = o.shape == gapf::Shape::Box ? 0.0 : o.radius;
+    const Eigen::Vector2d hw = o.shape == gapf::Shape::Box ? Eigen::Vector2d(o.half_extents.head<2>()) : Eigen::Vector2d(r, r);
+    const Eigen::Vector2d c = o.p_W.head<2>();
+    const auto low = lowestGroundUnder(*terrain_, c - hw, c + hw);
+    if (o.shape == gapf::Shape::Box) {
+      const double bottom = o.p_W.z() - o.half_extents.z(), top = o.p_W.z() + o.half_extents.z();
+      if (!low || *low >= bottom) continue;
+      o.half_extents.z() = 0.5 * (top - *low);
+      o.p_W.z() = 0.5 * (top + *low);
+    } else {  // column: p_W is its base
+      if (!low || *low >= o.p_W.z()) continue;
+      o.height += o.p_W.z() - *low;
+      o.p_W.z() = *low;
+    }
+  }
+  return out;
+}
 
 namespace {
 bool sameCamera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
@@ -28,7 +54,7 @@ FrameLiftStats ObstacleMapper::addFrame(int frame_index, const CameraIntrinsics&
   if (sameCamera(k, k_)) return addLifted(lifter_, frame_index, T_W_C, detections);
   for (const auto& [camera, lifter] : other_lifters_)
     if (sameCamera(k, camera)) return addLifted(lifter, frame_index, T_W_C, detections);
-  other_lifters_.emplace_back(k, Lifter(k, lift_));
+  other_lifters_.emplace_back(k, Lifter(k, lift_, terrain_));
   return addLifted(other_lifters_.back().second, frame_index, T_W_C, detections);
 }
 

@@ -127,6 +127,7 @@ struct RunOptions {
   bool quiet = false, force = false, timings = true;
   bool allow_unobserved = false;
   std::string config;                                // --config: a mapping configuration
+  std::string dem;                                   // --dem: the ground's heights (GDAL raster)
   std::string tiles = "off";                         // detector speed options (speed_options.hpp)
   bool rect = false;
   int threads = 0;
@@ -206,6 +207,7 @@ int runCommand(const RunOptions& o) {
   if (!o.home.empty()) {
     cfg.home = mapping::parseHomePoint(o.home, "--home");
   }
+  cfg.dem = o.dem;
   if (!o.mission.empty()) {
     for (const auto& [given, option] : {std::pair{o.start, "--start"}, {o.goal, "--goal"}, {o.start_geo, "--start-geo"}, {o.goal_geo, "--goal-geo"}})
       if (!given.empty()) throw InputError(std::string(option) + " and --mission both give the endpoints: give one of them");
@@ -284,6 +286,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--start-geo", o->start_geo, "Start LAT,LON,ALT (ALT relative to home)");
   sub->add_option("--goal-geo", o->goal_geo, "Goal LAT,LON,ALT (ALT relative to home)");
   sub->add_option("--mission", o->mission, "Mission JSON with start and goal");
+  sub->add_option("--dem", o->dem, "Digital elevation model (GeoTIFF or any raster GDAL reads): the ground's heights (default: flat at the take-off height)");
   std::string names;
   for (const auto& n : planning::plannerNames()) names += (names.empty() ? "" : "|") + n;
   sub->add_option("--planner", o->planner, names)->capture_default_str();

@@ -31,7 +31,10 @@ std::string poseName(const mapping::FramePose& p) {
 
 void checkSequenceInputs(const SequenceInput& in, const RunConfig& cfg, const SequencePoses& poses) {
   const std::string source = poses.source.empty() ? std::string("--pose") : poses.source.string();
-  const double ground = cfg.lift.ground_z;
+  // The ground under a point: the DEM's (--dem) where it has data, else the flat take-off ground.
+  auto groundAt = [&](const Vec3& p) {
+    return poses.terrain ? poses.terrain->heightAt(p.x(), p.y()).value_or(cfg.lift.ground_z) : cfg.lift.ground_z;
+  };
   const double limit = kOctomapHalfKeys * cfg.map_resolution_m - 2.0 * cfg.map_resolution_m;
   // The planning volume spans the cameras' ground positions, the obstacles (within the lifting
   // range of a camera), start and goal, grown by the bounds margin (mapping::mapBounds).
@@ -46,7 +49,7 @@ void checkSequenceInputs(const SequenceInput& in, const RunConfig& cfg, const Se
     if (!p.p_W) continue;
     if (!p.p_W->allFinite())
       throw InputError("sequence '" + in.name + "': the camera position of " + poseName(p) + " is not finite", {source, 0, ""});
-    if (p.p_W->z() < ground)
+    if (const double ground = groundAt(*p.p_W); p.p_W->z() < ground)
       throw InputError("sequence '" + in.name + "': the camera of " + poseName(p) + " is " + metres(ground - p.p_W->z()) +
                            " m below the ground (u = " + metres(p.p_W->z()) + " m; the ground is u = " + metres(ground) + " m)",
                        {source, p.source_line, ""});
@@ -57,7 +60,7 @@ void checkSequenceInputs(const SequenceInput& in, const RunConfig& cfg, const Se
     std::optional<Vec3> p = e->enu;
     if (!p && e->wgs84 && geo) p = geo->toEnu(*e->wgs84);
     if (!p) continue;  // resolved (or reported) after detection, as before
-    if (p->z() < ground)
+    if (const double ground = groundAt(*p); p->z() < ground)
       throw InputError(std::string(what) + " (" + metres(p->x()) + ", " + metres(p->y()) + ", " + metres(p->z()) +
                        ") is below the ground (u = " + metres(ground) + " m)");
     add(*p, cfg.bounds_margin_m);

@@ -351,12 +351,12 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
       k_source = pose->camera_source;
       if (!camera) {
         camera = k_frame;
-        mapper.emplace(k_frame, cfg.lift, fusion);
+        mapper.emplace(k_frame, cfg.lift, fusion, poses.terrain);
       }
     } else {
       if (!camera) {
         camera = loadCamera(in, cfg, bgr.size());
-        mapper.emplace(*camera, cfg.lift, fusion);
+        mapper.emplace(*camera, cfg.lift, fusion, poses.terrain);
       } else if (bgr.cols != camera->width || bgr.rows != camera->height) {
         report.detect_s += since(t0);
         skip(name, "frame size differs from the camera's");

@@ -14,6 +14,7 @@
 #include "path_document.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace gapf::pipeline {
 namespace fs = std::filesystem;
@@ -44,6 +45,58 @@ json endpointJson(const Vec3& p_W, const std::optional<mapping::GeoFrame>& geo) 
   return j;
 }
 
+// --dem over the flight: the cameras' ground positions grown by the lifting range (foot rays
+// further out are rejected by the lifter) and the endpoints; each camera, the start and the goal
+// must lie over its data (else exit 2 naming the DEM, before any frame is decoded).
+void loadTerrain(const SequenceInput& in, const RunConfig& cfg, SequencePoses& s) {
+  if (cfg.dem.empty()) {
+    s.terrain = std::make_shared<mapping::FlatTerrain>(cfg.lift.ground_z);
+    return;
+  }
+  const std::string file = cfg.dem.string();
+  if (!s.geo)
+    throw InputError("sequence '" + in.name + "': --dem needs the flight's geodetic position: the telemetry has no latitude/longitude; give --home LAT,LON",
+                     InputError::Where{file, 0, ""});
+  Eigen::AlignedBox2d region;
+  std::vector<std::pair<Vec3, std::string>> must;
+  for (const auto& p : s.track.poses())
+    if (p.p_W) {
+      region.extend(p.p_W->head<2>());
+      must.emplace_back(*p.p_W, "the camera of " + (p.frame.empty() ? "pose " + std::to_string(p.index) : p.frame));
+    }
+  for (const auto& [e, name] : {std::pair{&cfg.start, "start"}, {&cfg.goal, "goal"}})
+    if (e->enu || e->wgs84) {
+      const Vec3 p = resolveEndpoint(*e, s.geo, name);
+      region.extend(p.head<2>());
+      must.emplace_back(p, std::string("the ") + name);
+    }
+  if (region.isEmpty()) region.extend(Eigen::Vector2d::Zero());
+  const double grow = cfg.lift.max_range_m + cfg.bounds_margin_m;
+  region.min().array() -= grow;
+  region.max().array() += grow;
+  auto dem = std::make_shared<mapping::DemTerrain>(cfg.dem, *s.geo, region);
+  for (const auto& [p, what] : must) {
+    mapping::requireTerrainCovers(*dem, file, p, what);
+    const double ground = *dem->heightAt(p.x(), p.y());
+    if (what.rfind("the camera", 0) == 0 && !(p.z() > ground))
+      throw InputError("sequence '" + in.name + "': " + what + " (u = " + std::to_string(p.z()) + " m) is not above the DEM's ground there (u = " +
+                           std::to_string(ground) + " m)", InputError::Where{file, 0, ""});
+  }
+  s.terrain = std::move(dem);
+}
+
+json terrainJson(const mapping::Terrain* t) {
+  if (!t || t->isFlat()) {
+    const double z = t ? t->minHeight() : 0.0;
+    return {{"model", "flat"}, {"ground_z_m", z},
+            {"assumed", "the ground was taken as flat at the take-off height (no --dem given)"}};
+  }
+  const mapping::TerrainInfo i = t->info();
+  return {{"model", i.model}, {"file", i.file}, {"crs", i.crs}, {"size_px", {i.width_px, i.height_px}},
+          {"pixel_size", {i.pixel_size_x, i.pixel_size_y}}, {"origin_height_m", i.origin_height_m},
+          {"z_range_m", {i.min_z_m, i.max_z_m}}, {"sampling", "bilinear; heights relative to the DEM under W's origin (the take-off point)"}};
+}
+
 }  // namespace
 
 void removeStaleTemporaries(const fs::path& out_dir) {
@@ -59,6 +112,7 @@ SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg) {
   if (cfg.fixed_pose) {
     s.track = mapping::TelemetryTrack::fixed(*cfg.fixed_pose);
     if (cfg.home) s.geo = mapping::GeoFrame(cfg.home->lat_deg, cfg.home->lon_deg, cfg.home->ground_abs_alt_m);
+    loadTerrain(in, cfg, s);
     return s;
   }
   s.source = !cfg.telemetry.empty() ? cfg.telemetry : in.telemetry;
@@ -73,6 +127,7 @@ SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg) {
   s.track = loadTelemetryFile(s.source, settings);
   s.geo = mapping::geoFrameFor(s.track, cfg.home);
   s.track.resolve(s.geo, cfg.resolve);
+  loadTerrain(in, cfg, s);
   return s;
 }
 
@@ -85,7 +140,8 @@ SequenceMap buildSequenceMap(const SequenceInput& in, const RunConfig& cfg, cons
   m.goal = resolveEndpoint(cfg.goal, poses.geo, "goal");
   std::vector<Vec3> points = frames.camera_positions;
   // Planning volume (README.md): cameras widen it horizontally only. Their altitude does not raise
-  // the ceiling, max(obstacle tops, start, goal) + bounds_margin_m; the floor is the ground.
+  // the ceiling, max(obstacle tops, start, goal) + bounds_margin_m; the floor is the ground (over a
+  // DEM its lowest point under the volume).
   for (Vec3& p : points) p.z() = cfg.lift.ground_z;
   points.push_back(m.start);
   points.push_back(m.goal);
@@ -97,6 +153,11 @@ SequenceMap buildSequenceMap(const SequenceInput& in, const RunConfig& cfg, cons
       log::warn("sequence '{}': obstacle {} is inflated by k = {:.2f} instead of {} sigma: the start or goal lies near it",
                 in.name, m.fused[i].obstacle.id, m.inflated.inflation[i].k, cfg.inflation.k_sigma);
   m.bounds = mapping::mapBounds(m.inflated.obstacles, points, cfg.bounds_margin_m, cfg.lift.ground_z);
+  if (poses.terrain && !poses.terrain->isFlat()) {
+    const double floor = mapping::lowestGroundUnder(*poses.terrain, m.bounds.min.head<2>(), m.bounds.max.head<2>(), 41)
+                             .value_or(poses.terrain->minHeight());
+    m.bounds.min.z() = std::min(floor, m.bounds.max.z() - cfg.bounds_margin_m);
+  }
   m.obstacle_list = mapping::fusedObstaclesJson(m.fused, poses.geo, &m.inflated.inflation);
   return m;
 }
@@ -173,7 +234,8 @@ json sequenceDocument(const SequenceInput& in, const detect::ModelInfo& model, c
                 {"k_sigma", cfg.inflation.k_sigma},
                 {"top_upper_bound", cfg.inflation.use_top_bound},
                 {"reduced", static_cast<int>(std::count_if(inflated.inflation.begin(), inflated.inflation.end(), [](const auto& f) { return f.reduced; }))}}},
-              {"bounds", {{"min", planning::toJson(map.bounds.min)}, {"max", planning::toJson(map.bounds.max)}}}});
+              {"bounds", {{"min", planning::toJson(map.bounds.min)}, {"max", planning::toJson(map.bounds.max)}}},
+              {"terrain", terrainJson(poses.terrain.get())}});
   doc["telemetry"].update(telemetryJson(poses.track, cfg.home, frames.track_rows));
   if (geo) {
     doc["home"] = {{"lat", geo->originLat()}, {"lon", geo->originLon()}};
@@ -187,6 +249,24 @@ json sequenceDocument(const SequenceInput& in, const detect::ModelInfo& model, c
     if (report.status != planning::toString(result.status)) log::warn("sequence '{}': {}", in.name, doc["message"].get<std::string>());
   }
   doc["obstacles"] = map.obstacle_list;
+  if (poses.terrain && !poses.terrain->isFlat()) {
+    // The planner keeps the safety radius from the obstacles and the volume's floor, not from the
+    // DEM's surface itself: the path's least height above it is recorded, and warned when short.
+    std::optional<double> clearance;
+    for (std::size_t i = 0; i + 1 < result.path.size(); ++i) {
+      const Vec3 a = result.path[i].p_W, b = result.path[i + 1].p_W;
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm())));
+      for (int k = 0; k <= n; ++k) {
+        const Vec3 p = a + (b - a) * (static_cast<double>(k) / n);
+        if (const auto z = poses.terrain->heightAt(p.x(), p.y())) clearance = clearance ? std::min(*clearance, p.z() - *z) : p.z() - *z;
+      }
+    }
+    if (clearance) {
+      doc["terrain"]["path_clearance_min_m"] = *clearance;
+      if (*clearance < cfg.safety_radius)
+        log::warn("sequence '{}': the path comes within {:.2f} m of the DEM's ground (safety radius {} m)", in.name, *clearance, cfg.safety_radius);
+    }
+  }
   if (cfg.timings) {
     const double total = report.detect_s + report.mapping_s + report.planning_s;
     doc["timing"] = {{"detect_s", report.detect_s}, {"mapping_s", report.mapping_s}, {"planning_s", report.planning_s},

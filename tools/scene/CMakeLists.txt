@@ -22,6 +22,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GAPF_RENDER_EXIV2 REQUIRED exiv2>=0.27)
 target_include_directories(gapf-render SYSTEM PRIVATE ${GAPF_RENDER_EXIV2_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(gapf-render PRIVATE ${GAPF_RENDER_EXIV2_LINK_LIBRARIES} ${GeographicLib_LIBRARIES})
+# ... and the sloped variant's DEM as a GeoTIFF with GDAL.
+find_package(GDAL CONFIG REQUIRED)
+target_link_libraries(gapf-render PRIVATE GDAL::GDAL)
 
 # Render-time benchmark (prints figures, asserts nothing).
 add_executable(scene_bench src/bench.cpp)

@@ -9,7 +9,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libeigen3-dev nlohmann-json3-dev libspdlog-dev libcli11-dev
-  liboctomap-dev libdynamicedt3d-dev libgeographiclib-dev libexiv2-dev
+  liboctomap-dev libdynamicedt3d-dev libgeographiclib-dev libexiv2-dev libgdal-dev
   libopencv-dev libonnx-dev libprotobuf-dev protobuf-compiler
   libgtest-dev libbenchmark-dev libompl-dev
   libnanoflann-dev

@@ -9,7 +9,10 @@
 #include "gapf/scene/world_json.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
+#include <cpl_error.h>
+#include <gdal_priv.h>
 #include <nlohmann/json.hpp>
+#include <ogr_spatialref.h>
 #include <opencv2/imgcodecs.hpp>
 
 // exiv2 0.27's Image::AutoPtr is a std::auto_ptr, deprecated since C++11.
@@ -21,7 +24,10 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <vector>
 
 namespace gapf::scene {
 
@@ -146,6 +152,70 @@ void writePhoto(const fs::path& file, const cv::Mat& bgr, const Shot& s, const D
   fs::rename(tmp, file);
 }
 
+// Objects stand on the sloped ground: trees, poles, signs and cars at the ground under their
+// base, a building at its footprint's lowest corner (its uphill side goes into the slope).
+void placeOnGround(SceneWorld& w) {
+  for (auto& t : w.trees) t.base_W.z() = w.groundHeight(t.base_W.x(), t.base_W.y());
+  for (auto& p : w.poles) p.base_W.z() = w.groundHeight(p.base_W.x(), p.base_W.y());
+  for (auto& s : w.signs) s.base_W.z() = w.groundHeight(s.base_W.x(), s.base_W.y());
+  for (auto& c : w.cars) c.centre_W.z() = w.groundHeight(c.centre_W.x(), c.centre_W.y());
+  for (auto& b : w.buildings) {
+    double low = 1e300;
+    for (int i = 0; i < 4; ++i)
+      low = std::min(low, w.groundHeight(b.centre_W.x() + ((i & 1) ? 0.5 : -0.5) * b.size_x, b.centre_W.y() + ((i & 2) ? 0.5 : -0.5) * b.size_y));
+    b.centre_W.z() = low;
+  }
+  double top = 0.0;
+  for (const auto& o : toObstacles(w)) top = std::max(top, o.bounds().max.z());
+  w.area.max.z() = std::max(w.area.max.z(), std::ceil(top + 2.0));
+}
+
+// The ground as a DEM: a GeoTIFF in the UTM zone of the home point (so a reader must transform
+// from WGS84), Float32 heights above sea level at the pixel centres, written with GDAL.
+void writeDem(const fs::path& file, const SceneWorld& w, const GeographicLib::LocalCartesian& local, const DjiSurveyConfig& cfg,
+              double half_m) {
+  static std::once_flag registered;
+  std::call_once(registered, [] { GDALAllRegister(); });
+  const int zone = static_cast<int>(std::floor((cfg.home_lon + 180.0) / 6.0)) + 1;
+  OGRSpatialReference utm, wgs84;
+  if (utm.importFromEPSG((cfg.home_lat >= 0 ? 32600 : 32700) + zone) != OGRERR_NONE) throw std::runtime_error("dji-survey: no UTM CRS");
+  wgs84.SetWellKnownGeogCS("WGS84");
+  utm.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  std::unique_ptr<OGRCoordinateTransformation> to_utm(OGRCreateCoordinateTransformation(&wgs84, &utm));
+  std::unique_ptr<OGRCoordinateTransformation> to_wgs(OGRCreateCoordinateTransformation(&utm, &wgs84));
+  if (!to_utm || !to_wgs) throw std::runtime_error("dji-survey: no WGS84 <-> UTM transformation");
+  double e0 = cfg.home_lon, n0 = cfg.home_lat;
+  to_utm->Transform(1, &e0, &n0);
+  const double px = cfg.dem_pixel_m;
+  const double west = std::floor((e0 - half_m) / px) * px, north = std::ceil((n0 + half_m) / px) * px;
+  const int n = static_cast<int>(std::ceil(2.0 * half_m / px)) + 2;
+  std::vector<float> z(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      double lon = west + (i + 0.5) * px, lat = north - (j + 0.5) * px;
+      to_wgs->Transform(1, &lon, &lat);
+      double x = 0, y = 0, h = 0;
+      local.Forward(lat, lon, cfg.ground_alt_m, x, y, h);
+      z[static_cast<std::size_t>(j) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)] =
+          static_cast<float>(cfg.ground_alt_m + w.groundHeight(x, y));
+    }
+  const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp");
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+  if (!drv) throw std::runtime_error("dji-survey: GDAL has no GTiff driver");
+  GDALDataset* ds = drv->Create(tmp.string().c_str(), n, n, 1, GDT_Float32, nullptr);
+  if (!ds) throw std::runtime_error("dji-survey: cannot create " + tmp.string() + ": " + CPLGetLastErrorMsg());
+  double gt[6] = {west, px, 0.0, north, 0.0, -px};
+  ds->SetGeoTransform(gt);
+  ds->SetSpatialRef(&utm);
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  band->SetNoDataValue(-9999.0);
+  const CPLErr err = band->RasterIO(GF_Write, 0, 0, n, n, z.data(), n, n, GDT_Float32, 0, 0);
+  GDALClose(ds);
+  if (err != CE_None) throw std::runtime_error("dji-survey: cannot write " + tmp.string());
+  fs::rename(tmp, file);
+}
+
 }  // namespace
 
 void writeDjiSurvey(const DjiSurveyConfig& cfg) {
@@ -161,7 +231,12 @@ void writeDjiSurvey(const DjiSurveyConfig& cfg) {
   wc.building_size_min = 8.0, wc.building_size_max = 24.0;
   wc.building_height_min = cfg.building_height_min_m, wc.building_height_max = cfg.building_height_max_m;
   wc.min_trees = 12, wc.max_trees = 30;
-  const SceneWorld world = generateWorld(wc, cfg.seed);
+  SceneWorld world = generateWorld(wc, cfg.seed);
+  if (cfg.slope_percent != 0.0) {
+    const double a = cfg.slope_azimuth_deg * M_PI / 180.0;
+    world.ground_slope = 0.01 * cfg.slope_percent * Eigen::Vector2d(std::sin(a), std::cos(a));
+    placeOnGround(world);
+  }
 
   // The camera as its EXIF says: 4.73 mm x the focal-plane resolution (rounded as it is written).
   const double px_per_mm = std::llround(cfg.width / kSensorWidthMm * 1000.0) / 1000.0;
@@ -198,10 +273,15 @@ void writeDjiSurvey(const DjiSurveyConfig& cfg) {
   const GeographicLib::LocalCartesian local(cfg.home_lat, cfg.home_lon, cfg.ground_alt_m);
   RenderConfig rc;
   rc.threads = cfg.threads;
-  std::string poses;
+  std::string poses, boxes;
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const Shot& s = plan[i];
     const RenderedFrame r = render(world, K, cameraPose(s.p_W, s.heading_deg, -90.0, 0.0), rc, deriveSeed(cfg.seed, i));
+    nlohmann::json jb = nlohmann::json::array();
+    for (const GtBox& b : r.boxes)
+      jb.push_back({{"id", b.object_id}, {"class", std::string(toString(b.cls))},
+                    {"box", {b.box_px.x, b.box_px.y, b.box_px.x + b.box_px.width, b.box_px.y + b.box_px.height}}});
+    boxes += nlohmann::json{{"frame", s.name}, {"boxes", jb}}.dump() + "\n";
     double lat = 0, lon = 0, h = 0;
     local.Reverse(s.p_W.x(), s.p_W.y(), s.p_W.z(), lat, lon, h);
     writePhoto(photos / s.name, r.bgr, s, cfg, lat, lon, h, px_per_mm, true);
@@ -212,12 +292,17 @@ void writeDjiSurvey(const DjiSurveyConfig& cfg) {
   }
   saveWorld(truth / "world.json", world);
   writeFileAtomically(truth / "poses.jsonl", poses);
+  writeFileAtomically(truth / "boxes.jsonl", boxes);
+  // The DEM covers every foot ray the lifter keeps: the area, the footprint's reach and a margin.
+  const double dem_half = 0.5 * cfg.area_m + 0.5 * std::hypot(across, along) + 30.0;
+  if (cfg.slope_percent != 0.0) writeDem(cfg.out / "dem.tif", world, local, cfg, dem_half);
   const nlohmann::json survey = {
       {"seed", cfg.seed}, {"area_m", cfg.area_m}, {"altitude_m", cfg.altitude_m}, {"forward_overlap", cfg.forward_overlap},
       {"side_overlap", cfg.side_overlap}, {"lines", lines}, {"photos_per_line", shots}, {"line_spacing_m", line_step},
       {"photo_spacing_m", shot_step}, {"home", {{"lat", cfg.home_lat}, {"lon", cfg.home_lon}, {"alt", cfg.ground_alt_m}}},
       {"camera", {{"width", K.width}, {"height", K.height}, {"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"model", "FC220"}}},
-      {"gimbal_lock_pairs", cfg.gimbal_lock_pairs}};
+      {"gimbal_lock_pairs", cfg.gimbal_lock_pairs},
+      {"ground_slope", {world.ground_slope.x(), world.ground_slope.y()}}};
   writeFileAtomically(truth / "survey.json", survey.dump(2) + "\n");
   log::info("dji-survey: {} photos ({} lines x {}) over {} buildings, {} trees -> {}", plan.size(), lines, shots, world.buildings.size(),
             world.trees.size(), cfg.out.string());
@@ -234,6 +319,8 @@ void addDjiSurveyCommand(CLI::App& app, DjiSurveyConfig& c) {
   cmd->add_option("--width", c.width)->capture_default_str();
   cmd->add_option("--height", c.height)->capture_default_str();
   cmd->add_option("--threads", c.threads, "shading threads per frame (output does not depend on it)")->capture_default_str();
+  cmd->add_option("--slope", c.slope_percent, "sloped ground rising by this many per cent (also writes OUT/dem.tif)")->capture_default_str();
+  cmd->add_option("--slope-azimuth", c.slope_azimuth_deg, "direction the ground rises to [deg, clockwise from north]")->capture_default_str();
   cmd->callback([&c] { writeDjiSurvey(c); });
 }
 

@@ -24,10 +24,19 @@ struct DjiSurveyConfig {
   // in their XMP (the same rotation), as DJI files do.
   bool gimbal_lock_pairs = true;
   int threads = 1;
+  // Sloped terrain: the ground rises by slope_percent towards slope_azimuth_deg (clockwise from
+  // north) through the take-off point; every object stands on it (a building's base at its
+  // footprint's lowest corner). The flight stays at altitude_m above the take-off ground, as DJI's
+  // RelativeAltitude is. 0: flat ground, no DEM written.
+  double slope_percent = 0.0;
+  double slope_azimuth_deg = 45.0;
+  double dem_pixel_m = 2.0;  // the DEM's cell in UTM metres
 };
 
 // Writes OUT/photos (XMP + EXIF), OUT/photos-makernotes (EXIF + DJI MakerNotes, no XMP: its
-// altitudes are above sea level only) and OUT/truth (world.json, poses.jsonl, survey.json).
+// altitudes are above sea level only) and OUT/truth (world.json, poses.jsonl, survey.json, and
+// boxes.jsonl: each photo's exact ground-truth boxes). With a slope, also OUT/dem.tif: the
+// ground's height above sea level as a GeoTIFF (GDAL) in the UTM zone of the home point.
 void writeDjiSurvey(const DjiSurveyConfig& cfg);
 
 void addDjiSurveyCommand(CLI::App& app, DjiSurveyConfig& cfg);

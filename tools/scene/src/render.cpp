@@ -1264,7 +1264,8 @@ RenderedFrame render(const SceneWorld& world, const CameraIntrinsics& K_in, cons
   if (cfg.supersample < 1 || cfg.supersample > 4)
     throw std::invalid_argument("render: supersample must be 1..4");
   const Vec3 o = T_W_C.translation();
-  if (!(o.z() > 0.0)) throw std::invalid_argument("render: the camera must be above the ground (z > 0)");
+  if (!(o.z() > world.groundHeight(o.x(), o.y()))) throw std::invalid_argument("render: the camera must be above the ground (z > 0)");
+  const Vec3 ground_n = Vec3(-world.ground_slope.x(), -world.ground_slope.y(), 1.0).normalized();
   const Eigen::Matrix3d R = T_W_C.linear();
   const int ss = cfg.supersample;
   const int W = K_in.width * ss, H = K_in.height * ss;
@@ -1292,7 +1293,9 @@ RenderedFrame render(const SceneWorld& world, const CameraIntrinsics& K_in, cons
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const Vec3 d = rayDir(u, v);
-      depth[static_cast<size_t>(v) * W + u] = d.z() < -1e-9 ? static_cast<float>(-o.z() / d.z()) : kInf;
+      // The ground plane z = s . (x, y) through the origin (z = 0 when flat).
+      const double dz = d.z() - world.ground_slope.dot(d.head<2>());
+      depth[static_cast<size_t>(v) * W + u] = dz < -1e-9 ? static_cast<float>(-(o.z() - world.groundHeight(o.x(), o.y())) / dz) : kInf;
     }
 
   // Objects: ray-cast only the pixels inside each object's projected bounds. Pixels up to a
@@ -1368,7 +1371,7 @@ RenderedFrame render(const SceneWorld& world, const CameraIntrinsics& K_in, cons
       Vec3 n;
       cv::Vec3f albedo;
       if (id[idx] < 0) {
-        n = Vec3::UnitZ();
+        n = ground_n;
         const float footprint = static_cast<float>(t / fx / std::max(0.15, -d.z()));
         albedo = cfg.realistic ? groundAlbedoReal(ground_real, world, p.x(), p.y(), footprint)
                                : groundAlbedo(ground, world, p.x(), p.y(), footprint);

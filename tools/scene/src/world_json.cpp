@@ -137,6 +137,7 @@ json worldToJson(const SceneWorld& w) {
   j["seed"] = w.seed;
   j["ground_look"] = w.ground_look;
   j["area"] = {{"min", vec(w.area.min)}, {"max", vec(w.area.max)}};
+  if (!w.ground_slope.isZero()) j["ground_slope"] = {w.ground_slope.x(), w.ground_slope.y()};  // flat worlds' files unchanged
   fields::eachList(w, [&](const auto& list, const char* key) { j[key] = listToJson(list); });
   j["roads"] = json::array();
   for (const auto& r : w.roads) {
@@ -159,6 +160,11 @@ SceneWorld worldFromJson(const json& j, const std::string& source) {
   const json& area = r.field(j, "", "area");
   w.area.min = r.vec3(area, "area", "min");
   w.area.max = r.vec3(area, "area", "max");
+  if (j.contains("ground_slope")) {
+    const json& s = j.at("ground_slope");
+    if (!s.is_array() || s.size() != 2 || !s[0].is_number() || !s[1].is_number()) r.fail("ground_slope", "expected [dz/dx, dz/dy]");
+    w.ground_slope = Eigen::Vector2d(s[0].get<double>(), s[1].get<double>());
+  }
   fields::eachList(w, [&](auto& list, const char* key) { listFromJson(r, j, key, list); });
   const json& roads = r.array(j, "roads");
   for (size_t i = 0; i < roads.size(); ++i) {

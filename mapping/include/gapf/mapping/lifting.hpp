@@ -8,10 +8,12 @@
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/common/obstacle.hpp"
+#include "gapf/mapping/terrain.hpp"
 
 #include <Eigen/Geometry>
 
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -25,7 +27,7 @@ struct Detection2D {
 };
 
 struct LiftConfig {
-  double ground_z = 0.0;      // flat ground height in W [m]
+  double ground_z = 0.0;      // flat ground height in W [m], where the Lifter is given no terrain
   double max_range_m = 150.0;  // horizontal camera-to-object distance beyond which boxes are rejected
   // Rays that point down by less than this (sin of the depression angle) never reach usable
   // ground: rejected as "does not hit the ground in front of the camera".
@@ -67,7 +69,7 @@ struct LiftConfig {
 struct LiftedObservation {
   ObstacleClass cls = ObstacleClass::Tree;
   double confidence = 1.0;
-  Vec3 foot_W = Vec3::Zero();  // centre of the object's footprint on the ground
+  Vec3 foot_W = Vec3::Zero();  // centre of the object's footprint on the ground (z: the terrain there)
   double radius = 0.0;         // column/sphere radius, box half-width
   double height = 0.0;         // top above the ground
   bool height_measured = false;  // false: class default (nadir or truncated top)
@@ -116,14 +118,17 @@ std::optional<PixelBox> projectedSpheroidBox(const Vec3& centre_W, double a, dou
 
 class Lifter {
  public:
-  Lifter(const CameraIntrinsics& k, LiftConfig cfg = {});
+  // `terrain`: the ground the foot rays meet (terrain.hpp); none: flat at cfg.ground_z.
+  Lifter(const CameraIntrinsics& k, LiftConfig cfg = {}, std::shared_ptr<const Terrain> terrain = nullptr);
   const LiftConfig& config() const { return cfg_; }
+  const Terrain& terrain() const { return *terrain_; }
   LiftResult lift(const Detection2D& d, const Transform& T_W_C, int frame_index = -1) const;
 
  private:
   CameraIntrinsics k_;
   LiftConfig cfg_;
   Undistorter undistort_;
+  std::shared_ptr<const Terrain> terrain_;
 };
 
 }  // namespace gapf::mapping

@@ -20,7 +20,9 @@ struct FrameLiftStats {
 
 class ObstacleMapper {
  public:
-  ObstacleMapper(const CameraIntrinsics& k, const LiftConfig& lift = {}, const FusionConfig& fusion = {});
+  // `terrain`: the ground the lifters' foot rays meet (terrain.hpp); none: flat at lift.ground_z.
+  ObstacleMapper(const CameraIntrinsics& k, const LiftConfig& lift = {}, const FusionConfig& fusion = {},
+                 std::shared_ptr<const Terrain> terrain = nullptr);
   // Lifts the frame's detections with its camera pose and fuses them. Frames in any order, but
   // the same order gives the same result.
   FrameLiftStats addFrame(int frame_index, const Transform& T_W_C, const std::vector<Detection2D>& detections);
@@ -28,7 +30,9 @@ class ObstacleMapper {
   // folder: each frame its own intrinsics; a lifter is kept per distinct camera).
   FrameLiftStats addFrame(int frame_index, const CameraIntrinsics& k, const Transform& T_W_C,
                           const std::vector<Detection2D>& detections);
-  std::vector<FusedObstacle> obstacles() const { return fuser_.obstacles(); }
+  // The fused obstacles. Over terrain that is not flat, each box and column reaches down to the
+  // lowest ground under its footprint (on a slope its foot's ground is not the lowest).
+  std::vector<FusedObstacle> obstacles() const;
   int framesAdded() const { return frames_; }
   // Rejection reasons over all frames, with counts (for reports).
   const std::map<std::string, int>& rejections() const { return rejections_; }
@@ -38,6 +42,7 @@ class ObstacleMapper {
                            const std::vector<Detection2D>& detections);
   CameraIntrinsics k_;
   LiftConfig lift_;
+  std::shared_ptr<const Terrain> terrain_;
   Lifter lifter_;
   std::vector<std::pair<CameraIntrinsics, Lifter>> other_lifters_;
   ObstacleFuser fuser_;

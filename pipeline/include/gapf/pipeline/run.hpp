@@ -53,6 +53,7 @@ struct RunConfig {
   std::optional<double> hfov_deg;             // intrinsics from the frame size when no camera file
   std::optional<mapping::FixedPose> fixed_pose;  // one pose for every frame (folders without telemetry)
   std::optional<mapping::HomePoint> home;
+  std::filesystem::path dem;  // --dem: the ground's heights (mapping/README.md "Terrain"); "" = flat at the take-off height
   double video_fps = 0.0;  // 0 = the video's own rate (maps video frames to SRT time)
   std::optional<double> altitude_m;                   // --altitude: SRT height above ground, every frame
   std::optional<mapping::AttitudeDefaults> attitude;  // --pose beside --telemetry: the angles it lacks

@@ -10,6 +10,7 @@
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/mapping/telemetry.hpp"
+#include "gapf/mapping/terrain.hpp"
 #include "gapf/mapping/uncertainty.hpp"
 #include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/run.hpp"
@@ -32,10 +33,13 @@ void removeStaleTemporaries(const std::filesystem::path& out_dir);
 
 // The sequence's telemetry, resolved into W: the fixed pose (--pose), else --telemetry, else the
 // file found beside the frames. W's origin: --home (or the mission's), else the telemetry's own.
+// The ground: --dem's heights over the flight (InputError naming the DEM when it does not cover
+// a camera, the start or the goal), else flat at the take-off height (lift.ground_z).
 struct SequencePoses {
   mapping::TelemetryTrack track;
   std::filesystem::path source;  // "" for the fixed pose
   std::optional<mapping::GeoFrame> geo;
+  std::shared_ptr<const mapping::Terrain> terrain;
 };
 SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg);
 

@@ -1,7 +1,8 @@
 #pragma once
 // A synthetic world for the scene renderer: the ground truth from which gapf-render makes aerial
 // frames (training data, detector/mapping test input, the bundled sample sequence).
-// Frame W = local ENU (frames.hpp); the ground is the plane z = 0; every object stands on it.
+// Frame W = local ENU (frames.hpp); the ground is the plane z = 0, or a sloped plane through the
+// origin (ground_slope); every object stands on it.
 #include "gapf/common/frames.hpp"
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/common/obstacle.hpp"
@@ -90,6 +91,9 @@ struct SceneWorld {
   std::vector<Road> roads;
   std::uint64_t ground_look = 0;  // ground texture palette and noise seed
   std::uint64_t seed = 0;         // the seed generateWorld was called with (informational)
+  // The ground z = ground_slope . (x, y): dz/dx, dz/dy (0, 0: the flat ground z = 0).
+  Eigen::Vector2d ground_slope = Eigen::Vector2d::Zero();
+  double groundHeight(double x, double y) const { return ground_slope.x() * x + ground_slope.y() * y; }
 };
 
 struct WorldGenConfig {
