@@ -15,7 +15,9 @@
 
 namespace gapf::mapping {
 
-ObstacleFuser::ObstacleFuser(FusionConfig cfg) : cfg_(std::move(cfg)) {
+ObstacleFuser::ObstacleFuser(FusionConfig cfg, std::shared_ptr<const Terrain> terrain)
+    : cfg_(std::move(cfg)), terrain_(std::move(terrain)) {
+  if (terrain_ && terrain_->isFlat()) terrain_.reset();  // the tracks' own foot heights are that plane
   if (!(cfg_.gate_base_m >= 0.0) || !(cfg_.gate_size_factor >= 0.0) || !(cfg_.gate_range_factor >= 0.0))
     throw std::invalid_argument("fusion: gate parameters must be non-negative");
   if (cfg_.min_observations < 1) throw std::invalid_argument("fusion: min_observations must be >= 1");
@@ -184,13 +186,19 @@ struct ParallaxBox {
 // The box (x, y, hx, hy, h) standing on `ground_z` whose projected image boxes best match the
 // views' (uncut edges only), by Levenberg-Marquardt with a numerical Jacobian; its height's sigma
 // from the residuals' variance and (J^T J)^-1. std::nullopt when the views do not determine it.
+// Over terrain (not flat) the box stands on the lowest ground under its footprint instead.
+double boxBottom(const Terrain* terrain, double ground_z, double x, double y, double hx, double hy) {
+  if (!terrain) return ground_z;
+  return lowestGroundUnder(*terrain, Eigen::Vector2d(x - hx, y - hy), Eigen::Vector2d(x + hx, y + hy), 3).value_or(ground_z);
+}
+
 std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start,
-                                           double ground_z, double h_start, const ParallaxConfig& cfg) {
+                                           double ground_z, double h_start, const ParallaxConfig& cfg, const Terrain* terrain) {
   using V5 = Eigen::Matrix<double, 5, 1>;
   auto obstacle = [&](const V5& t) {
     gapf::Obstacle o = start;
     o.shape = gapf::Shape::Box;
-    o.p_W = Vec3(t[0], t[1], ground_z + 0.5 * t[4]);
+    o.p_W = Vec3(t[0], t[1], boxBottom(terrain, ground_z, t[0], t[1], t[2], t[3]) + 0.5 * t[4]);
     o.half_extents = Vec3(t[2], t[3], 0.5 * t[4]);
     return o;
   };
@@ -262,7 +270,7 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
   const Eigen::Matrix<double, 5, 5> cov = var * lu.inverse();
   if (!(cov(4, 4) >= 0.0)) return std::nullopt;
   ParallaxBox out;
-  out.centre_W = Vec3(t[0], t[1], ground_z);
+  out.centre_W = Vec3(t[0], t[1], boxBottom(terrain, ground_z, t[0], t[1], t[2], t[3]));
   out.hx = t[2], out.hy = t[3], out.h = t[4];
   out.sigma_h = std::sqrt(cov(4, 4));
   out.rms_px = std::sqrt(cost / static_cast<double>(n));
@@ -294,11 +302,11 @@ std::vector<double> viewResiduals(const std::vector<const LiftedObservation*>& v
 // the cost has more than one valley), then once more without the views that disagree with it
 // (an observation of a neighbour associated to the track).
 std::optional<ParallaxBox> robustBoxFit(std::vector<const LiftedObservation*> views, const gapf::Obstacle& start, double ground_z,
-                                        double h_views, const ParallaxConfig& cfg) {
+                                        double h_views, const ParallaxConfig& cfg, const Terrain* terrain) {
   auto best = [&](const std::vector<const LiftedObservation*>& vs) {
     std::optional<ParallaxBox> b;
     for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0}) {
-      const auto p = fitBoxOverViews(vs, start, ground_z, h0, cfg);
+      const auto p = fitBoxOverViews(vs, start, ground_z, h0, cfg, terrain);
       if (p && (!b || p->rms_px < b->rms_px)) b = p;
     }
     return b;
@@ -415,7 +423,7 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
       if (!views.empty()) above /= static_cast<double>(views.size());
       if (near_nadir && static_cast<int>(views.size()) >= cfg_.parallax.min_views && above > 0.0 &&
           baseline >= cfg_.parallax.min_baseline_ratio * above) {
-        const auto p = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax);
+        const auto p = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax, terrain_.get());
         if (p)
           log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px", f.obstacle.id,
                      p->views, p->h, p->sigma_h, 2 * p->hx, 2 * p->hy, p->rms_px);
@@ -430,6 +438,7 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
           const auto ci = static_cast<std::size_t>(tr.cls);
           const UncertaintyModel& u = cfg_.uncertainty;
           f.uncertainty.sigma_v_m = p->sigma_h;
+          f.uncertainty.foot_z_m = p->centre_W.z();  // the height is above the box's bottom
           f.uncertainty.height_lower_m = std::max(0.1, p->h - u.top_below_m[ci] - u.interval_sigmas * p->sigma_h);
           f.uncertainty.height_upper_m = p->h + u.top_above_m[ci] + u.interval_sigmas * p->sigma_h;
         }

@@ -11,7 +11,7 @@ namespace gapf::mapping {
 ObstacleMapper::ObstacleMapper(const CameraIntrinsics& k, const LiftConfig& lift, const FusionConfig& fusion,
                                std::shared_ptr<const Terrain> terrain)
     : k_(k), lift_(lift), terrain_(terrain ? std::move(terrain) : std::make_shared<FlatTerrain>(lift.ground_z)),
-      lifter_(k, lift, terrain_), fuser_(fusion) {}
+      lifter_(k, lift, terrain_), fuser_(fusion, terrain_) {}
 
 std::vector<FusedObstacle> ObstacleMapper::obstacles() const {
   std::vector<FusedObstacle> out = fuser_.obstacles();

@@ -7,3 +7,6 @@ pkg_check_modules(GAPF_TEST_EXIV2 REQUIRED exiv2>=0.27)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(mapping_test_photo_metadata SYSTEM PRIVATE ${GAPF_TEST_EXIV2_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mapping_test_photo_metadata PRIVATE ${GAPF_TEST_EXIV2_LINK_LIBRARIES} ${OpenCV_LIBS})
+# The terrain test writes its DEMs as GeoTIFFs with GDAL.
+find_package(GDAL CONFIG REQUIRED)
+target_link_libraries(mapping_test_terrain PRIVATE GDAL::GDAL)

@@ -2,9 +2,11 @@
 // Fusing per-frame observations of the same object into one obstacle (README, "Fusion").
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/mapping/lifting.hpp"
+#include "gapf/mapping/terrain.hpp"
 #include "gapf/common/obstacle.hpp"
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -103,7 +105,9 @@ struct FusedObstacle {
 
 class ObstacleFuser {
  public:
-  explicit ObstacleFuser(FusionConfig cfg = {});
+  // `terrain` (none: flat at each track's mean foot height): a building fitted from parallax
+  // stands on the lowest ground under its footprint.
+  explicit ObstacleFuser(FusionConfig cfg = {}, std::shared_ptr<const Terrain> terrain = nullptr);
   // One frame's observations (at most one per object, as a detector gives after NMS).
   void addFrame(const std::vector<LiftedObservation>& frame);
   // Tracks with at least min_observations, in order of first sighting, ids assigned in that order.
@@ -135,6 +139,7 @@ class ObstacleFuser {
   static ObstacleUncertainty uncertaintyOf(const Track& tr, const std::vector<bool>& keep,
                                            const LiftedObservation& fused, const UncertaintyModel& u);
   FusionConfig cfg_;
+  std::shared_ptr<const Terrain> terrain_;
   std::vector<Track> tracks_;
 };
 
