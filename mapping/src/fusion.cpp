@@ -177,36 +177,62 @@ bool edgeUsable(const LiftedObservation& v, int e, double border_px) {
 }
 
 struct ParallaxBox {
-  Vec3 centre_W;  // of the footprint, on the ground
-  double hx, hy, h;
+  Vec3 centre_W;  // of the footprint, at its bottom
+  double hx, hy, h;  // h: the top (a gable's ridge) above the bottom
+  double roof;       // a gable's rise from the eaves to the ridge (0: a flat roof)
   double sigma_h, rms_px;
   int views;
 };
 
-// The box (x, y, hx, hy, h) standing on `ground_z` whose projected image boxes best match the
-// views' (uncut edges only), by Levenberg-Marquardt with a numerical Jacobian; its height's sigma
-// from the residuals' variance and (J^T J)^-1. std::nullopt when the views do not determine it.
-// Over terrain (not flat) the box stands on the lowest ground under its footprint instead.
+// Over terrain (not flat) the building stands on the lowest ground under its footprint.
 double boxBottom(const Terrain* terrain, double ground_z, double x, double y, double hx, double hy) {
   if (!terrain) return ground_z;
   return lowestGroundUnder(*terrain, Eigen::Vector2d(x - hx, y - hy), Eigen::Vector2d(x + hx, y + hy), 3).value_or(ground_z);
 }
 
-std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start,
-                                           double ground_z, double h_start, const ParallaxConfig& cfg, const Terrain* terrain) {
-  using V5 = Eigen::Matrix<double, 5, 1>;
-  auto obstacle = [&](const V5& t) {
-    gapf::Obstacle o = start;
-    o.shape = gapf::Shape::Box;
-    o.p_W = Vec3(t[0], t[1], boxBottom(terrain, ground_z, t[0], t[1], t[2], t[3]) + 0.5 * t[4]);
-    o.half_extents = Vec3(t[2], t[3], 0.5 * t[4]);
-    return o;
+// The image box of an axis-aligned building: walls of half-widths (hx, hy) up to the eaves at
+// `eave` above `bottom`, and, when `roof` > 0, a gable ridge `roof` higher along the longer side
+// (its two ends are the only points above the eaves). roof = 0 is the flat box of projectedBox.
+std::optional<PixelBox> buildingBox(const Vec3& c, double bottom, double hx, double hy, double eave, double roof, const CameraIntrinsics& k,
+                                    const Transform& T_W_C) {
+  const Transform T_C_W = T_W_C.inverse();
+  PixelBox b{1e300, 1e300, -1e300, -1e300};
+  auto add = [&](const Vec3& p) {
+    const auto px = k.project(T_C_W * p);
+    if (!px) return false;
+    b.x1 = std::min(b.x1, px->x()), b.x2 = std::max(b.x2, px->x());
+    b.y1 = std::min(b.y1, px->y()), b.y2 = std::max(b.y2, px->y());
+    return true;
   };
-  auto residuals = [&](const V5& t, Eigen::VectorXd& r) -> bool {
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 p(c.x() + ((i & 1) ? hx : -hx), c.y() + ((i & 2) ? hy : -hy), bottom + ((i & 4) ? eave : 0.0));
+    if (!add(p)) return std::nullopt;
+  }
+  if (roof > 0.0) {
+    const Vec3 half = hx >= hy ? Vec3(hx, 0, 0) : Vec3(0, hy, 0);
+    const Vec3 mid(c.x(), c.y(), bottom + eave + roof);
+    if (!add(mid + half) || !add(mid - half)) return std::nullopt;
+  }
+  return b;
+}
+
+// The building (x, y, hx, hy, eave height, gable rise) whose projected image boxes best match the
+// views' (uncut edges only), by Levenberg-Marquardt with a numerical Jacobian, standing on
+// `ground_z` (or on the terrain). A gable's image box reaches the ridge only along the ridge and
+// the eaves across it, so a flat box of one height fits it between the two, low. The height's
+// sigma comes from the residuals' variance and (J^T J)^-1. std::nullopt when the views do not
+// determine it.
+std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start,
+                                           double ground_z, double h_start, double roof_start, const ParallaxConfig& cfg,
+                                           const Terrain* terrain) {
+  constexpr int kP = 6;
+  using V = Eigen::Matrix<double, kP, 1>;
+  using M = Eigen::Matrix<double, kP, kP>;
+  auto residuals = [&](const V& t, Eigen::VectorXd& r) -> bool {
     std::vector<double> out;
-    const gapf::Obstacle o = obstacle(t);
+    const double bottom = boxBottom(terrain, ground_z, t[0], t[1], t[2], t[3]);
     for (const LiftedObservation* v : views) {
-      const auto b = projectedBox(o, v->camera, v->T_W_C);
+      const auto b = buildingBox(Vec3(t[0], t[1], 0.0), bottom, t[2], t[3], t[4], t[5], v->camera, v->T_W_C);
       if (!b) return false;
       const double pred[4] = {b->x1, b->y1, b->x2, b->y2};
       for (int e = 0; e < 4; ++e)
@@ -215,34 +241,44 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
     r = Eigen::Map<Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size()));
     return true;
   };
-  V5 t;
+  auto clampParams = [](V& t) {
+    t[2] = std::max(0.5, t[2]);
+    t[3] = std::max(0.5, t[3]);
+    t[4] = std::clamp(t[4], 0.5, 150.0);
+    t[5] = std::clamp(t[5], 0.0, 150.0);
+  };
+  V t;
   const double half0 = std::max(1.0, start.shape == gapf::Shape::Box ? std::max(start.half_extents.x(), start.half_extents.y()) : start.radius);
-  t << start.p_W.x(), start.p_W.y(), half0, half0, std::max(2.0, h_start);
+  const double h0 = std::max(2.0, h_start);
+  t << start.p_W.x(), start.p_W.y(), half0, half0, h0 - roof_start, roof_start;
+  clampParams(t);
   Eigen::VectorXd r;
-  if (!residuals(t, r) || r.size() < 7) return std::nullopt;
+  if (!residuals(t, r) || r.size() < kP + 2) return std::nullopt;
   double cost = r.squaredNorm(), lambda = 1e-3;
-  Eigen::MatrixXd J(r.size(), 5);
-  for (int it = 0; it < cfg.iterations; ++it) {
-    for (int j = 0; j < 5; ++j) {
-      V5 tj = t;
+  Eigen::MatrixXd J(r.size(), kP);
+  auto jacobian = [&]() {
+    for (int j = 0; j < kP; ++j) {
+      V tj = t;
       const double step = 1e-4 * std::max(1.0, std::abs(t[j]));
-      tj[j] += step;
+      tj[j] += step;  // forward: the gable's rise is one-sided at 0
       Eigen::VectorXd rj;
-      if (!residuals(tj, rj) || rj.size() != r.size()) return std::nullopt;
+      if (!residuals(tj, rj) || rj.size() != r.size()) return false;
       J.col(j) = (rj - r) / step;
     }
-    const Eigen::Matrix<double, 5, 5> A = J.transpose() * J;
-    const V5 g = J.transpose() * r;
+    return true;
+  };
+  for (int it = 0; it < cfg.iterations; ++it) {
+    if (!jacobian()) return std::nullopt;
+    const M A = J.transpose() * J;
+    const V g = J.transpose() * r;
     bool improved = false;
     for (int tries = 0; tries < 10 && !improved; ++tries) {
-      Eigen::Matrix<double, 5, 5> Ad = A;
+      M Ad = A;
       Ad.diagonal() += lambda * A.diagonal().cwiseMax(1e-9);
-      V5 next = t - Ad.ldlt().solve(g);
-      next[2] = std::max(0.5, next[2]);
-      next[3] = std::max(0.5, next[3]);
-      next[4] = std::clamp(next[4], 0.5, 150.0);
+      V next = t - Ad.ldlt().solve(g);
+      clampParams(next);
       Eigen::VectorXd rn;
-      if (residuals(next, rn) && rn.size() == r.size() && rn.squaredNorm() < cost) {
+      if (next.allFinite() && residuals(next, rn) && rn.size() == r.size() && rn.squaredNorm() < cost) {
         const double gain = cost - rn.squaredNorm();
         t = next, r = rn, cost = rn.squaredNorm();
         lambda = std::max(1e-9, lambda * 0.3);
@@ -254,40 +290,34 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
     }
     if (!improved) break;
   }
-  for (int j = 0; j < 5; ++j) {  // the Jacobian at the solution, for the covariance
-    V5 tj = t;
-    const double step = 1e-4 * std::max(1.0, std::abs(t[j]));
-    tj[j] += step;
-    Eigen::VectorXd rj;
-    if (!residuals(tj, rj) || rj.size() != r.size()) return std::nullopt;
-    J.col(j) = (rj - r) / step;
-  }
+  if (!jacobian()) return std::nullopt;  // at the solution, for the covariance
   const Eigen::Index n = r.size();
-  const double var = cost / static_cast<double>(n - 5);
-  const Eigen::Matrix<double, 5, 5> JtJ = J.transpose() * J;
-  Eigen::FullPivLU<Eigen::Matrix<double, 5, 5>> lu(JtJ);
+  // A flat roof (no rise) leaves the rise's column empty: the covariance is that of the flat box.
+  const int np = t[5] > 1e-3 ? kP : kP - 1;
+  if (n <= np) return std::nullopt;
+  const double var = cost / static_cast<double>(n - np);
+  const Eigen::MatrixXd Jp = J.leftCols(np);
+  const Eigen::MatrixXd JtJ = Jp.transpose() * Jp;
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(JtJ);
   if (!lu.isInvertible()) return std::nullopt;
-  const Eigen::Matrix<double, 5, 5> cov = var * lu.inverse();
-  if (!(cov(4, 4) >= 0.0)) return std::nullopt;
+  const Eigen::MatrixXd cov = var * lu.inverse();
+  // The top is eave + rise: its variance sums theirs and their covariance.
+  const double var_h = np == kP ? cov(4, 4) + cov(5, 5) + 2.0 * cov(4, 5) : cov(4, 4);
+  if (!(var_h >= 0.0)) return std::nullopt;
   ParallaxBox out;
   out.centre_W = Vec3(t[0], t[1], boxBottom(terrain, ground_z, t[0], t[1], t[2], t[3]));
-  out.hx = t[2], out.hy = t[3], out.h = t[4];
-  out.sigma_h = std::sqrt(cov(4, 4));
+  out.hx = t[2], out.hy = t[3], out.h = t[4] + t[5], out.roof = t[5];
+  out.sigma_h = std::sqrt(var_h);
   out.rms_px = std::sqrt(cost / static_cast<double>(n));
   out.views = static_cast<int>(views.size());
   return out;
 }
 
-// Per view, the RMS of its uncut edges' residuals under the fitted box.
-std::vector<double> viewResiduals(const std::vector<const LiftedObservation*>& views, const ParallaxBox& p, const gapf::Obstacle& start,
-                                  double border_px) {
-  gapf::Obstacle o = start;
-  o.shape = gapf::Shape::Box;
-  o.p_W = Vec3(p.centre_W.x(), p.centre_W.y(), p.centre_W.z() + 0.5 * p.h);
-  o.half_extents = Vec3(p.hx, p.hy, 0.5 * p.h);
+// Per view, the RMS of its uncut edges' residuals under the fitted building.
+std::vector<double> viewResiduals(const std::vector<const LiftedObservation*>& views, const ParallaxBox& p, double border_px) {
   std::vector<double> out;
   for (const LiftedObservation* v : views) {
-    const auto b = projectedBox(o, v->camera, v->T_W_C);
+    const auto b = buildingBox(p.centre_W, p.centre_W.z(), p.hx, p.hy, p.h - p.roof, p.roof, v->camera, v->T_W_C);
     double ss = 0;
     int n = 0;
     const double pred[4] = {b ? b->x1 : 0, b ? b->y1 : 0, b ? b->x2 : 0, b ? b->y2 : 0};
@@ -305,15 +335,16 @@ std::optional<ParallaxBox> robustBoxFit(std::vector<const LiftedObservation*> vi
                                         double h_views, const ParallaxConfig& cfg, const Terrain* terrain) {
   auto best = [&](const std::vector<const LiftedObservation*>& vs) {
     std::optional<ParallaxBox> b;
-    for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0}) {
-      const auto p = fitBoxOverViews(vs, start, ground_z, h0, cfg, terrain);
-      if (p && (!b || p->rms_px < b->rms_px)) b = p;
-    }
+    for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0})
+      for (double roof_share : {0.0, 0.25}) {  // a flat roof and a gable
+        const auto p = fitBoxOverViews(vs, start, ground_z, h0, roof_share * h0, cfg, terrain);
+        if (p && (!b || p->rms_px < b->rms_px)) b = p;
+      }
     return b;
   };
   auto p = best(views);
   if (!p) return p;
-  const auto res = viewResiduals(views, *p, start, cfg.border_px);
+  const auto res = viewResiduals(views, *p, cfg.border_px);
   std::vector<double> sorted = res;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
   const double limit = std::max(3.0 * sorted[sorted.size() / 2], cfg.max_rms_px);
@@ -425,8 +456,8 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
           baseline >= cfg_.parallax.min_baseline_ratio * above) {
         const auto p = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax, terrain_.get());
         if (p)
-          log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px", f.obstacle.id,
-                     p->views, p->h, p->sigma_h, 2 * p->hx, 2 * p->hy, p->rms_px);
+          log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}; gable rise {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px",
+                     f.obstacle.id, p->views, p->h, p->sigma_h, p->roof, 2 * p->hx, 2 * p->hy, p->rms_px);
         else
           log::debug("parallax fit of {}: {} views, no solution", f.obstacle.id, views.size());
         if (p && p->rms_px <= cfg_.parallax.max_rms_px && p->sigma_h <= cfg_.parallax.max_relative_sigma * p->h) {
