@@ -290,6 +290,9 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
     }
     if (!improved) break;
   }
+  // A footprint under 3 m across is not a building's (a shed keeps its views' estimate): the fit
+  // squeezed a side that no view showed whole (a piece of a larger building's views).
+  if (t[2] < 1.5 || t[3] < 1.5) return std::nullopt;
   if (!jacobian()) return std::nullopt;  // at the solution, for the covariance
   const Eigen::Index n = r.size();
   // A flat roof (no rise) leaves the rise's column empty: the covariance is that of the flat box.
@@ -298,12 +301,30 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
   const double var = cost / static_cast<double>(n - np);
   const Eigen::MatrixXd Jp = J.leftCols(np);
   const Eigen::MatrixXd JtJ = Jp.transpose() * Jp;
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(JtJ);
-  if (!lu.isInvertible()) return std::nullopt;
-  const Eigen::MatrixXd cov = var * lu.inverse();
+  // A side of the footprint that no view showed (its edges cut in every view) leaves a direction
+  // of (centre, half-width) undetermined: the height still is when that direction does not move
+  // it. The covariance is then the pseudo-inverse over the determined directions.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(JtJ);
+  const double lmax = eig.eigenvalues().maxCoeff();
+  if (!(lmax > 0.0)) return std::nullopt;
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(np, np);
+  std::vector<bool> undetermined(static_cast<std::size_t>(np), false);
+  for (int i = 0; i < np; ++i) {
+    const Eigen::VectorXd v = eig.eigenvectors().col(i);
+    if (eig.eigenvalues()[i] > 1e-9 * lmax) {
+      cov += var / eig.eigenvalues()[i] * v * v.transpose();
+      continue;
+    }
+    if (std::abs(v[4]) > 0.05 || (np == kP && std::abs(v[5]) > 0.05)) return std::nullopt;  // the height is not determined
+    for (int j = 0; j < np; ++j) undetermined[static_cast<std::size_t>(j)] = undetermined[static_cast<std::size_t>(j)] || std::abs(v[j]) > 0.05;
+  }
   // The top is eave + rise: its variance sums theirs and their covariance.
   const double var_h = np == kP ? cov(4, 4) + cov(5, 5) + 2.0 * cov(4, 5) : cov(4, 4);
   if (!(var_h >= 0.0)) return std::nullopt;
+  // A determined half-width must be so within half of it (plus 0.5 m): else it was fitted into a
+  // side that the views barely show.
+  for (int j : {2, 3})
+    if (!undetermined[static_cast<std::size_t>(j)] && !(std::sqrt(std::max(0.0, cov(j, j))) <= 0.5 * t[j] + 0.5)) return std::nullopt;
   ParallaxBox out;
   out.centre_W = Vec3(t[0], t[1], boxBottom(terrain, ground_z, t[0], t[1], t[2], t[3]));
   out.hx = t[2], out.hy = t[3], out.h = t[4] + t[5], out.roof = t[5];
