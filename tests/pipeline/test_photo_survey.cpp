@@ -1,11 +1,16 @@
 // A rendered lawnmower survey written as DJI stills (`gapf-render dji-survey`): `gapf run` on the
 // XMP photos (every other line with the gimbal-lock pair yaw = heading + 100, roll = -100) and on
 // the MakerNotes-only copy (plain yaw, sea-level altitudes, so with --home's ground altitude) gives
-// the same map; the cameras are where the truth put them. Prints the buildings' mapped heights
-// against the truth (README.md "Photo folders" quotes them).
+// the same map; the cameras are where the truth put them; the path keeps the safety radius from
+// the true world. Prints the buildings' mapped heights against the truth (mapping/README.md
+// "Heights from parallax" quotes them).
 #include "gapf_cli.hpp"
 #include "sample_run.hpp"
 #include "temp_dir_test.hpp"
+
+#include "gapf/common/obstacle.hpp"
+#include "gapf/scene/world.hpp"
+#include "gapf/scene/world_json.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -51,12 +56,14 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
   const json survey = json::parse(slurp(dir_ / "truth" / "survey.json"));
   const std::string home = std::to_string(survey["home"]["lat"].get<double>()) + "," + std::to_string(survey["home"]["lon"].get<double>()) +
                            "," + std::to_string(survey["home"]["alt"].get<double>());
-  const std::string common = " --model " + kModel.string() + " --home " + home + " --start 0,-40,45 --goal 0,40,45 --quiet --no-timings";
+  // At 15 m, below several buildings' tops (up to 22.8 m in this world), so that the path
+  // has to keep clear of them.
+  const std::string common = " --model " + kModel.string() + " --home " + home + " --start 0,-40,15 --goal 0,40,15 --quiet --no-timings";
   r = runGapf("run --input " + (dir_ / "photos").string() + " --out " + (dir_ / "out").string() + common);
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
   // Without --home's ground altitude the MakerNotes copy (no RelativeAltitude) is refused.
   auto refused = runGapf("run --input " + (dir_ / "photos-makernotes").string() + " --out " + (dir_ / "out").string() + " --model " +
-                         kModel.string() + " --start 0,-40,45 --goal 0,40,45 --quiet");
+                         kModel.string() + " --start 0,-40,15 --goal 0,40,15 --quiet");
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("--home LAT,LON,GROUND_ALT"), std::string::npos) << refused.output;
   r = runGapf("run --input " + (dir_ / "photos-makernotes").string() + " --out " + (dir_ / "out").string() + common);
@@ -91,6 +98,25 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
     ++k;
   }
   EXPECT_EQ(k, track.size());
+
+  // The path keeps the safety radius from the true world (the renderer's objects as planning
+  // primitives), sampled every 0.25 m.
+  {
+    const auto truth = gapf::scene::toObstacles(gapf::scene::loadWorld(dir_ / "truth" / "world.json"));
+    const json& wps = a["waypoints"];
+    ASSERT_GE(wps.size(), 2u);
+    double least = 1e9;
+    for (std::size_t i = 0; i + 1 < wps.size(); ++i) {
+      const gapf::Vec3 p0(wps[i]["enu"][0].get<double>(), wps[i]["enu"][1].get<double>(), wps[i]["enu"][2].get<double>());
+      const gapf::Vec3 p1(wps[i + 1]["enu"][0].get<double>(), wps[i + 1]["enu"][1].get<double>(), wps[i + 1]["enu"][2].get<double>());
+      const int n = std::max(1, static_cast<int>(std::ceil((p1 - p0).norm() / 0.25)));
+      for (int k = 0; k <= n; ++k)
+        for (const auto& o : truth) least = std::min(least, gapf::surfaceDistance(o, p0 + (p1 - p0) * (double(k) / n)).distance);
+    }
+    std::printf("figures: path %.1f m (%s), %.2f m from the true world (safety radius %.2f m)\n", a["length_m"].get<double>(),
+                a["status"].get<std::string>().c_str(), least, a["safety_radius_m"].get<double>());
+    EXPECT_GE(least, a["safety_radius_m"].get<double>());
+  }
 
   // The buildings' heights against the truth (printed, with their source: the 15 %
   // target is not met for every building yet, mapping/README.md "Heights from parallax").
