@@ -20,7 +20,7 @@ target_compile_definitions(gapf_test_main PUBLIC
 set(GAPF_SLOW_TESTS quality_test_detector_map detect_test_bundled_model mapping_test_sample_geometry
                     planning_test_paper_worlds pipeline_test_real_scale_sample pipeline_test_uncertainty_sample
                     pipeline_test_run_srt_dialects pipeline_test_keyframes
-                    pipeline_test_photo_survey)
+                    pipeline_test_photo_survey pipeline_test_survey_truth)
 
 # gapf_module_tests(<prefix> <libraries...>), called from tests/<module>/CMakeLists.txt: every
 # test_*.cpp of that folder becomes the executable <prefix>_test_<name>.
