@@ -1,5 +1,7 @@
 #include "gapf/mapping/lifting.hpp"
 
+#include "gapf/mapping/levenberg_marquardt.hpp"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -420,49 +422,12 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   if (!residuals(q, res)) return reject("object would extend behind the camera");
   obs.fit_rms_px = rmsOf(res);
 
-  // Levenberg-Marquardt from q (numeric Jacobian; 4 parameters). Returns the final cost.
-  auto fit = [&](Eigen::Vector4d& q_fit, Eigen::VectorXd& r_fit) {
-    double cost = r_fit.squaredNorm();
-    double lambda = 1e-3;
-    Eigen::VectorXd res_try;
-    for (int it = 0; it < cfg_.refine_iterations; ++it) {
-      Eigen::MatrixXd J(r_fit.size(), 4);
-      bool ok = true;
-      for (int j = 0; j < 4 && ok; ++j) {
-        const double step = j < 2 ? 1e-4 * std::max(1.0, range0) : 1e-5;
-        Eigen::Vector4d qp = q_fit, qm = q_fit;
-        qp[j] += step;
-        qm[j] -= step;
-        Eigen::VectorXd rp, rm;
-        ok = residuals(qp, rp) && residuals(qm, rm) && rp.size() == r_fit.size() && rm.size() == r_fit.size();
-        if (ok) J.col(j) = (rp - rm) / (2.0 * step);
-      }
-      if (!ok) break;
-      const Eigen::Matrix4d JtJ = J.transpose() * J;
-      const Eigen::Vector4d Jtr = J.transpose() * r_fit;
-      bool improved = false;
-      for (int tries = 0; tries < 8 && !improved; ++tries) {
-        Eigen::Matrix4d A = JtJ;
-        A.diagonal() += lambda * JtJ.diagonal() + Eigen::Vector4d::Constant(1e-12);
-        const Eigen::Vector4d dq = A.ldlt().solve(-Jtr);
-        const Eigen::Vector4d q_try = q_fit + dq;
-        if (dq.allFinite() && residuals(q_try, res_try) && res_try.size() == r_fit.size() &&
-            res_try.squaredNorm() < cost) {
-          q_fit = q_try;
-          r_fit = res_try;
-          const double gain = cost - r_fit.squaredNorm();
-          cost = r_fit.squaredNorm();
-          lambda = std::max(1e-7, lambda / 3.0);
-          improved = true;
-          if (gain < 1e-10 * (1.0 + cost)) it = cfg_.refine_iterations;  // converged
-        } else {
-          lambda *= 4.0;
-        }
-      }
-      if (!improved) break;
-    }
-    return cost;
-  };
+  // Levenberg-Marquardt from q (levenberg_marquardt.hpp; 4 parameters). Returns the final cost.
+  LmProblem<4> problem;
+  problem.residuals = residuals;
+  problem.step = [&](int j) { return j < 2 ? 1e-4 * std::max(1.0, range0) : 1e-5; };
+  problem.iterations = cfg_.refine_iterations;
+  auto fit = [&](Eigen::Vector4d& q_fit, Eigen::VectorXd& r_fit) { return levenbergMarquardt(problem, q_fit, r_fit); };
 
   if (cfg_.refine && res.size() > kPriors + 1) {
     std::vector<Eigen::Vector4d> starts{q};
