@@ -1,11 +1,13 @@
 #include "gapf/mapping/lifting.hpp"
 
+#include "gapf/mapping/levenberg_marquardt.hpp"
 #include "gapf/mapping/params.hpp"
 
 #include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace gapf::mapping {
@@ -195,7 +197,8 @@ gapf::Obstacle LiftedObservation::toObstacle(const std::string& id) const {
   return o;
 }
 
-Lifter::Lifter(const CameraIntrinsics& k, LiftConfig cfg) : k_(k), cfg_(cfg), undistort_(k) {
+Lifter::Lifter(const CameraIntrinsics& k, LiftConfig cfg, std::shared_ptr<const Terrain> terrain)
+    : k_(k), cfg_(cfg), undistort_(k), terrain_(terrain ? std::move(terrain) : std::make_shared<FlatTerrain>(cfg.ground_z)) {
   k_.validate();
   checkParams(cfg_, "lift");  // the declared ranges (params.cpp)
 }
@@ -222,8 +225,16 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
 
   const Vec3 c = T_W_C.translation();
   const Eigen::Matrix3d R = T_W_C.linear();
-  const double g = cfg_.ground_z;
-  if (c.z() <= g + 0.1) return reject("camera at or below the ground plane");
+  const Terrain& ground = *terrain_;
+  const bool flat = ground.isFlat();
+  if (const auto g_cam = ground.heightAt(c.x(), c.y()); g_cam && c.z() <= *g_cam + 0.1)
+    return reject("camera at or below the ground plane");
+  constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+  // Over a DEM the ray search stops a little beyond the lifting range (nothing further is kept).
+  auto searchLimit = [&](const Vec3& ray, double range) {
+    const double horiz = ray.head<2>().norm();
+    return flat || horiz < 1e-9 ? kNoLimit : (range + 1.0) / horiz;
+  };
 
   // The foot: the box end nearest the nadir vanishing point (where all verticals meet in the
   // image). In an oblique view that is the bottom edge; looking straight down it is the edge
@@ -282,8 +293,14 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
 
   const Vec3 ray_foot = R * k_.ray(foot_px);
   if (ray_foot.z() > -cfg_.min_ray_depression) return reject("foot ray does not hit the ground in front of the camera");
-  const double s_ground = (g - c.z()) / ray_foot.z();
-  const Vec3 p0 = c + s_ground * ray_foot;
+  bool left_data = false;
+  const auto hit = ground.intersect(c, ray_foot, searchLimit(ray_foot, cfg_.max_range_m), &left_data);
+  if (!hit)
+    return reject(left_data ? "foot ray leaves the terrain's data (DEM)"
+                  : flat    ? "foot ray does not hit the ground in front of the camera"
+                            : "beyond the maximum range");
+  const Vec3 p0 = *hit;
+  const double g = flat ? *ground.heightAt(p0.x(), p0.y()) : p0.z();  // the ground where the foot ray meets it
   const Eigen::Vector2d horiz = (p0 - c).head<2>();
   const double range0 = horiz.norm();
   if (range0 > cfg_.max_range_m) return reject("beyond the maximum range");
@@ -303,6 +320,9 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   // further along the horizontal viewing direction. A tree's foot is its (thin) trunk.
   Vec3 foot = p0;
   if (!thin_foot && range0 > 1e-6) foot.head<2>() += r * horiz / range0;
+  // The ground under the shifted foot (a column's or box's centre): on a slope not the ray's.
+  if (!flat) foot.z() = ground.heightAt(foot.x(), foot.y()).value_or(g);
+  const double g_foot = flat ? g : foot.z();
 
   // Height: the far end's ray meets the vertical line through the foot (closest approach).
   LiftedObservation obs;
@@ -322,11 +342,12 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
     const double t = cut_top ? vT - k_.height : vT, b = cut_bottom ? vB + k_.height : vB;
     for (const Eigen::Vector2d& px : {Eigen::Vector2d(l, t), Eigen::Vector2d(r_, t), Eigen::Vector2d(r_, b), Eigen::Vector2d(l, b)}) {
       const Vec3 ray = R * k_.ray(px);
-      if (ray.z() > -cfg_.min_ray_depression) {
+      const auto corner = ray.z() > -cfg_.min_ray_depression ? std::nullopt : ground.intersect(c, ray, searchLimit(ray, 3.0 * cfg_.max_range_m));
+      if (!corner) {
         all = false;
         break;
       }
-      gb.extend((c + (g - c.z()) / ray.z() * ray).head<2>());
+      gb.extend(corner->head<2>());
     }
     if (all) obs.ground_box = gb;  // else stays empty
   }
@@ -353,7 +374,7 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   }
   if (tree && !obs.height_measured) r = std::min(r, 0.5 * h / cfg_.tree_canopy_aspect);
 
-  obs.foot_W = Vec3(foot.x(), foot.y(), g);
+  obs.foot_W = Vec3(foot.x(), foot.y(), g_foot);
   obs.radius = r;
   obs.height = h;
 
@@ -364,7 +385,9 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   constexpr Eigen::Index kPriors = 3;
   auto residuals = [&](const Eigen::Vector4d& q, Eigen::VectorXd& res) -> bool {
     bool hidden = false;
-    const auto box = modelBox(d.cls, Vec3(q[0], q[1], g), std::exp(q[2]), std::exp(q[3]), cfg_.tree_canopy_aspect,
+    const auto gq = flat ? std::optional<double>(g) : ground.heightAt(q[0], q[1]);
+    if (!gq) return false;
+    const auto box = modelBox(d.cls, Vec3(q[0], q[1], *gq), std::exp(q[2]), std::exp(q[3]), cfg_.tree_canopy_aspect,
                               k_, T_W_C, &hidden);
     if (!box) return false;
     // A cut edge only says that the object reaches at least to the border: a one-sided residual.
@@ -401,49 +424,12 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
   if (!residuals(q, res)) return reject("object would extend behind the camera");
   obs.fit_rms_px = rmsOf(res);
 
-  // Levenberg-Marquardt from q (numeric Jacobian; 4 parameters). Returns the final cost.
-  auto fit = [&](Eigen::Vector4d& q_fit, Eigen::VectorXd& r_fit) {
-    double cost = r_fit.squaredNorm();
-    double lambda = 1e-3;
-    Eigen::VectorXd res_try;
-    for (int it = 0; it < cfg_.refine_iterations; ++it) {
-      Eigen::MatrixXd J(r_fit.size(), 4);
-      bool ok = true;
-      for (int j = 0; j < 4 && ok; ++j) {
-        const double step = j < 2 ? 1e-4 * std::max(1.0, range0) : 1e-5;
-        Eigen::Vector4d qp = q_fit, qm = q_fit;
-        qp[j] += step;
-        qm[j] -= step;
-        Eigen::VectorXd rp, rm;
-        ok = residuals(qp, rp) && residuals(qm, rm) && rp.size() == r_fit.size() && rm.size() == r_fit.size();
-        if (ok) J.col(j) = (rp - rm) / (2.0 * step);
-      }
-      if (!ok) break;
-      const Eigen::Matrix4d JtJ = J.transpose() * J;
-      const Eigen::Vector4d Jtr = J.transpose() * r_fit;
-      bool improved = false;
-      for (int tries = 0; tries < 8 && !improved; ++tries) {
-        Eigen::Matrix4d A = JtJ;
-        A.diagonal() += lambda * JtJ.diagonal() + Eigen::Vector4d::Constant(1e-12);
-        const Eigen::Vector4d dq = A.ldlt().solve(-Jtr);
-        const Eigen::Vector4d q_try = q_fit + dq;
-        if (dq.allFinite() && residuals(q_try, res_try) && res_try.size() == r_fit.size() &&
-            res_try.squaredNorm() < cost) {
-          q_fit = q_try;
-          r_fit = res_try;
-          const double gain = cost - r_fit.squaredNorm();
-          cost = r_fit.squaredNorm();
-          lambda = std::max(1e-7, lambda / 3.0);
-          improved = true;
-          if (gain < 1e-10 * (1.0 + cost)) it = cfg_.refine_iterations;  // converged
-        } else {
-          lambda *= 4.0;
-        }
-      }
-      if (!improved) break;
-    }
-    return cost;
-  };
+  // Levenberg-Marquardt from q (levenberg_marquardt.hpp; 4 parameters). Returns the final cost.
+  LmProblem<4> problem;
+  problem.residuals = residuals;
+  problem.step = [&](int j) { return j < 2 ? 1e-4 * std::max(1.0, range0) : 1e-5; };
+  problem.iterations = cfg_.refine_iterations;
+  auto fit = [&](Eigen::Vector4d& q_fit, Eigen::VectorXd& r_fit) { return levenbergMarquardt(problem, q_fit, r_fit); };
 
   if (cfg_.refine && res.size() > kPriors + 1) {
     std::vector<Eigen::Vector4d> starts{q};
@@ -451,7 +437,7 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
       // Second start for crowns that hide their trunk: the box centre's ray meets the height of
       // a crown centre with the prior clear height under it.
       const Vec3 ray_c = R * k_.ray(ctr);
-      const double zc = g + cfg_.tree_clear_height_m + cfg_.tree_canopy_aspect * r;
+      const double zc = g_foot + cfg_.tree_clear_height_m + cfg_.tree_canopy_aspect * r;
       if (ray_c.z() < -1e-6 && c.z() > zc) {
         const Vec3 pc = c + (zc - c.z()) / ray_c.z() * ray_c;
         const double depth_c = (R.transpose() * (pc - c)).z();
@@ -475,9 +461,10 @@ LiftResult Lifter::lift(const Detection2D& d, const Transform& T_W_C, int frame_
       }
     }
     const double rms = rmsOf(best_res);
-    const double range_fit = (Vec3(best_q[0], best_q[1], g) - c).head<2>().norm();
-    if (rms <= cfg_.refine_max_rms_px && range_fit <= cfg_.max_range_m && std::exp(best_q[3]) <= cfg_.max_height_m) {
-      obs.foot_W = Vec3(best_q[0], best_q[1], g);
+    const double range_fit = (Eigen::Vector2d(best_q[0], best_q[1]) - c.head<2>()).norm();
+    const auto g_fit = flat ? std::optional<double>(g) : ground.heightAt(best_q[0], best_q[1]);
+    if (g_fit && rms <= cfg_.refine_max_rms_px && range_fit <= cfg_.max_range_m && std::exp(best_q[3]) <= cfg_.max_height_m) {
+      obs.foot_W = Vec3(best_q[0], best_q[1], *g_fit);
       obs.radius = std::max(cfg_.min_radius_m, std::exp(best_q[2]));
       obs.height = std::exp(best_q[3]);
       obs.fit_rms_px = rms;

@@ -129,6 +129,7 @@ struct RunOptions {
   bool quiet = false, force = false, timings = true;
   bool allow_unobserved = false;
   std::string config;                                // --config: a mapping configuration
+  std::string dem;                                   // --dem: the ground's heights (GDAL raster)
   std::string tiles = "off";                         // detector speed options (speed_options.hpp)
   bool rect = false;
   int threads = 0;
@@ -193,6 +194,7 @@ int runCommand(const RunOptions& o) {
   if (!o.home.empty()) {
     cfg.home = mapping::parseHomePoint(o.home, "--home");
   }
+  cfg.dem = o.dem;
   if (!o.mission.empty()) {
     for (const auto& [given, option] : {std::pair{o.start, "--start"}, {o.goal, "--goal"}, {o.start_geo, "--start-geo"}, {o.goal_geo, "--goal-geo"}})
       if (!given.empty()) throw InputError(std::string(option) + " and --mission both give the endpoints: give one of them");
@@ -272,6 +274,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--goal-geo", o->goal_geo, "Goal LAT,LON,ALT (ALT relative to home)");
   sub->add_option("--mission", o->mission, "Mission JSON with start and goal");
   o->run_settings.add(*sub, RunConfig{}, {"planner", "seed", "time_limit_s", "safety_radius", "map_margin_m", "k_sigma"});
+  sub->add_option("--dem", o->dem, "Digital elevation model (GeoTIFF or any raster GDAL reads): the ground's heights (default: flat at the take-off height)");
   sub->add_option("--config", o->config,
                   "Mapping configuration JSON (lift, fusion, srt, attitude, resolve, octomap; mapping/README.md \"Settings\")");
   o->pose_noise.add(*sub, mapping::PoseNoise{}, {"gps_sigma_m", "heading_sigma_deg"});
