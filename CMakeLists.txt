@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.22)
 project(gapf VERSION 0.1.0 LANGUAGES CXX)
 
 # gapf: aerial frames -> obstacle map -> G-APF flight path.
-# One library target per module (gapf::common, gapf::planning, gapf::detect, gapf::mapping);
+# One library target per module (gapf::world, gapf::planning, gapf::detect, gapf::mapping);
 # executables live only in pipeline/ and tools/.
 
 set(CMAKE_CXX_STANDARD 20)

@@ -6,5 +6,5 @@ find_package(ONNX REQUIRED)
 gapf_add_module(detect)
 target_include_directories(gapf_detect SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(gapf_detect
-  PUBLIC gapf::common ${OpenCV_LIBS}
+  PUBLIC gapf::world ${OpenCV_LIBS}
   PRIVATE onnx_proto protobuf::libprotobuf nlohmann_json::nlohmann_json)

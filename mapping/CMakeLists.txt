@@ -9,5 +9,5 @@ pkg_check_modules(EXIV2 REQUIRED exiv2>=0.27)
 gapf_add_module(mapping)
 target_include_directories(gapf_mapping SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${EXIV2_INCLUDE_DIRS})
 target_link_libraries(gapf_mapping
-  PUBLIC gapf::planning nlohmann_json::nlohmann_json
+  PUBLIC gapf::world nlohmann_json::nlohmann_json
   PRIVATE ${OpenCV_LIBS} ${GeographicLib_LIBRARIES} ${EXIV2_LINK_LIBRARIES})

@@ -1,4 +1,6 @@
 # The gapf executable: one subcommand per file (cmd_*.cpp), registered in main.cpp.
+# viewer/: the HTML viewer's page and three.js, compiled into gapf::viewer_assets.
+add_subdirectory(viewer)
 file(GLOB GAPF_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(gapf_pipeline ${GAPF_PIPELINE_SOURCES})
 add_library(gapf::pipeline ALIAS gapf_pipeline)

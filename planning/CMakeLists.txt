@@ -1,19 +1,12 @@
-# gapf::common: logging facade, atomic output, obstacle classes and Eq. 7. It lives under
-# planning/ because the top-level layout is fixed; every module links it.
-gapf_add_module(common DIR common SOURCES
-  common/src/log.cpp
-  common/src/atomic_file.cpp
-  common/src/obstacle_class.cpp
-  common/src/camera.cpp
-  common/src/input_error.cpp
-  common/src/obstacle.cpp)
-target_link_libraries(gapf_common PUBLIC Eigen3::Eigen spdlog::spdlog)
+# gapf::world (planning/world/): the common types, the world interfaces and the primitive and
+# voxel worlds. It lives in a folder of its own under planning/ because the top-level layout is
+# fixed; mapping and planning both link it, and neither links the other.
+add_subdirectory(world)
 
-# gapf::planning: worlds, planners, scenario/path JSON adapter.
+# gapf::planning: planners, path processing, scenario/path JSON adapter.
 # nanoflann (libnanoflann-dev, header-only): the k-d tree behind the RRT planners' nearest-node
 # queries (src/nearest_index.hpp).
 find_package(nanoflann REQUIRED)
 gapf_add_module(planning)
-target_include_directories(gapf_planning SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS} ${DYNAMICEDT3D_INCLUDE_DIRS})
 target_link_libraries(gapf_planning
-  PUBLIC gapf::common nlohmann_json::nlohmann_json nanoflann::nanoflann ${OCTOMAP_LIBRARIES} ${DYNAMICEDT3D_LIBRARIES})
+  PUBLIC gapf::world nlohmann_json::nlohmann_json nanoflann::nanoflann)

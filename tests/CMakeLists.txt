@@ -4,7 +4,7 @@
 set(GAPF_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 add_library(gapf_test_main STATIC support/test_main.cpp)
-target_link_libraries(gapf_test_main PUBLIC GTest::gtest gapf::common)
+target_link_libraries(gapf_test_main PUBLIC GTest::gtest gapf::world)
 target_include_directories(gapf_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(gapf_test_main PUBLIC
   GAPF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -40,6 +40,7 @@ function(gapf_module_tests folder)
   endforeach()
 endfunction()
 
+add_subdirectory(world)
 add_subdirectory(planning)
 add_subdirectory(detect)
 add_subdirectory(mapping)

@@ -4,7 +4,7 @@
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/config.hpp"
 #include "gapf/mapping/json_adapter.hpp"
-#include "gapf/planning/json_adapter.hpp"
+#include "gapf/world/obstacle_json.hpp"
 #include "pose_record.hpp"
 #include "text_util.hpp"
 
@@ -383,7 +383,7 @@ MappingConfig loadMappingConfig(const std::filesystem::path& path) {
 // ---- results ----------------------------------------------------------------------------------
 
 json fusedObstacleJson(const FusedObstacle& f, const std::optional<GeoFrame>& geo, const Inflation* inflation) {
-  json j = planning::obstacleJson(f.obstacle, f.threat_distance);
+  json j = world::obstacleJson(f.obstacle, f.threat_distance);
   j["observations"] = f.observations;
   j["first_frame"] = f.first_frame;
   j["last_frame"] = f.last_frame;

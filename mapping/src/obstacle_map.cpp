@@ -1,7 +1,7 @@
 #include "gapf/mapping/obstacle_map.hpp"
 
 #include "gapf/common/log.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/voxel_world.hpp"
 #include "octomap_chatter.hpp"
 
 #include <stdexcept>
@@ -75,12 +75,12 @@ gapf::Aabb mapBounds(const std::vector<gapf::Obstacle>& obstacles, const std::ve
 
 void writeObstacleMap(const std::vector<gapf::Obstacle>& obstacles, const gapf::Aabb& bounds,
                       const std::filesystem::path& bt, double resolution_m, const ThreatConfig& threat) {
-  planning::VoxelWorldConfig cfg;
+  world::VoxelWorldConfig cfg;
   cfg.resolution = resolution_m;
   cfg.threat = threat;
   cfg.eager_distance_field = false;  // only saved here: no distance queries, no field
   cfg.validate();
-  const auto world = planning::VoxelWorld::fromObstacles(obstacles, bounds, cfg);
+  const auto world = world::VoxelWorld::fromObstacles(obstacles, bounds, cfg);
   {
     const detail::OctomapChatter chatter;  // OctoMap's " done." goes to the debug log
     world.saveBt(bt);

@@ -5,7 +5,6 @@
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
 #include "cli_checks.hpp"
 #include "path_document.hpp"
 
@@ -52,10 +51,11 @@ int runPlan(const PlanOptions& opt) {
   doc["scenario"] = {{"name", scenario.name}, {"file", opt.scenario}};
   // The planning volume, which gapf export checks every waypoint against.
   doc["bounds"] = {{"min", planning::toJson(world->bounds().min)}, {"max", planning::toJson(world->bounds().max)}};
-  if (const auto* prim = dynamic_cast<const planning::PrimitiveWorld*>(world.get())) {
+  // A world of primitives lists them, each with its Eq. 7 threat distance; a voxel map has none.
+  if (!scenario.map) {
     nlohmann::json obstacles = nlohmann::json::array();
-    for (size_t i = 0; i < prim->obstacles().size(); ++i)
-      obstacles.push_back(planning::obstacleJson(prim->obstacles()[i], prim->threatDistanceOf(static_cast<int>(i))));
+    for (const Obstacle& o : scenario.obstacles)
+      obstacles.push_back(planning::obstacleJson(o, threatDistance(o.cls, o.confidence, scenario.threat)));
     doc["obstacles"] = obstacles;
   }
   writeFileAtomically(opt.out, doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");

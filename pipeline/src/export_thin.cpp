@@ -1,9 +1,9 @@
 // Waypoint thinning for mission tools: Ramer-Douglas-Peucker in 3D (the polyline keeps its shape
 // within `tolerance`), where every removal is also re-checked against the obstacles of the path
-// document with planning::PrimitiveWorld, so that thinning never cuts a corner into an obstacle.
+// document with world::PrimitiveWorld, so that thinning never cuts a corner into an obstacle.
 #include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/export.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -38,7 +38,7 @@ ThinningResult thinWaypoints(const std::vector<Vec3>& points_W, const std::vecto
 
   // The obstacles as a planning world; its bounds only need to hold every shortcut, and every
   // shortcut lies inside the bounding box of the waypoints.
-  std::unique_ptr<planning::PrimitiveWorld> world;
+  std::unique_ptr<world::PrimitiveWorld> world;
   std::vector<double> clearance(n, std::numeric_limits<double>::infinity());
   if (!obstacles.empty()) {
     gapf::Aabb bounds{points_W[0], points_W[0]};
@@ -49,7 +49,7 @@ ThinningResult thinWaypoints(const std::vector<Vec3>& points_W, const std::vecto
     std::vector<gapf::Obstacle> list;
     list.reserve(obstacles.size());
     for (const PathObstacle& o : obstacles) list.push_back(o.obstacle);
-    world = std::make_unique<planning::PrimitiveWorld>(bounds.inflated(safety_radius + 1.0), std::move(list));
+    world = std::make_unique<world::PrimitiveWorld>(bounds.inflated(safety_radius + 1.0), std::move(list));
     if (config.keep_clearance)
       for (size_t i = 0; i < n; ++i) clearance[i] = world->clearance(points_W[i]);
   }

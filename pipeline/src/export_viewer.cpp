@@ -1,4 +1,4 @@
-// The self-contained HTML 3D viewer: tools/viewer/template/viewer.html with three.js (vendored,
+// The self-contained HTML 3D viewer: pipeline/viewer/template/viewer.html with three.js (vendored,
 // compiled in through gapf::viewer_assets) and the path document inlined. The modules are handed
 // to the page's import map as base64 data: URLs, so the page loads from file:// and fetches
 // nothing.

@@ -20,7 +20,7 @@
 namespace gapf::pipeline {
 namespace {
 
-// Colours (BGR), the same as the viewer's (tools/viewer/template/viewer.html).
+// Colours (BGR), the same as the viewer's (pipeline/viewer/template/viewer.html).
 cv::Scalar classColour(ObstacleClass c) {
   switch (c) {
     case ObstacleClass::Tree: return {0x57, 0x8b, 0x2e};

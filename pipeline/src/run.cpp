@@ -21,7 +21,7 @@
 #include "path_document.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>

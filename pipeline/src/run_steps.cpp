@@ -107,7 +107,7 @@ void writeMapFiles(const SequenceInput& in, const RunConfig& cfg, const Sequence
                       json{{"format", "gapf.obstacles"}, {"version", 1}, {"sequence", in.name}, {"obstacles", map.obstacle_list}}.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
-double planningMargin(const planning::PrimitiveWorld& world, const Vec3& start, const Vec3& goal, double safety_radius,
+double planningMargin(const world::PrimitiveWorld& world, const Vec3& start, const Vec3& goal, double safety_radius,
                       double map_margin_m, const std::string& sequence) {
   if (map_margin_m > 0.0 && !(world.isFree(start, safety_radius + map_margin_m) && world.isFree(goal, safety_radius + map_margin_m))) {
     log::warn("sequence '{}': the start or goal lies within the map margin ({} m) of a mapped obstacle: "
@@ -118,12 +118,12 @@ double planningMargin(const planning::PrimitiveWorld& world, const Vec3& start, 
 }
 
 SequencePlan planSequence(const RunConfig& cfg, const SequenceMap& map, const std::string& sequence) {
-  const planning::PrimitiveWorld world(map.bounds, map.inflated.obstacles, cfg.threat);
+  const world::PrimitiveWorld world(map.bounds, map.inflated.obstacles, cfg.threat);
   auto planner = planning::makePlanner(cfg.planner, cfg.planners);
   SequencePlan plan;
   plan.planner = planner->name();
   plan.margin_m = planningMargin(world, map.start, map.goal, cfg.safety_radius, cfg.map_margin_m, sequence);
-  const planning::PlanningProblem problem{&world, map.start, map.goal, cfg.safety_radius + plan.margin_m, cfg.seed};
+  const planning::PlanningProblem problem{&world, &world, map.start, map.goal, cfg.safety_radius + plan.margin_m, cfg.seed};
   plan.result = planner->solve(problem, cfg.stop.make().withCancelFlag(interruptFlag()));
   return plan;
 }

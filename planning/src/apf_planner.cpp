@@ -1,5 +1,4 @@
 #include "apf_stepper.hpp"
-#include "defer_clearance.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
 
@@ -12,11 +11,11 @@ namespace gapf::planning {
 namespace detail {
 
 std::optional<PlanResult> checkProblem(const PlanningProblem& problem) {
-  if (problem.world == nullptr) throw std::invalid_argument("planning problem has no world");
+  if (problem.collision == nullptr) throw std::invalid_argument("planning problem has no CollisionWorld");
   if (!problem.start_W.allFinite()) throw std::invalid_argument("start must be finite");
   if (!problem.goal_W.allFinite()) throw std::invalid_argument("goal must be finite");
   if (!(problem.safety_radius >= 0.0)) throw std::invalid_argument("safety radius must be >= 0");
-  const World& w = *problem.world;
+  const CollisionWorld& w = *problem.collision;
   auto invalid = [&](PlanStatus s, const Vec3& p, const char* what) {
     PlanResult r;
     r.status = s;
@@ -48,16 +47,23 @@ Aabb samplingBounds(const Aabb& bounds) {
 }
 
 namespace {
-thread_local bool clearance_deferred = false;
+const CollisionWorld& collisionOf(const PlanningProblem& problem) {
+  if (problem.collision == nullptr) throw std::invalid_argument("planning problem has no CollisionWorld");
+  return *problem.collision;
+}
 }  // namespace
 
-DeferClearance::DeferClearance() : previous_(clearance_deferred) { clearance_deferred = true; }
-DeferClearance::~DeferClearance() { clearance_deferred = previous_; }
-bool clearanceDeferred() { return clearance_deferred; }
+ProblemWorld::ProblemWorld(const PlanningProblem& problem)
+    : collision_(collisionOf(problem)), threats_(problem.threats), report_min_clearance_(problem.report_min_clearance) {}
 
-void finishResult(const CollisionWorld& world, PlanResult& result) {
+const ThreatField& ProblemWorld::threats() const {
+  if (threats_ == nullptr) throw std::invalid_argument("planning problem has no ThreatField (this planner needs one)");
+  return *threats_;
+}
+
+void finishResult(const ProblemWorld& world, PlanResult& result) {
   result.length = pathLength(result.path);
-  result.min_clearance = result.path.empty() || clearance_deferred ? 0.0 : pathClearance(world, result.path);
+  result.min_clearance = result.path.empty() || !world.reportMinClearance() ? 0.0 : pathClearance(world, result.path);
 }
 
 }  // namespace detail
@@ -69,7 +75,7 @@ ApfPlanner::ApfPlanner(std::string name, const ApfConfig& cfg) : name_(std::move
 PlanResult ApfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const World& world = *problem.world;
+  const detail::ProblemWorld world(problem);
   const Stage stage = cfg_.potential.goal_weighting || cfg_.direction_weighting ? Stage::Iapf : Stage::Apf;
 
   detail::ApfStepper walker(world, cfg_, problem.safety_radius, problem.start_W);

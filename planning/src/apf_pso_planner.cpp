@@ -71,7 +71,7 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
   history_.clear();
   best_.clear();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const World& world = *problem.world;
+  const detail::ProblemWorld world(problem);
   const Stage stage = cfg_.apf.potential.goal_weighting || cfg_.apf.direction_weighting ? Stage::Iapf : Stage::Apf;
   const Vec lo{cfg_.k_att_min, cfg_.k_rep_min, cfg_.rho_scale_min};
   const Vec hi{cfg_.k_att_max, cfg_.k_rep_max, cfg_.rho_scale_max};

@@ -1,6 +1,5 @@
 #include "apf_stepper.hpp"
 
-#include "gapf/planning/primitive_world.hpp"
 #include "potential_near.hpp"
 
 #include <algorithm>
@@ -30,10 +29,9 @@ bool angleAbove(double cos_da, double angle, double cos_angle) {
 
 ApfStepper::ApfStepper(const World& world, const ApfConfig& cfg, double safety_radius, const Vec3& start)
     : world_(world), cfg_(cfg), radius_(safety_radius),
-      // Only PrimitiveWorld's near set is exact (every obstacle within range, exact surface
-      // distances); the voxel world's comes from a bounded distance transform.
-      exact_near_set_(dynamic_cast<const PrimitiveWorld*>(&world) != nullptr),
-      primitive_(dynamic_cast<const PrimitiveWorld*>(&world)),
+      // Only an exact near set (PrimitiveWorld's: every obstacle within range, exact surface
+      // distances) can be reused; the voxel world's comes from a bounded distance transform.
+      exact_near_set_(world.exactNearSet()),
       cos_angle_small_(thresholdCosine(cfg.angle_small)), cos_angle_large_(thresholdCosine(cfg.angle_large)) {
   // A walk takes a few hundred steps (about 300 on paper-complex): no regrowth on the way.
   path_.reserve(1024);
@@ -75,12 +73,14 @@ double ApfStepper::nearSet(const Vec3& x) {
   double from_centre = (x - near_centre_).norm();
   if (!(from_centre <= kNearReuse)) {
     // 1e-6 beyond the triangle inequality's bound, so rounding never drops an obstacle at the edge.
-    primitive_->nearObstacles(x, range + kNearReuse + 1e-6, scratch_);
+    world_.nearObstacles(x, range + kNearReuse + 1e-6, scratch_);
     near_superset_.clear();
     near_superset_distance_.clear();
+    near_superset_threat_.clear();
     for (const NearObstacle& o : scratch_) {
       near_superset_.push_back(o.index);
       near_superset_distance_.push_back(o.distance);
+      near_superset_threat_.push_back(o.threat_distance);
     }
     near_centre_ = x;
     from_centre = 0.0;
@@ -93,18 +93,17 @@ double ApfStepper::nearSet(const Vec3& x) {
   // returned, so that step()'s clearance margin stays a true lower bound. The force is the same sum.
   scratch_.clear();
   double unlisted = range;
-  const auto& obstacles = primitive_->obstacles();
   const double out_of_range = range + from_centre + 1e-9;
   for (size_t k = 0; k < near_superset_.size(); ++k) {
     const double at_centre = near_superset_distance_[k];
     if (at_centre > out_of_range) continue;
     const int i = near_superset_[k];
-    if (at_centre > primitive_->threatDistanceOf(i) + radius_ + 1e-9 + from_centre) {
+    if (at_centre > near_superset_threat_[k] + radius_ + 1e-9 + from_centre) {
       unlisted = std::min(unlisted, at_centre - from_centre - 1e-9);
       continue;
     }
-    const SurfaceDistance sd = surfaceDistance(obstacles[static_cast<size_t>(i)], x);
-    if (sd.distance <= range) scratch_.push_back({i, sd.distance, sd.direction, obstacles[static_cast<size_t>(i)].cls, primitive_->threatDistanceOf(i)});
+    const NearObstacle seen = world_.nearObstacle(i, x);
+    if (seen.distance <= range) scratch_.push_back(seen);
   }
   return unlisted;
 }
@@ -119,7 +118,7 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
   }
   ForceField field;
   double unlisted = world_.maxThreatDistance() + radius_;  // no unlisted obstacle is nearer than this
-  if (primitive_) {
+  if (exact_near_set_) {
     unlisted = nearSet(x);
     field = forceFromNear(x, goal, radius_, cfg_.potential, scratch_);
   } else {

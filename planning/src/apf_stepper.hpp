@@ -3,7 +3,6 @@
 #include "gapf/planning/config.hpp"
 #include "gapf/planning/planner.hpp"
 #include "gapf/planning/potential.hpp"
-#include "gapf/planning/primitive_world.hpp"
 
 #include <limits>
 #include <vector>
@@ -56,11 +55,12 @@ class ApfStepper {
   std::vector<Waypoint> path_;
   Vec3 prev_dir_ = Vec3::Zero();
   std::vector<NearObstacle> scratch_;
-  // PrimitiveWorld only: the obstacles within query range + kNearReuse of near_centre_, a superset
-  // of every near set within kNearReuse of it (triangle inequality), so steps there need no BVH query.
-  const PrimitiveWorld* primitive_ = nullptr;
+  // Exact near sets only: the obstacles within query range + kNearReuse of near_centre_, a
+  // superset of every near set within kNearReuse of it (triangle inequality), so steps there need
+  // no BVH query.
   std::vector<int> near_superset_;
   std::vector<double> near_superset_distance_;  // each one's surface distance from near_centre_
+  std::vector<double> near_superset_threat_;    // and threat distance (Eq. 7)
   Vec3 near_centre_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   // Fills scratch_ with the obstacles that can push at x; returns a lower bound on the distance
   // to every obstacle it did not list.

@@ -1,7 +1,6 @@
 #include "apf_stepper.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
 #include "potential_connect.hpp"
 #include "subgoal_guide.hpp"
 
@@ -29,7 +28,7 @@ GapfPlanner::GapfPlanner(const GapfConfig& cfg) : cfg_(cfg) {
 PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const World& world = *problem.world;
+  const detail::ProblemWorld world(problem);
   const double radius = problem.safety_radius;
 
   // Stage 1: the global path: potential-guided RRT-Connect (ours, the default) or IRRT (Alg. 2).
@@ -112,32 +111,18 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
     return false;
   };
 
-  // The final goal's line of sight, tested at every step in sub-goal mode. On a PrimitiveWorld a
-  // blocked line certifies itself for a while: when a point of the segment x-goal is at d < radius
-  // from obstacle O, every segment x'-goal with |x' - x| < radius - d is blocked by O too (moving
-  // an end by delta moves no point of the segment by more than delta, and distance is
-  // 1-Lipschitz), so those steps need no check; the answers are the exact check's.
-  const auto* primitive = dynamic_cast<const PrimitiveWorld*>(&world);
+  // The final goal's line of sight, tested at every step in sub-goal mode. A blocked line
+  // certifies itself for a while (CollisionWorld::segmentBlocker): every segment x'-goal with
+  // |x' - x| < the blocker's margin is blocked too, so those steps need no check; the answers
+  // are the exact check's.
   Vec3 blocked_at = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   double blocked_within = 0.0;
   auto goalInSight = [&](const Vec3& x) {
-    if (primitive == nullptr) return world.isSegmentFree(x, problem.goal_W, radius);
     if ((x - blocked_at).norm() < blocked_within) return false;
-    if (!world.bounds().contains(x) || !world.bounds().contains(problem.goal_W)) return false;
-    const int o = primitive->segmentBlocker(x, problem.goal_W, radius);
-    if (o < 0) return true;
-    // Any point of the segment bounds its distance to O from above, which is all the margin
-    // needs: the point nearest to O's centre (a column: to its axis) is a cheap, good one.
-    const Obstacle& blocker = primitive->obstacles()[static_cast<size_t>(o)];
-    const Vec3 seg = problem.goal_W - x;
-    Vec3 to_centre = blocker.p_W - x;
-    Vec3 dir = seg;
-    if (blocker.shape == Shape::Column) to_centre.z() = dir.z() = 0.0;
-    const double dd = dir.squaredNorm();
-    const double t = dd > 0.0 ? std::clamp(to_centre.dot(dir) / dd, 0.0, 1.0) : 0.0;
-    const double d = surfaceDistance(blocker, x + t * seg).distance;
+    const world::SegmentBlock block = world.segmentBlocker(x, problem.goal_W, radius);
+    if (!block.blocked) return true;
     blocked_at = x;
-    blocked_within = radius - d - 1e-9;
+    blocked_within = block.stays_blocked_within;
     return false;
   };
 

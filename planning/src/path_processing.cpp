@@ -2,9 +2,6 @@
 
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
-#include "gapf/planning/segment_distance.hpp"
-#include "defer_clearance.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -32,38 +29,27 @@ bool onSegment(const Vec3& a, const Vec3& p, const Vec3& b) {
 }
 
 // The two checks of a relaxation move of p to q between a and b: are a-q and q-b free? q lies in
-// the triangle a-p-b, so every obstacle either segment could come within `radius` of is within
-// max(|a-p|, |b-p|) + radius of p. In a PrimitiveWorld those few are gathered once per point
-// (nearObstacles) and each segment is decided against them exactly (segment_distance.hpp),
-// instead of two traversals of the whole hierarchy per tried q (issue 12: the traversals were
-// most of the relaxation's time). Other worlds: CollisionWorld::isSegmentFree.
+// the triangle a-p-b, so every point of either segment is within max(|a-p|, |b-p|) of p: what
+// the world can gather once per point (CollisionWorld::gatherNear; a PrimitiveWorld's few
+// obstacles there) decides every tried q, instead of two traversals of the whole hierarchy per q
+// (the traversals were most of the relaxation's time).
 class MoveCheck {
  public:
-  MoveCheck(const CollisionWorld& world, double radius)
-      : world_(world), primitives_(dynamic_cast<const PrimitiveWorld*>(&world)), radius_(radius) {}
+  MoveCheck(const CollisionWorld& world, double radius) : world_(world), radius_(radius) {}
 
   void around(const Vec3& a, const Vec3& p, const Vec3& b) {
-    if (!primitives_) return;
     const double reach = std::sqrt(std::max((a - p).squaredNorm(), (b - p).squaredNorm()));
-    primitives_->nearObstacles(p, reach + radius_, near_);
+    world_.gatherNear(p, reach, radius_, near_);
   }
 
   bool free(const Vec3& a, const Vec3& q, const Vec3& b) const {
-    if (!primitives_) return world_.isSegmentFree(a, q, radius_) && world_.isSegmentFree(q, b, radius_);
-    if (!primitives_->bounds().contains(q)) return false;  // a and b are path points, inside
-    const std::vector<Obstacle>& obstacles = primitives_->obstacles();
-    for (const NearObstacle& e : near_) {
-      const Obstacle& o = obstacles[static_cast<size_t>(e.index)];
-      if (segmentWithin(o, a, q, radius_) || segmentWithin(o, q, b, radius_)) return false;
-    }
-    return true;
+    return world_.isSegmentFreeNear(near_, a, q, radius_) && world_.isSegmentFreeNear(near_, q, b, radius_);
   }
 
  private:
   const CollisionWorld& world_;
-  const PrimitiveWorld* primitives_;
   double radius_;
-  std::vector<NearObstacle> near_;
+  world::NearSet near_;
 };
 
 // Elastic relaxation (see the header); `radius` already includes the margin.
@@ -277,22 +263,21 @@ ProcessedPlanner::ProcessedPlanner(std::unique_ptr<Planner> inner, const PathPro
 
 PlanResult ProcessedPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   if (!cfg_.shortcut && !cfg_.smooth) return inner_->solve(problem, stop);
-  PlanResult r;
-  {
-    // The inner path is replaced below: its clearance would be computed for nothing.
-    const detail::DeferClearance defer;
-    r = inner_->solve(problem, stop);
-  }
+  // The inner path is replaced below: its clearance would be computed for nothing.
+  PlanningProblem inner = problem;
+  inner.report_min_clearance = false;
+  PlanResult r = inner_->solve(inner, stop);
+  const detail::ProblemWorld world(problem);
   if (r.path.size() < 3) {
-    detail::finishResult(*problem.world, r);
+    detail::finishResult(world, r);
     return r;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  r.path = processPath(*problem.world, r.path, problem.safety_radius, cfg_, &stop);
+  r.path = processPath(world, r.path, problem.safety_radius, cfg_, &stop);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.stats.stage_times.push_back({"post", s});
   r.stats.total_seconds += s;
-  detail::finishResult(*problem.world, r);
+  detail::finishResult(world, r);
   return r;
 }
 

@@ -1,7 +1,5 @@
 #include "gapf/planning/planner.hpp"
 
-#include "path_clearance.hpp"
-
 #include <algorithm>
 #include <cmath>
 
@@ -102,40 +100,11 @@ std::vector<std::pair<Stage, double>> metresByStage(const std::vector<Waypoint>&
   return out;
 }
 
-namespace {
-// Samples on a segment of `length` at <= spacing, capped so that a degenerate (huge) segment
-// neither overflows the int nor runs for ever; beyond the cap the sampling is coarser.
-int sampleCount(double length, double spacing) {
-  const double n = std::ceil(length / spacing);
-  return n >= 1e6 ? 1000000 : std::max(1, static_cast<int>(n));
-}
-}  // namespace
-
 double pathClearance(const CollisionWorld& world, const std::vector<Waypoint>& path, double spacing) {
   if (path.empty()) return 0.0;
-  // Primitive obstacles: the exact minimum per segment (issue 12: faster, and never above the
-  // true minimum, where the samples below can be by up to about spacing / 2).
-  if (const auto* primitives = dynamic_cast<const PrimitiveWorld*>(&world))
-    return detail::primitivePathClearance(*primitives, path);
+  // Each segment below the running minimum only: the world skips what cannot lower it.
   double best = world.clearance(path.front().p_W);
-  // Samples every `spacing` metres, but skips ahead where the clearance proves that no point can
-  // be below the smallest value found so far: clearance is 1-Lipschitz, so every point within
-  // c(p) - best of p has clearance >= best (sphere tracing). Near the minimum it samples at
-  // `spacing`, as before; in the open it takes one query per clearance radius.
-  for (size_t i = 1; i < path.size(); ++i) {
-    const Vec3& a = path[i - 1].p_W;
-    const Vec3& b = path[i].p_W;
-    const double length = (b - a).norm();
-    if (!(length > 0.0)) continue;
-    const int n = sampleCount(length, spacing);
-    const double ds = length / n;
-    for (int k = 1; k <= n;) {
-      const double c = world.clearance(a + (b - a) * (double(k) / n));
-      best = std::min(best, c);
-      const double skip = std::isfinite(c) ? std::floor((c - best) / ds) : double(n);
-      k += 1 + static_cast<int>(std::min(skip, double(n)));
-    }
-  }
+  for (size_t i = 1; i < path.size(); ++i) best = world.segmentClearance(path[i - 1].p_W, path[i].p_W, best, spacing);
   return best;
 }
 

@@ -51,7 +51,7 @@ constexpr auto kAcceptAll = [] { return true; };
 
 GlobalPath potentialConnect(const PlanningProblem& problem, const ConnectConfig& cfg, const StopCondition& stop,
                             std::uint64_t first_iteration) {
-  const World& world = *problem.world;
+  const ProblemWorld world(problem);
   const double radius = problem.safety_radius;
   const Aabb box = samplingBounds(world.bounds());
   const double longest = (box.max - box.min).maxCoeff();

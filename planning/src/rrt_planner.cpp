@@ -17,7 +17,7 @@ RrtPlanner::RrtPlanner(std::string name, const RrtConfig& cfg) : name_(std::move
 PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const World& world = *problem.world;
+  const detail::ProblemWorld world(problem);
   const Aabb box = detail::samplingBounds(world.bounds());
   const Vec3& goal = problem.goal_W;
   const double radius = problem.safety_radius;

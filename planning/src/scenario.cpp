@@ -1,6 +1,6 @@
 #include "gapf/planning/scenario.hpp"
 
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 
 #include <stdexcept>
 
@@ -10,7 +10,7 @@ std::unique_ptr<World> makeVoxelWorld(const Scenario& scenario);  // voxel_world
 
 std::unique_ptr<World> makeWorld(const Scenario& scenario) {
   if (scenario.map) return makeVoxelWorld(scenario);
-  return std::make_unique<PrimitiveWorld>(scenario.bounds, scenario.obstacles, scenario.threat);
+  return std::make_unique<world::PrimitiveWorld>(scenario.bounds, scenario.obstacles, scenario.threat);
 }
 
 }  // namespace gapf::planning

@@ -7,3 +7,5 @@ pkg_check_modules(GAPF_TEST_EXIV2 REQUIRED exiv2>=0.27)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 target_include_directories(mapping_test_photo_metadata SYSTEM PRIVATE ${GAPF_TEST_EXIV2_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mapping_test_photo_metadata PRIVATE ${GAPF_TEST_EXIV2_LINK_LIBRARIES} ${OpenCV_LIBS})
+# The scale test reads map.bt back with OctoMap itself.
+target_include_directories(mapping_test_obstacle_map_scale SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

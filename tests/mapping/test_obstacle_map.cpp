@@ -1,7 +1,7 @@
 // The mapping loop end to end on a synthetic flight, then map.bt: written atomically, read back
-// by OctoMap (through planning::VoxelWorld::fromBt) with the obstacles occupied.
+// by OctoMap (through world::VoxelWorld::fromBt) with the obstacles occupied.
 #include "gapf/mapping/obstacle_map.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/voxel_world.hpp"
 #include "synthetic.hpp"
 
 #include <gtest/gtest.h>
@@ -58,7 +58,7 @@ TEST(ObstacleMap, FlightToFusedObstaclesToOctomap) {
   ASSERT_TRUE(fs::exists(bt));
   for (const auto& e : fs::directory_iterator(dir))  // no temporary left behind
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
-  const auto world = planning::VoxelWorld::fromBt(bt);
+  const auto world = world::VoxelWorld::fromBt(bt);
   EXPECT_NEAR(world.resolution(), 0.5, 1e-12);
   for (const auto& o : obstacles) {
     const Vec3 inside = o.shape == gapf::Shape::Column ? Vec3(o.p_W + Vec3(0, 0, 0.5 * o.height)) : o.p_W;

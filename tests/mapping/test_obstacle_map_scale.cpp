@@ -4,8 +4,8 @@
 // primitive truth at 1,000 seeded random points (outside the documented resolution band, where the
 // voxel answer is the conservative one).
 #include "gapf/mapping/obstacle_map.hpp"
-#include "gapf/planning/primitive_world.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/primitive_world.hpp"
+#include "gapf/world/voxel_world.hpp"
 #include "gapf/scene/scatter_world.hpp"
 
 #include "quoted_figure.hpp"
@@ -47,7 +47,7 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
   mapping::writeObstacleMap(obstacles, box, bt, res);
   const double write_s = secondsSince(t0);
   ASSERT_TRUE(fs::exists(bt));
-  ASSERT_TRUE(fs::exists(gp::VoxelWorld::sidecarPath(bt)));
+  ASSERT_TRUE(fs::exists(gapf::world::VoxelWorld::sidecarPath(bt)));
 
   // OctoMap itself reads the tree back; the occupied volume is every obstacle's interior.
   octomap::OcTree tree(0.1);
@@ -70,13 +70,13 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
   EXPECT_TRUE(sky == nullptr || !tree.isNodeOccupied(sky));
 
   t0 = std::chrono::steady_clock::now();
-  const gp::VoxelWorld world = gp::VoxelWorld::fromBt(bt);
+  const gapf::world::VoxelWorld world = gapf::world::VoxelWorld::fromBt(bt);
   const double load_s = secondsSince(t0);
   EXPECT_EQ(world.occupiedVoxelCount(), tree_voxels);
   EXPECT_GT(world.distanceCellSize(), res);  // a kilometre grid: tiled, coarser field cells
 
   // 1,000 seeded points, half uniform in the box, half near a random obstacle.
-  const gp::PrimitiveWorld truth(box, obstacles);
+  const gapf::world::PrimitiveWorld truth(box, obstacles);
   const double band = std::sqrt(3.0) * res;  // voxel clearance <= true clearance <= voxel + band
   std::mt19937_64 rng(7);
   int equal = 0, in_band = 0, inside = 0;
@@ -124,7 +124,7 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
               "resolution band (voxel answer: blocked), %d inside obstacles; %zu field tiles built (%zu cells of "
               "%.1f m), queries %.2f s\n",
               res, world.occupiedVoxelCount(), fs::file_size(bt) / 1e6,
-              fs::file_size(gp::VoxelWorld::sidecarPath(bt)) / 1e6, write_s, load_s, equal, in_band, band, inside,
+              fs::file_size(gapf::world::VoxelWorld::sidecarPath(bt)) / 1e6, write_s, load_s, equal, in_band, band, inside,
               world.distanceTilesBuilt(), world.distanceFieldCells(), world.distanceCellSize(), query_s);
   // The figures planning/README-voxel.md ("Kilometre figures") quotes for this test (times and
   // memory there are measurements only).
@@ -132,7 +132,7 @@ TEST(ObstacleMapScale, KilometreFlightBoxWrittenReloadedAndQueried) {
   const char* doc = "planning/README-voxel.md (test_obstacle_map_scale)";
   EXPECT_TRUE(quotedFigure(world.occupiedVoxelCount() / 1e6, 15.8, 0.05, std::string(doc) + ": occupied voxels [M]"));
   EXPECT_TRUE(quotedFigure(fs::file_size(bt) / 1e6, 0.6, 0.05, std::string(doc) + ": map.bt [MB]"));
-  EXPECT_TRUE(quotedFigure(fs::file_size(gp::VoxelWorld::sidecarPath(bt)) / 1e6, 4.7, 0.05, std::string(doc) + ": sidecar [MB]"));
+  EXPECT_TRUE(quotedFigure(fs::file_size(gapf::world::VoxelWorld::sidecarPath(bt)) / 1e6, 4.7, 0.05, std::string(doc) + ": sidecar [MB]"));
   EXPECT_EQ(equal, 994) << doc << ": 994 of 1,000 answers equal the primitive world's";
   EXPECT_EQ(world.distanceTilesBuilt(), 247u) << doc << ": 247 tiles";
   EXPECT_TRUE(quotedFigure(world.distanceFieldCells() / 1e6, 5.1, 0.05, std::string(doc) + ": field cells [M]"));

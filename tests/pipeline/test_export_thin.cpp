@@ -3,7 +3,7 @@
 #include "gapf/common/input_error.hpp"
 #include "export_test_util.hpp"
 
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,10 +26,10 @@ std::vector<Vec3> pointsOf(const PathDocument& doc) {
   return out;
 }
 
-planning::PrimitiveWorld worldOf(const PathDocument& doc) {
+world::PrimitiveWorld worldOf(const PathDocument& doc) {
   std::vector<gapf::Obstacle> list;
   for (const auto& o : doc.obstacles) list.push_back(o.obstacle);
-  return planning::PrimitiveWorld({Vec3::Constant(-100), Vec3::Constant(100)}, list);
+  return world::PrimitiveWorld({Vec3::Constant(-100), Vec3::Constant(100)}, list);
 }
 
 PathObstacle column(const Vec3& base, double r, double h) {
@@ -86,7 +86,7 @@ TEST(Thinning, PlannedPathKeepsShapeAndClearance) {
   EXPECT_TRUE(std::is_sorted(r.kept.begin(), r.kept.end()));
   EXPECT_LT(r.kept.size(), points.size() / 10) << "a dense 0.2 m path should thin a lot";
 
-  const planning::PrimitiveWorld world = worldOf(doc);
+  const world::PrimitiveWorld world = worldOf(doc);
   for (size_t s = 1; s < r.kept.size(); ++s) {
     const Vec3& a = points[r.kept[s - 1]];
     const Vec3& b = points[r.kept[s]];
@@ -109,7 +109,7 @@ TEST(Thinning, ObstacleCheckMattersOnThePlannedPath) {
   // At a generous tolerance shape-only RDP cuts into the U-trap; the checked version does not.
   const PathDocument doc = test::complexRaw();
   const std::vector<Vec3> points = pointsOf(doc);
-  const planning::PrimitiveWorld world = worldOf(doc);
+  const world::PrimitiveWorld world = worldOf(doc);
   ThinningConfig cfg;
   cfg.tolerance = 3.0;
   auto collisions = [&](const ThinningResult& r) {

@@ -3,7 +3,7 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/detect/detector.hpp"
 #include "gapf/pipeline/run_steps.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -142,7 +142,7 @@ TEST(RunSteps, PlanningMarginIsDroppedNearTheEndpoints) {
   o.shape = gapf::Shape::Sphere;
   o.p_W = Vec3(0, 1.5, 5);
   o.radius = 1.0;
-  const planning::PrimitiveWorld world({Vec3(-10, -10, 0), Vec3(30, 10, 10)}, {o});
+  const world::PrimitiveWorld world({Vec3(-10, -10, 0), Vec3(30, 10, 10)}, {o});
   // The start is 0.5 m from the sphere: a 0.3 m radius fits, 0.3 + 1 m does not.
   EXPECT_DOUBLE_EQ(planningMargin(world, Vec3(0, 0, 5), Vec3(20, 0, 5), 0.3, 1.0, "s"), 0.0);
   EXPECT_DOUBLE_EQ(planningMargin(world, Vec3(10, -5, 5), Vec3(20, 0, 5), 0.3, 1.0, "s"), 1.0);

@@ -2,7 +2,7 @@
 // heading sigma 3 deg, seeded, drawn here) keeps the safety radius from the TRUE world in at least
 // 19 of 20 seeds, and as an MP4 + SRT through `gapf run`. Detection runs once (the frames do not
 // change with the poses); mapping and planning run per seed through the same library steps as
-// `gapf run` (mapping::ObstacleMapper, mapping::inflateForPlanning, planning::PrimitiveWorld).
+// `gapf run` (mapping::ObstacleMapper, mapping::inflateForPlanning, world::PrimitiveWorld).
 #include "gapf_cli.hpp"
 #include "independent_checker.hpp"
 #include "pose_noise.hpp"
@@ -16,7 +16,7 @@
 #include "gapf/mapping/telemetry.hpp"
 #include "gapf/mapping/uncertainty.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "gapf/planning/scenario.hpp"
 
 #include <GeographicLib/LocalCartesian.hpp>
@@ -96,7 +96,7 @@ class NoisySample : public ::testing::Test {
     points.push_back(goal_);
     Plan plan;
     plan.bounds = mapping::mapBounds(inflated.obstacles, points, 5.0, 0.0);
-    const planning::PrimitiveWorld world(plan.bounds, inflated.obstacles);
+    const world::PrimitiveWorld world(plan.bounds, inflated.obstacles);
     const auto planner = planning::makePlanner("gapf");
     plan.result = planner->solve({&world, start_, goal_, kSafety, 1}, planning::StopConfig{}.make());
     for (const auto& f : inflated.inflation) plan.reduced += f.reduced ? 1 : 0;

@@ -2,7 +2,7 @@
 // Worlds shared by the planning tests: the SPEC's two scenarios (data/scenarios), a loop over
 // them and seeds, and a small open world with obstacles beside the straight line.
 #include "gapf/planning/json_adapter.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "gapf/planning/scenario.hpp"
 
 #include <cstdint>
@@ -21,7 +21,7 @@ template <class Fn>
 void forEachSpecWorldAndSeed(std::uint64_t seeds, Fn&& fn) {
   for (const char* name : {"paper-simple", "paper-complex"}) {
     const planning::Scenario s = loadSpecScenario(name);
-    const planning::PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
+    const world::PrimitiveWorld world(s.bounds, s.obstacles, s.threat);
     for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
       planning::PlanningProblem problem = s.problem(world);
       problem.seed = seed;

@@ -3,7 +3,7 @@
 #include "gapf/planning/baselines.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 #include "planning_worlds.hpp"
 
@@ -14,6 +14,7 @@
 using namespace gapf;
 using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
+using namespace gapf::world;
 
 namespace {
 
@@ -79,7 +80,7 @@ TEST(ModRrtStar, PathsAreNoLongerThanRrtsOnAverageInAnOpenWorld) {
   double rrt = 0.0, mod = 0.0, mod_smooth = 0.0, rrt_smooth = 0.0;
   const int n = 20;
   for (std::uint64_t seed = 1; seed <= n; ++seed) {
-    const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, seed};
+    const PlanningProblem problem{&world, &world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, seed};
     const PlanResult a = makePlanner("rrt")->solve(problem, StopCondition::iterations(2'000'000));
     const PlanResult b = makePlanner("mod_rrt_star")->solve(problem, StopCondition::iterations(2'000'000));
     ASSERT_EQ(a.status, PlanStatus::Exact);

@@ -6,7 +6,7 @@
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/scenario.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 
 #include <gtest/gtest.h>
@@ -16,6 +16,7 @@
 
 using namespace gapf;
 using namespace gapf::planning;
+using namespace gapf::world;
 
 namespace {
 

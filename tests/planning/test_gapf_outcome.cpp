@@ -3,7 +3,7 @@
 // Both global stages (the literal IRRT of Alg. 2 and our potential-guided connect) are covered.
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 
 using namespace gapf;
 using namespace gapf::planning;
+using namespace gapf::world;
 
 namespace {
 

@@ -2,7 +2,7 @@
 // printed for the record.
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 #include "planning_worlds.hpp"
 
@@ -14,6 +14,7 @@
 using namespace gapf;
 using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
+using namespace gapf::world;
 
 namespace {
 
@@ -91,7 +92,7 @@ TEST(PaperSimple, WithPhiTheUavReachesTheGoalInsideS10sThreatZone) {
   // reaches the goal; report what plain APF (no phi) does from the same point.
   const Vec3 near_start(12.0, 15.0, 10.5);
   ASSERT_TRUE(world.isFree(near_start, s.safety_radius));
-  const PlanningProblem local{&world, near_start, s.goal_W, s.safety_radius, 1};
+  const PlanningProblem local{&world, &world, near_start, s.goal_W, s.safety_radius, 1};
   const PlanResult with_phi = makePlanner("iapf", s.planners)->solve(local, StopCondition::iterations(100000));
   EXPECT_EQ(with_phi.status, PlanStatus::Exact) << with_phi.message;
   const PlanResult plain = makePlanner("apf", s.planners)->solve(local, StopCondition::iterations(100000));

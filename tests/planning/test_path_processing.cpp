@@ -3,7 +3,7 @@
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/path_processing.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 #include "planning_worlds.hpp"
 
@@ -15,6 +15,7 @@
 using namespace gapf;
 using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
+using namespace gapf::world;
 
 namespace {
 

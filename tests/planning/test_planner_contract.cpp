@@ -1,6 +1,6 @@
 // The contract every planner passes (instantiated for each name of the factory).
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 #include "planning_worlds.hpp"
 #include "sealed_box.hpp"
@@ -12,6 +12,7 @@
 using namespace gapf;
 using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
+using namespace gapf::world;
 
 namespace {
 
@@ -32,7 +33,7 @@ class PlannerContract : public ::testing::TestWithParam<std::string> {
 TEST_P(PlannerContract, SolvesAnOpenWorld) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
-  const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
+  const PlanningProblem problem{&world, &world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
   const PlanResult r = planner()->solve(problem, StopCondition::iterations(500000));
   ASSERT_EQ(r.status, PlanStatus::Exact) << r.message;
   EXPECT_TRUE(r.path.front().p_W.isApprox(problem.start_W));
@@ -68,7 +69,7 @@ TEST_P(PlannerContract, ReportsInvalidGoal) {
 TEST_P(PlannerContract, ReturnsUnderTheStopConditionWhenTheGoalIsSealedOff) {
   const auto obstacles = gapf::testing::sealedBox();
   const PrimitiveWorld world(kBounds, obstacles);
-  const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 3};
+  const PlanningProblem problem{&world, &world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 3};
   const std::uint64_t cap = 20000;
   const PlanResult r = planner()->solve(problem, StopCondition::iterations(cap));
   EXPECT_NE(r.status, PlanStatus::Exact);
@@ -83,7 +84,7 @@ TEST_P(PlannerContract, ReturnsUnderTheStopConditionWhenTheGoalIsSealedOff) {
 TEST_P(PlannerContract, SameSeedGivesTheIdenticalPath) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
-  const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 42};
+  const PlanningProblem problem{&world, &world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 42};
   const PlanResult a = planner()->solve(problem, StopCondition::iterations(500000));
   const PlanResult b = makePlanner(GetParam())->solve(problem, StopCondition::iterations(500000));
   ASSERT_EQ(a.path.size(), b.path.size());

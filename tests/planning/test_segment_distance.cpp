@@ -1,8 +1,8 @@
 // The exact segment-to-obstacle distance (segment_distance.hpp) and the path clearance built on it
 // (pathClearance on a PrimitiveWorld) against brute-force sampling.
 #include "gapf/planning/planner.hpp"
-#include "gapf/planning/primitive_world.hpp"
-#include "gapf/planning/segment_distance.hpp"
+#include "gapf/world/primitive_world.hpp"
+#include "gapf/world/segment_distance.hpp"
 #include "independent_checker.hpp"
 #include "obstacle_shapes.hpp"
 
@@ -14,6 +14,7 @@
 
 using namespace gapf;
 using namespace gapf::planning;
+using namespace gapf::world;
 using gapf::testing::boxAt;
 using gapf::testing::columnAt;
 using gapf::testing::sphereAt;

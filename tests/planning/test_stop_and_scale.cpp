@@ -5,7 +5,7 @@
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/path_processing.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 #include "sealed_box.hpp"
 
@@ -19,6 +19,7 @@
 
 using namespace gapf;
 using namespace gapf::planning;
+using namespace gapf::world;
 using Clock = std::chrono::steady_clock;
 using gapf::testing::sealedBox;
 

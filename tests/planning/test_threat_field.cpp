@@ -1,8 +1,8 @@
 // The ThreatField contract of world.hpp, as documented: a primitive world reports every obstacle
 // within range, a voxel world at most one entry, the nearest occupied voxel (README-voxel.md).
 #include "gapf/planning/potential.hpp"
-#include "gapf/planning/primitive_world.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/primitive_world.hpp"
+#include "gapf/world/voxel_world.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,6 +12,7 @@ namespace {
 
 using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
+using namespace gapf::world;
 using gapf::Vec3;
 
 // Two unit cubes on the x axis, 5 m apart: the query point sees the first at 1.5 m, the second

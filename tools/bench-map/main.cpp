@@ -13,8 +13,8 @@
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/mapping/telemetry.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/primitive_world.hpp"
+#include "gapf/world/voxel_world.hpp"
 #include "gapf/scene/scatter_world.hpp"
 
 #include <CLI/CLI.hpp>
@@ -49,13 +49,13 @@ struct PlanFigures {
 PlanFigures planOnBt(const fs::path& bt, const Vec3& start, const Vec3& goal, double radius, double limit_s) {
   PlanFigures f;
   auto t0 = Clock::now();
-  gp::VoxelWorldConfig cfg;
+  gapf::world::VoxelWorldConfig cfg;
   cfg.eager_distance_field = false;
-  const gp::VoxelWorld world = gp::VoxelWorld::fromBt(bt, cfg);
+  const gapf::world::VoxelWorld world = gapf::world::VoxelWorld::fromBt(bt, cfg);
   f.load_s = since(t0);
   t0 = Clock::now();
   auto planner = gp::makePlanner("gapf");
-  const gp::PlanResult r = planner->solve(gp::PlanningProblem{&world, start, goal, radius, 1},
+  const gp::PlanResult r = planner->solve(gp::PlanningProblem{&world, &world, start, goal, radius, 1},
                                           gp::StopCondition::after(std::chrono::duration<double>(limit_s)));
   f.solve_s = since(t0);
   f.length = r.length;
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   std::printf("mapping: %d detections -> %zu fused obstacles; lift + fuse %.3f s, map.bt %.3f s (%.1f MB + sidecar "
               "%.1f MB), total %.3f s = %.2f ms/frame\n",
               detections, fused.size(), lift_fuse_s, write_s, fs::file_size(bt) / 1e6,
-              fs::file_size(gp::VoxelWorld::sidecarPath(bt)) / 1e6, mapping_s, 1000.0 * mapping_s / frames);
+              fs::file_size(gapf::world::VoxelWorld::sidecarPath(bt)) / 1e6, mapping_s, 1000.0 * mapping_s / frames);
   std::printf("detection for the same %d frames: %.1f s (%.2f ms/frame, --detect-ms)\n", frames, detect_s, detect_ms);
   std::printf("mapping / detection: %.2f%% (target <= 10%%)\n", 100.0 * mapping_s / detect_s);
   std::printf("peak RSS after mapping: %.0f MB\n", rss_mapping);
@@ -154,9 +154,9 @@ int main(int argc, char** argv) {
   // gapf plan does on map.bt (the voxel world).
   t0 = Clock::now();
   {
-    const gp::PrimitiveWorld prim(bounds, fused);
+    const gapf::world::PrimitiveWorld prim(bounds, fused);
     auto planner = gp::makePlanner("gapf");
-    const gp::PlanResult r = planner->solve(gp::PlanningProblem{&prim, start, goal, radius, 1},
+    const gp::PlanResult r = planner->solve(gp::PlanningProblem{&prim, &prim, start, goal, radius, 1},
                                             gp::StopCondition::after(std::chrono::duration<double>(limit_s)));
     std::printf("planning (gapf run: primitive world of the fused obstacles): %s, %.1f m, %.3f s\n",
                 std::string(gp::toString(r.status)).c_str(), r.length, since(t0));
@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
   const PlanFigures truth = planOnBt(full_bt, start, goal, radius, limit_s);
   std::printf("all %d obstacles: map.bt %.3f s (%.1f MB + sidecar %.1f MB); voxel world load %.3f s, G-APF %.3f s, %s, "
               "%.1f m; %zu occupied voxels, %zu field tiles built (%zu cells)\n",
-              count, full_write_s, fs::file_size(full_bt) / 1e6, fs::file_size(gp::VoxelWorld::sidecarPath(full_bt)) / 1e6,
+              count, full_write_s, fs::file_size(full_bt) / 1e6, fs::file_size(gapf::world::VoxelWorld::sidecarPath(full_bt)) / 1e6,
               truth.load_s, truth.solve_s, truth.status.c_str(), truth.length, truth.occupied, truth.tiles,
               truth.field_cells);
   const double rss = peakRssMb();

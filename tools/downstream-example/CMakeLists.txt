@@ -12,7 +12,7 @@ target_link_libraries(downstream-example PRIVATE gapf::planning gapf::mapping ga
 
 # Every installed header in one translation unit: the install is complete (no header includes one
 # that stayed in the source tree) and the exported targets carry every include path they need.
-get_target_property(gapf_include_dirs gapf::common INTERFACE_INCLUDE_DIRECTORIES)
+get_target_property(gapf_include_dirs gapf::world INTERFACE_INCLUDE_DIRECTORIES)
 file(GLOB_RECURSE gapf_headers LIST_DIRECTORIES false ${gapf_include_dirs}/gapf/*.hpp)
 if(NOT gapf_headers)
   message(FATAL_ERROR "no gapf headers under ${gapf_include_dirs}")

@@ -4,7 +4,7 @@
 #include "gapf/detect/class_map.hpp"
 #include "gapf/mapping/geo.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -21,10 +21,11 @@ int main(int argc, char** argv) {
   const gapf::Obstacle pole{.id = "P1", .shape = gapf::Shape::Column, .cls = gapf::ObstacleClass::Pole,
                           .p_W = {28.0, 7.0, 0.0}, .radius = 0.3, .height = 12.0};
   const gapf::Aabb bounds{{0.0, 0.0, 0.0}, {40.0, 20.0, 20.0}};
-  const gp::PrimitiveWorld world(bounds, {tree, pole});
+  const gapf::world::PrimitiveWorld world(bounds, {tree, pole});
 
   gp::PlanningProblem problem;
-  problem.world = &world;
+  problem.collision = &world;
+  problem.threats = &world;
   problem.start_W = {2.0, 10.0, 6.0};
   problem.goal_W = {38.0, 10.0, 6.0};
   problem.safety_radius = 0.5;

@@ -3,9 +3,9 @@
 #include "independent_checker.hpp"
 
 #include "gapf/planning/json_adapter.hpp"
-#include "gapf/planning/movingai.hpp"
-#include "gapf/planning/primitive_world.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/movingai.hpp"
+#include "gapf/world/primitive_world.hpp"
+#include "gapf/world/voxel_world.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,7 +23,7 @@ BenchScenario loadSpecScenario(const std::filesystem::path& file) {
   BenchScenario s;
   s.name = sc.name;
   s.kind = "spec";
-  s.world = std::make_shared<planning::PrimitiveWorld>(sc.bounds, sc.obstacles, sc.threat);
+  s.world = std::make_shared<world::PrimitiveWorld>(sc.bounds, sc.obstacles, sc.threat);
   s.obstacles = sc.obstacles;
   s.bounds = sc.bounds;
   s.start_W = sc.start_W;
@@ -79,7 +79,7 @@ BenchScenario makeRandomScenario(std::size_t n, std::uint64_t seed, double fill)
     if (gapf::surfaceDistance(o, start).distance < safety + 1.0 || gapf::surfaceDistance(o, goal).distance < safety + 1.0) continue;
     s.obstacles.push_back(o);
   }
-  s.world = std::make_shared<planning::PrimitiveWorld>(bounds, s.obstacles);
+  s.world = std::make_shared<world::PrimitiveWorld>(bounds, s.obstacles);
   s.obstacle_count = n;
   return s;
 }
@@ -115,12 +115,12 @@ double VoxelOracle::clearance(const Vec3& p, double range) const {
 }
 
 std::vector<BenchScenario> loadMovingAiScenarios(const std::filesystem::path& scen, std::size_t max_problems, double resolution) {
-  const planning::MovingAiScenarioFile file = planning::loadMovingAiScenario(scen);
-  const auto map_path = planning::movingAiMapPath(scen, file);
-  const planning::MovingAiMap map = planning::loadMovingAiMap(map_path);
-  planning::VoxelWorldConfig cfg;
+  const world::MovingAiScenarioFile file = world::loadMovingAiScenario(scen);
+  const auto map_path = world::movingAiMapPath(scen, file);
+  const world::MovingAiMap map = world::loadMovingAiMap(map_path);
+  world::VoxelWorldConfig cfg;
   cfg.resolution = resolution;
-  auto world = std::make_shared<planning::VoxelWorld>(planning::VoxelWorld::fromMovingAiMap(map, cfg));
+  auto world = std::make_shared<world::VoxelWorld>(world::VoxelWorld::fromMovingAiMap(map, cfg));
   auto oracle = std::make_shared<VoxelOracle>(map.size, map.blocked, resolution);
   std::vector<BenchScenario> out;
   // Problems whose start is their goal (optimal length 0) have no length ratio and make Informed
@@ -139,8 +139,8 @@ std::vector<BenchScenario> loadMovingAiScenarios(const std::filesystem::path& sc
     s.world = world;
     s.voxels = oracle;
     s.bounds = world->bounds();
-    s.start_W = planning::voxelCentre(p.start, resolution);
-    s.goal_W = planning::voxelCentre(p.goal, resolution);
+    s.start_W = world::voxelCentre(p.start, resolution);
+    s.goal_W = world::voxelCentre(p.goal, resolution);
     s.safety_radius = 0.3 * resolution;
     s.optimal_length = p.optimal_length * resolution;
     s.obstacle_count = map.blocked.size();

@@ -39,7 +39,7 @@ TrialRecord runTrial(const BenchScenario& s, const std::string& planner, std::ui
     } else {
       auto p = planning::makePlanner(planner, s.configs);
       make_s = clockSeconds(opt.cpu_time) - start_s;
-      const planning::PlanningProblem problem{s.world.get(), s.start_W, s.goal_W, s.safety_radius, seed};
+      const planning::PlanningProblem problem{s.world.get(), s.world.get(), s.start_W, s.goal_W, s.safety_radius, seed};
       r = p->solve(problem, planning::StopCondition::after(std::chrono::duration<double>(opt.time_limit_s)));
     }
   } catch (const std::exception& e) {

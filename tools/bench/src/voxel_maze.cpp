@@ -2,8 +2,8 @@
 // with the optimal 26-connected grid length of each problem from an A* here.
 #include "bench.hpp"
 
-#include "gapf/planning/movingai.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/movingai.hpp"
+#include "gapf/world/voxel_world.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -154,15 +154,15 @@ double astar(const Grid& g, const Eigen::Vector3i& s, const Eigen::Vector3i& t) 
 std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::size_t problems, std::uint64_t seed) {
   if (kind != "maze" && kind != "forest") throw std::invalid_argument("voxel world kind must be maze or forest");
   const Grid g = kind == "maze" ? makeMaze(seed) : makeForest(seed);
-  planning::MovingAiMap map;
+  world::MovingAiMap map;
   map.size = g.size;
   for (int z = 0; z < g.size.z(); ++z)
     for (int y = 0; y < g.size.y(); ++y)
       for (int x = 0; x < g.size.x(); ++x)
         if (g.blocked[g.at(x, y, z)]) map.blocked.emplace_back(x, y, z);
-  planning::VoxelWorldConfig cfg;
+  world::VoxelWorldConfig cfg;
   cfg.resolution = 1.0;
-  auto world = std::make_shared<planning::VoxelWorld>(planning::VoxelWorld::fromMovingAiMap(map, cfg));
+  auto world = std::make_shared<world::VoxelWorld>(world::VoxelWorld::fromMovingAiMap(map, cfg));
   auto oracle = std::make_shared<VoxelOracle>(map.size, map.blocked, 1.0);
   std::vector<BenchScenario> out;
   Draw d(seed * 7919 + 17);
@@ -181,8 +181,8 @@ std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::
     s.world = world;
     s.voxels = oracle;
     s.bounds = world->bounds();
-    s.start_W = planning::voxelCentre(a, 1.0);
-    s.goal_W = planning::voxelCentre(b, 1.0);
+    s.start_W = world::voxelCentre(a, 1.0);
+    s.goal_W = world::voxelCentre(b, 1.0);
     s.safety_radius = 0.3;
     s.optimal_length = optimal;
     s.obstacle_count = map.blocked.size();

@@ -11,7 +11,7 @@
 
 namespace gapf::mapping {
 
-// planning::obstacleJson(obstacle, threat distance) plus "observations", "first_frame",
+// world::obstacleJson(obstacle, threat distance) plus "observations", "first_frame",
 // "last_frame", "position_spread_m", "height_measured" and, when W has a geodetic origin,
 // "wgs84": {"lat", "lon", "rel_alt"} of the obstacle's reference point p; "uncertainty":
 // {"position_cov_m2": [[ee, en], [ne, nn]], "sigma_h_m", "sigma_v_m", "height_bounds_m": [lower,

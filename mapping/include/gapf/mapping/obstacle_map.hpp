@@ -1,6 +1,6 @@
 #pragma once
 // The per-sequence mapping loop in one object (lift every kept detection of a frame, fuse across
-// frames), and the OctoMap output (map.bt through planning::VoxelWorld).
+// frames), and the OctoMap output (map.bt through world::VoxelWorld).
 #include "gapf/mapping/fusion.hpp"
 #include "gapf/mapping/lifting.hpp"
 #include "gapf/common/obstacle.hpp"
@@ -50,7 +50,7 @@ class ObstacleMapper {
 gapf::Aabb mapBounds(const std::vector<gapf::Obstacle>& obstacles, const std::vector<Vec3>& points,
                          double margin_m = 5.0, double ground_z = 0.0);
 
-// Rasterises the obstacles into an OctoMap (planning::VoxelWorld::fromObstacles: every voxel the
+// Rasterises the obstacles into an OctoMap (world::VoxelWorld::fromObstacles: every voxel the
 // obstacles touch is occupied, with its class and confidence) and writes `bt` atomically, plus the
 // VoxelWorld class sidecar next to it. Sparse: only 8^3 bricks an obstacle meets are stored, a brick
 // inside one becomes a single OctoMap node, and no distance field is built, so a kilometre box

@@ -99,7 +99,7 @@ class EnuToWgs84 {
 
 // ---------------------------------------------------------------------------------------------
 // Waypoint thinning: Ramer-Douglas-Peucker in 3D whose every removal is re-checked against the
-// obstacles (planning::PrimitiveWorld).
+// obstacles (world::PrimitiveWorld).
 
 struct ThinningConfig {
   double tolerance = 0.5;  // [m] largest distance of a removed waypoint from its replacing segment

@@ -15,7 +15,7 @@
 #include "gapf/pipeline/run.hpp"
 #include "gapf/pipeline/track.hpp"
 #include "gapf/planning/planner.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -83,7 +83,7 @@ void writeMapFiles(const SequenceInput& in, const RunConfig& cfg, const Sequence
 
 // The margin policy: cfg.map_margin_m on top of the safety radius, dropped to 0 (with a warning)
 // when the start or goal lies within it of a mapped obstacle.
-double planningMargin(const planning::PrimitiveWorld& world, const Vec3& start, const Vec3& goal, double safety_radius,
+double planningMargin(const world::PrimitiveWorld& world, const Vec3& start, const Vec3& goal, double safety_radius,
                       double map_margin_m, const std::string& sequence);
 
 struct SequencePlan {

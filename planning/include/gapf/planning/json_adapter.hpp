@@ -4,6 +4,7 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/planning/planner.hpp"
 #include "gapf/planning/scenario.hpp"
+#include "gapf/world/obstacle_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -28,8 +29,9 @@ Scenario parseScenario(const nlohmann::json& j, const std::filesystem::path& bas
 void applyPlannerJson(const nlohmann::json& j, const std::string& where, PlannerConfigs& configs);
 nlohmann::json plannerConfigJson(const std::string& planner, const PlannerConfigs& configs);
 
-nlohmann::json toJson(const Vec3& v);
-nlohmann::json obstacleJson(const Obstacle& o, double threat_distance);
+// The obstacle's form, shared with mapping's obstacles.json (gapf/world/obstacle_json.hpp).
+using world::obstacleJson;
+using world::toJson;
 
 // The planning part of a path document (schema "gapf.path" v1, planning/README.md): status,
 // waypoints with their stage, length, clearance, statistics. Callers add the context fields

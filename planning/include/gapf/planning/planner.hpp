@@ -3,7 +3,7 @@
 // ob::Planner::solve(ptc)). Planners throw only for setup errors and misuse; every outcome of a
 // search, including failure, is a PlanStatus in the result.
 #include "gapf/common/frames.hpp"
-#include "gapf/planning/world.hpp"
+#include "gapf/planning/world_interfaces.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -40,11 +40,17 @@ struct Waypoint {
 };
 
 struct PlanningProblem {
-  const World* world = nullptr;  // not owned; must outlive solve()
+  // Not owned; must outlive solve(). Every planner needs `collision`; the potential-field ones
+  // (APF, IAPF, IRRT, G-APF, APF-PSO, ...) also `threats`. One World is often both.
+  const CollisionWorld* collision = nullptr;
+  const ThreatField* threats = nullptr;
   Vec3 start_W = Vec3::Zero();
   Vec3 goal_W = Vec3::Zero();
   double safety_radius = 0.3;  // [m] no path point or segment comes closer to a surface
   std::uint64_t seed = 1;      // every random choice of a planner derives from this
+  // Fill PlanResult::min_clearance. A caller that replaces the path (ProcessedPlanner) turns it
+  // off for the planner it wraps: the raw path's clearance would be computed for nothing.
+  bool report_min_clearance = true;
 };
 
 // When a planner must stop: an iteration cap, a deadline and any number of external cancel flags,
@@ -136,10 +142,10 @@ inline Stage segmentStage(const Waypoint& from, const Waypoint& to) {
 // Metres of the path per stage: each segment counts for the stage of the waypoint it ends at (the
 // goal's segment for the stage of the waypoint before it, which produced the step in).
 std::vector<std::pair<Stage, double>> metresByStage(const std::vector<Waypoint>& path);
-// Smallest surface distance along the polyline (+infinity without obstacles, 0 for no path). In
-// a PrimitiveWorld the exact minimum over each segment (segment_distance.hpp; `spacing` unused);
-// in other worlds sampled at <= `spacing` metres, skipping ahead where the clearance proves no
-// lower value can be (sphere tracing), so at most about spacing / 2 above the true minimum.
+// Smallest surface distance along the polyline (+infinity without obstacles, 0 for no path):
+// CollisionWorld::segmentClearance per segment, so exact in a PrimitiveWorld (`spacing` unused)
+// and in other worlds sampled at <= `spacing` metres, at most about spacing / 2 above the true
+// minimum.
 double pathClearance(const CollisionWorld& world, const std::vector<Waypoint>& path, double spacing = 0.05);
 
 }  // namespace gapf::planning

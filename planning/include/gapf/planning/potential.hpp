@@ -9,7 +9,7 @@
 // `to_goal` is the unit vector from X towards the goal (= -gradient of d(X, X_e)).
 #include "gapf/common/frames.hpp"
 #include "gapf/planning/config.hpp"
-#include "gapf/planning/world.hpp"
+#include "gapf/planning/world_interfaces.hpp"
 
 #include <vector>
 

@@ -43,7 +43,7 @@ struct Scenario {
   StopConfig stop{};
 
   PlanningProblem problem(const World& world) const {
-    return PlanningProblem{&world, start_W, goal_W, safety_radius, seed};
+    return PlanningProblem{&world, &world, start_W, goal_W, safety_radius, seed};
   }
 };
 

@@ -1,0 +1,1 @@
+gapf_module_tests(world gapf::world)
