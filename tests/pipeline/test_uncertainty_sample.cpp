@@ -98,7 +98,7 @@ class NoisySample : public ::testing::Test {
     plan.bounds = mapping::mapBounds(inflated.obstacles, points, 5.0, 0.0);
     const world::PrimitiveWorld world(plan.bounds, inflated.obstacles);
     const auto planner = planning::makePlanner("gapf");
-    plan.result = planner->solve({&world, start_, goal_, kSafety, 1}, planning::StopConfig{}.make());
+    plan.result = planner->solve({&world, &world, start_, goal_, kSafety, 1}, planning::StopConfig{}.make());
     for (const auto& f : inflated.inflation) plan.reduced += f.reduced ? 1 : 0;
     return plan;
   }

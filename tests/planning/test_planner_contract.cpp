@@ -48,11 +48,11 @@ TEST_P(PlannerContract, ReportsInvalidStart) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
   const Vec3 goal(18, 17, 12);
-  EXPECT_EQ(planner()->solve({&world, Vec3(6, 9, 4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, Vec3(6, 9, 4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidStart);  // inside the tree
-  EXPECT_EQ(planner()->solve({&world, Vec3(6, 9, 5.4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, Vec3(6, 9, 5.4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidStart);  // within the safety radius of its surface
-  EXPECT_EQ(planner()->solve({&world, Vec3(-1, 1, 1), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, Vec3(-1, 1, 1), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidStart);  // out of bounds
 }
 
@@ -60,9 +60,9 @@ TEST_P(PlannerContract, ReportsInvalidGoal) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
   const Vec3 start(1, 1, 1);
-  EXPECT_EQ(planner()->solve({&world, start, Vec3(12, 7, 3), 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, start, Vec3(12, 7, 3), 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidGoal);  // inside the pole
-  EXPECT_EQ(planner()->solve({&world, start, Vec3(10, 10, 25), 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, start, Vec3(10, 10, 25), 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidGoal);  // out of bounds
 }
 
@@ -98,7 +98,7 @@ TEST_P(PlannerContract, HonoursADeadline) {
   const auto obstacles = gapf::testing::sealedBox();
   const PrimitiveWorld world(kBounds, obstacles);
   const auto t0 = std::chrono::steady_clock::now();
-  const PlanResult r = planner()->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
+  const PlanResult r = planner()->solve({&world, &world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
                                         StopCondition::after(std::chrono::milliseconds(200)));
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NE(r.status, PlanStatus::Exact);
@@ -108,7 +108,7 @@ TEST_P(PlannerContract, HonoursADeadline) {
 }
 
 TEST_P(PlannerContract, MisuseThrows) {
-  EXPECT_THROW(planner()->solve({nullptr, Vec3::Zero(), Vec3::Ones(), 0.3, 1}, StopCondition::iterations(10)),
+  EXPECT_THROW(planner()->solve({nullptr, nullptr, Vec3::Zero(), Vec3::Ones(), 0.3, 1}, StopCondition::iterations(10)),
                std::invalid_argument);
 }
 

@@ -84,7 +84,7 @@ PlanResult solveSealedUnderADeadline(const std::string& planner, const Vec3& max
   const PrimitiveWorld world({Vec3::Zero(), max_W}, obstacles);
   const double deadline = 0.3;
   const auto t0 = Clock::now();
-  PlanResult r = makePlanner(planner)->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
+  PlanResult r = makePlanner(planner)->solve({&world, &world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
                                              StopCondition::after(std::chrono::duration<double>(deadline)));
   const double elapsed = secondsSince(t0);
   EXPECT_NE(r.status, PlanStatus::Exact);
@@ -111,7 +111,7 @@ TEST_P(StopContract, AFarGoalAcrossAHugeBoxReturnsOnTime) {
   const PrimitiveWorld world({Vec3::Zero(), Vec3(1e12, 20, 20)}, {});
   const double deadline = 0.3;
   const auto t0 = Clock::now();
-  const PlanResult r = makePlanner(GetParam())->solve({&world, Vec3(1, 1, 1), Vec3(1e11, 10, 10), 0.3, 5},
+  const PlanResult r = makePlanner(GetParam())->solve({&world, &world, Vec3(1, 1, 1), Vec3(1e11, 10, 10), 0.3, 5},
                                                       StopCondition::after(std::chrono::duration<double>(deadline)));
   EXPECT_LE(secondsSince(t0), deadline + kSlack) << GetParam();
   ASSERT_FALSE(r.path.empty());
