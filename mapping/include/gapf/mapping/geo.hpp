@@ -8,27 +8,17 @@
 // Over a few hundred metres the ellipsoid's curvature (d^2 / 2R: 8 cm at 1 km) is ignored by the
 // flat-ground lifting; the conversion itself is exact.
 #include "gapf/common/frames.hpp"
+#include "gapf/common/geodesy.hpp"
 
 #include <memory>
 #include <optional>
 
 namespace gapf::mapping {
 
-enum class AltitudeRef { RelativeToHome, Absolute };
-
-struct Geodetic {
-  double lat_deg = 0.0;
-  double lon_deg = 0.0;
-  double alt_m = 0.0;
-  AltitudeRef alt_ref = AltitudeRef::RelativeToHome;
-};
-
-// A home point given by the user: lat, lon and, optionally, the absolute altitude of the ground.
-struct HomePoint {
-  double lat_deg = 0.0;
-  double lon_deg = 0.0;
-  std::optional<double> ground_abs_alt_m;
-};
+// The plain geodetic types are gapf::world's (gapf/common/geodesy.hpp); the names stay mapping's too.
+using gapf::AltitudeRef;
+using gapf::Geodetic;
+using gapf::HomePoint;
 
 class GeoFrame {
  public:
