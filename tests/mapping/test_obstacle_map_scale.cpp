@@ -23,7 +23,6 @@
 
 using namespace gapf;
 namespace fs = std::filesystem;
-namespace gp = gapf::planning;
 
 namespace {
 
