@@ -1,7 +1,6 @@
 #include "apf_stepper.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
 #include "potential_connect.hpp"
 #include "subgoal_guide.hpp"
 
@@ -48,14 +47,13 @@ class LocalStage {
  public:
   LocalStage(const PlanningProblem& problem, const GapfConfig& cfg, const std::vector<Waypoint>& global_path)
       : problem_(problem),
-        world_(*problem.world),
+        world_(problem),
         cfg_(cfg),
         radius_(problem.safety_radius),
         guide_index_(global_path, cfg.subgoal_spacing),
         guide_(guide_index_.points()),
         last_(guide_index_.last()),
-        walker_(world_, cfg.iapf, radius_, problem.start_W),
-        primitive_(dynamic_cast<const PrimitiveWorld*>(&world_)) {}
+        walker_(world_, cfg.iapf, radius_, problem.start_W) {}
 
   // Walks until the goal, the stop condition, the step cap or a dead end; `iteration` counts on
   // from the global stage's. Sets result.status (Exact, Timeout or LocalMinimum), message and
@@ -77,7 +75,7 @@ class LocalStage {
   int nearestGuidePointAhead() const;
 
   const PlanningProblem& problem_;
-  const World& world_;
+  const detail::ProblemWorld world_;
   const GapfConfig& cfg_;
   const double radius_;
   const detail::SubgoalGuide guide_index_;
@@ -88,7 +86,6 @@ class LocalStage {
   int subgoal_ = -1;  // active sub-goal index, -1 = heading for the final goal
   std::vector<std::pair<double, int>> by_distance_;  // visibleAhead's scratch
   // goalInSight's certificate (see there).
-  const PrimitiveWorld* primitive_;
   Vec3 blocked_at_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   double blocked_within_ = 0.0;
 };
@@ -131,29 +128,16 @@ bool LocalStage::escapeAlongGuide() {
   return false;
 }
 
-// The final goal's line of sight, tested at every step in sub-goal mode. On a PrimitiveWorld a
-// blocked line certifies itself for a while: when a point of the segment x-goal is at d < radius
-// from obstacle O, every segment x'-goal with |x' - x| < radius - d is blocked by O too (moving an
-// end by delta moves no point of the segment by more than delta, and distance is 1-Lipschitz), so
-// those steps need no check; the answers are the exact check's.
+// The final goal's line of sight, tested at every step in sub-goal mode. A blocked line
+// certifies itself for a while (CollisionWorld::segmentBlocker): every segment x'-goal with
+// |x' - x| < the blocker's margin is blocked too, so those steps need no check; the answers are
+// the exact check's.
 bool LocalStage::goalInSight(const Vec3& x) {
-  if (primitive_ == nullptr) return world_.isSegmentFree(x, problem_.goal_W, radius_);
   if ((x - blocked_at_).norm() < blocked_within_) return false;
-  if (!world_.bounds().contains(x) || !world_.bounds().contains(problem_.goal_W)) return false;
-  const int o = primitive_->segmentBlocker(x, problem_.goal_W, radius_);
-  if (o < 0) return true;
-  // Any point of the segment bounds its distance to O from above, which is all the margin needs:
-  // the point nearest to O's centre (a column: to its axis) is a cheap, good one.
-  const Obstacle& blocker = primitive_->obstacles()[static_cast<size_t>(o)];
-  const Vec3 seg = problem_.goal_W - x;
-  Vec3 to_centre = blocker.p_W - x;
-  Vec3 dir = seg;
-  if (blocker.shape == Shape::Column) to_centre.z() = dir.z() = 0.0;
-  const double dd = dir.squaredNorm();
-  const double t = dd > 0.0 ? std::clamp(to_centre.dot(dir) / dd, 0.0, 1.0) : 0.0;
-  const double d = surfaceDistance(blocker, x + t * seg).distance;
+  const world::SegmentBlock block = world_.segmentBlocker(x, problem_.goal_W, radius_);
+  if (!block.blocked) return true;
   blocked_at_ = x;
-  blocked_within_ = radius_ - d - 1e-9;
+  blocked_within_ = block.stays_blocked_within;
   return false;
 }
 
@@ -258,7 +242,7 @@ GapfPlanner::GapfPlanner(const GapfConfig& cfg) : cfg_(cfg) {
 PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const World& world = *problem.world;
+  const detail::ProblemWorld world(problem);
 
   PlanResult global = globalStage(problem, cfg_, stop);
   const auto t1 = std::chrono::steady_clock::now();

@@ -65,7 +65,7 @@ class ConnectSearch {
  public:
   ConnectSearch(const PlanningProblem& problem, const ConnectConfig& cfg, const StopCondition& stop, std::uint64_t first_iteration)
       : problem_(problem),
-        world_(*problem.world),
+        world_(problem),
         cfg_(cfg),
         stop_(stop),
         radius_(problem.safety_radius),
@@ -94,7 +94,7 @@ class ConnectSearch {
   void keepPartial(const Tree& from_start);
 
   const PlanningProblem& problem_;
-  const World& world_;
+  const ProblemWorld world_;
   const ConnectConfig& cfg_;
   const StopCondition& stop_;
   const double radius_;

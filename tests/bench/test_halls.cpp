@@ -190,7 +190,7 @@ TEST_P(HallsPlanners, ReturnsCollisionFreePathsOnASmallHallsMap) {
   const std::vector<BenchScenario> scenarios = makeVoxelGridScenarios(g, "small-halls", 2, 4);
   ASSERT_EQ(scenarios.size(), 2u);
   for (const BenchScenario& s : scenarios) {
-    const planning::PlanningProblem problem{s.world.get(), s.start_W, s.goal_W, s.safety_radius, 1};
+    const planning::PlanningProblem problem{s.world.get(), s.world.get(), s.start_W, s.goal_W, s.safety_radius, 1};
     const planning::PlanResult r = planning::makePlanner(GetParam(), s.configs)->solve(problem, planning::StopCondition::iterations(300000));
     ASSERT_FALSE(r.path.empty()) << s.name;
     EXPECT_TRUE(r.path.front().p_W.isApprox(s.start_W)) << s.name;

@@ -10,3 +10,5 @@ target_link_libraries(mapping_test_photo_metadata PRIVATE ${GAPF_TEST_EXIV2_LINK
 # The terrain test writes its DEMs as GeoTIFFs with GDAL.
 find_package(GDAL CONFIG REQUIRED)
 target_link_libraries(mapping_test_terrain PRIVATE GDAL::GDAL)
+# The scale test reads map.bt back with OctoMap itself.
+target_include_directories(mapping_test_obstacle_map_scale SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

@@ -1,7 +1,7 @@
 // The contract every planner passes (instantiated for each name of the factory).
 #include "gapf/common/input_error.hpp"
 #include "gapf/planning/planners.hpp"
-#include "gapf/planning/primitive_world.hpp"
+#include "gapf/world/primitive_world.hpp"
 #include "independent_checker.hpp"
 #include "planning_worlds.hpp"
 #include "sealed_box.hpp"
@@ -13,6 +13,7 @@
 using namespace gapf;
 using namespace gapf;  // Obstacle, Aabb, Shape (gapf/common/obstacle.hpp)
 using namespace gapf::planning;
+using namespace gapf::world;
 
 namespace {
 
@@ -33,7 +34,7 @@ class PlannerContract : public ::testing::TestWithParam<std::string> {
 TEST_P(PlannerContract, SolvesAnOpenWorld) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
-  const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
+  const PlanningProblem problem{&world, &world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
   const PlanResult r = planner()->solve(problem, StopCondition::iterations(500000));
   ASSERT_EQ(r.status, PlanStatus::Exact) << r.message;
   EXPECT_TRUE(r.path.front().p_W.isApprox(problem.start_W));
@@ -48,11 +49,11 @@ TEST_P(PlannerContract, ReportsInvalidStart) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
   const Vec3 goal(18, 17, 12);
-  EXPECT_EQ(planner()->solve({&world, Vec3(6, 9, 4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, Vec3(6, 9, 4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidStart);  // inside the tree
-  EXPECT_EQ(planner()->solve({&world, Vec3(6, 9, 5.4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, Vec3(6, 9, 5.4), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidStart);  // within the safety radius of its surface
-  EXPECT_EQ(planner()->solve({&world, Vec3(-1, 1, 1), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, Vec3(-1, 1, 1), goal, 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidStart);  // out of bounds
 }
 
@@ -60,16 +61,16 @@ TEST_P(PlannerContract, ReportsInvalidGoal) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
   const Vec3 start(1, 1, 1);
-  EXPECT_EQ(planner()->solve({&world, start, Vec3(12, 7, 3), 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, start, Vec3(12, 7, 3), 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidGoal);  // inside the pole
-  EXPECT_EQ(planner()->solve({&world, start, Vec3(10, 10, 25), 0.3, 1}, StopCondition::iterations(1000)).status,
+  EXPECT_EQ(planner()->solve({&world, &world, start, Vec3(10, 10, 25), 0.3, 1}, StopCondition::iterations(1000)).status,
             PlanStatus::InvalidGoal);  // out of bounds
 }
 
 TEST_P(PlannerContract, ReturnsUnderTheStopConditionWhenTheGoalIsSealedOff) {
   const auto obstacles = gapf::testing::sealedBox();
   const PrimitiveWorld world(kBounds, obstacles);
-  const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 3};
+  const PlanningProblem problem{&world, &world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 3};
   const std::uint64_t cap = 20000;
   const PlanResult r = planner()->solve(problem, StopCondition::iterations(cap));
   EXPECT_NE(r.status, PlanStatus::Exact);
@@ -84,7 +85,7 @@ TEST_P(PlannerContract, ReturnsUnderTheStopConditionWhenTheGoalIsSealedOff) {
 TEST_P(PlannerContract, SameSeedGivesTheIdenticalPath) {
   const auto obstacles = openWorldObstacles();
   const PrimitiveWorld world(kBounds, obstacles);
-  const PlanningProblem problem{&world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 42};
+  const PlanningProblem problem{&world, &world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 42};
   const PlanResult a = planner()->solve(problem, StopCondition::iterations(500000));
   const PlanResult b = makePlanner(GetParam())->solve(problem, StopCondition::iterations(500000));
   ASSERT_EQ(a.path.size(), b.path.size());
@@ -98,7 +99,7 @@ TEST_P(PlannerContract, HonoursADeadline) {
   const auto obstacles = gapf::testing::sealedBox();
   const PrimitiveWorld world(kBounds, obstacles);
   const auto t0 = std::chrono::steady_clock::now();
-  const PlanResult r = planner()->solve({&world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
+  const PlanResult r = planner()->solve({&world, &world, Vec3(1, 1, 1), Vec3(10, 10, 10), 0.3, 5},
                                         StopCondition::after(std::chrono::milliseconds(200)));
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NE(r.status, PlanStatus::Exact);
@@ -108,7 +109,7 @@ TEST_P(PlannerContract, HonoursADeadline) {
 }
 
 TEST_P(PlannerContract, MisuseThrows) {
-  EXPECT_THROW(planner()->solve({nullptr, Vec3::Zero(), Vec3::Ones(), 0.3, 1}, StopCondition::iterations(10)),
+  EXPECT_THROW(planner()->solve({nullptr, nullptr, Vec3::Zero(), Vec3::Ones(), 0.3, 1}, StopCondition::iterations(10)),
                std::invalid_argument);
 }
 

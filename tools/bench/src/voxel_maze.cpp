@@ -4,8 +4,8 @@
 #include "bench.hpp"
 
 #include "gapf/common/atomic_file.hpp"
-#include "gapf/planning/movingai.hpp"
-#include "gapf/planning/voxel_world.hpp"
+#include "gapf/world/movingai.hpp"
+#include "gapf/world/voxel_world.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -102,8 +102,8 @@ std::vector<VoxelProblem> pickVoxelProblems(const VoxelGrid& g, std::size_t prob
 
 namespace {
 
-planning::MovingAiMap toMap(const VoxelGrid& g) {
-  planning::MovingAiMap map;
+world::MovingAiMap toMap(const VoxelGrid& g) {
+  world::MovingAiMap map;
   map.size = g.size;
   for (int z = 0; z < g.size.z(); ++z)
     for (int y = 0; y < g.size.y(); ++y)
@@ -120,10 +120,10 @@ std::vector<BenchScenario> makeVoxelMazeScenarios(const std::string& kind, std::
 
 std::vector<BenchScenario> makeVoxelGridScenarios(const VoxelGrid& g, const std::string& kind, std::size_t problems,
                                                   std::uint64_t seed) {
-  const planning::MovingAiMap map = toMap(g);
-  planning::VoxelWorldConfig cfg;
+  const world::MovingAiMap map = toMap(g);
+  world::VoxelWorldConfig cfg;
   cfg.resolution = 1.0;
-  auto world = std::make_shared<planning::VoxelWorld>(planning::VoxelWorld::fromMovingAiMap(map, cfg));
+  auto world = std::make_shared<world::VoxelWorld>(world::VoxelWorld::fromMovingAiMap(map, cfg));
   auto oracle = std::make_shared<VoxelOracle>(map.size, map.blocked, 1.0);
   std::vector<BenchScenario> out;
   for (const VoxelProblem& p : pickVoxelProblems(g, problems, seed)) {
@@ -133,8 +133,8 @@ std::vector<BenchScenario> makeVoxelGridScenarios(const VoxelGrid& g, const std:
     s.world = world;
     s.voxels = oracle;
     s.bounds = world->bounds();
-    s.start_W = planning::voxelCentre(p.start, 1.0);
-    s.goal_W = planning::voxelCentre(p.goal, 1.0);
+    s.start_W = world::voxelCentre(p.start, 1.0);
+    s.goal_W = world::voxelCentre(p.goal, 1.0);
     s.safety_radius = 0.3;
     s.optimal_length = p.optimal;
     s.obstacle_count = map.blocked.size();

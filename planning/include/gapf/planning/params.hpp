@@ -2,7 +2,7 @@
 // Every planner parameter is declared once, in one visitParams() line per field (params.cpp):
 // its JSON key, its range and its doc; the default is the struct member's initialiser
 // (config.hpp). The machinery (Range, ParamVisitor, the JSON reader and writer, the validator,
-// the table writer) is gapf::common's (gapf/common/param_visitor.hpp). The declarations drive the
+// the table writer) is gapf::world's (gapf/common/param_visitor.hpp). The declarations drive the
 // JSON reader and writer (json_adapter.cpp), the planners' constructor checks (validateParams)
 // and the parameter table of planning/README.md (parameterTableMarkdown, checked by
 // tests/planning/test_param_table.cpp).
