@@ -15,7 +15,7 @@ namespace gapf::mapping {
 // Telemetry errors that move every lifted foot of a view together (README, "Uncertainty").
 // Defaults for consumer DJI aircraft without RTK: DJI's specifications give a GNSS hovering
 // accuracy of +-1.5 m horizontally and +-0.5 m vertically; compass/gimbal yaw is good to a few
-// degrees (issue 11: "a compass by 2-5 deg").
+// degrees (a compass by 2-5 deg).
 struct PoseNoise {
   double gps_sigma_m = 1.5;        // horizontal position, 1 sigma per axis (east, north)
   double heading_sigma_deg = 3.0;  // camera heading, 1 sigma

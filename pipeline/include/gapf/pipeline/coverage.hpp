@@ -1,8 +1,8 @@
 #pragma once
 // Ground coverage of a sequence: which flat ground (z = ground_z) the used frames observed, and
 // how much of the planned path lies over ground no frame saw. A path over unobserved ground was
-// planned against a map that cannot know what stands there (issue 13: a pose file that stops
-// after 3 of 40 frames gave an "exact" path 1.96 m inside a tree the full sequence maps).
+// planned against a map that cannot know what stands there (e.g. a pose file that stops after 3
+// of 40 frames gave an "exact" path 1.96 m inside a tree the full sequence maps).
 //
 // Each frame's footprint is the polygon where rays through the image border meet the ground,
 // cut at the lifting range (a ray above the horizon, or hitting beyond the range, ends at the

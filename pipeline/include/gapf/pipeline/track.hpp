@@ -1,5 +1,5 @@
 #pragma once
-// The camera track as an output (issue 10): what the telemetry said for every frame used, beside
+// The camera track as an output: what the telemetry said for every frame used, beside
 // path.json as track.csv and track.geojson, and `gapf telemetry` (a pose file or SRT alone, as
 // CSV, GeoJSON or KML). Also the telemetry facts path.json records ("telemetry": dialect, blocks
 // skipped, altitude reference, angle sources).

@@ -84,13 +84,13 @@ struct ConnectConfig {
   // paper-complex paths from 44.7 to 45.6 m (planning/README.md).
   double short_step = 0.0;
   // Retry a blocked extension within the near node's clearance sphere (the step that adapts to
-  // the clearance). Off by default (issue 12, measured, planning/README.md): in voxel mazes the
+  // the clearance). Off by default (measured, planning/README.md): in voxel mazes the
   // retries fill the trees with short steps along walls (global stage 4x slower on the generated
   // maze), and on the SPEC worlds it bought 0.75 m of paper-complex mean length for 1.3-1.6x time.
   bool clearance_retry = false;
   double min_step = 0.2;        // [m] no retry is shorter than this
-  int max_rejections = 3;       // consecutive failures before samples skip the test (RrtConfig: 20; issue 12, sixth pass, planning/README.md)
-  int candidates = 2;           // global paths compared after shortcutting (issue 12: 2, with the informed bound)
+  int max_rejections = 3;       // consecutive failures before samples skip the test (RrtConfig: 20; measured, planning/README.md)
+  int candidates = 2;           // global paths compared after shortcutting (2 with the informed bound; planning/README.md)
   // The candidates after the first share a budget of this many times the iterations (samples)
   // the first took; one that runs out ends the search with the best so far. Bounds the extra
   // cost in worlds where connecting is hard (voxel mazes), by counts, so runs stay deterministic.
@@ -181,14 +181,14 @@ inline PathProcessingConfig defaultGapfPathProcessing() {
   PathProcessingConfig c;
   c.shortcut = true;
   c.smooth = true;
-  // Issue 12 (measured, planning/README.md): 3 relaxation sweeps instead of 10 halve G-APF's
+  // Measured (planning/README.md): 3 relaxation sweeps instead of 10 halve G-APF's
   // post-processing time on paper-complex for +0.06 m of mean length (45.29 -> 45.35 m).
   c.relax_iterations = 3;
   return c;
 }
 
 // Post-processing per planner; the planner table (planners.hpp) names each planner's member here.
-// These initialisers are the post-processing defaults: off, except G-APF's (issue 5).
+// These initialisers are the post-processing defaults: off, except G-APF's.
 struct PathProcessingConfigs {
   PathProcessingConfig apf{}, iapf{}, rrt{}, irrt{};
   PathProcessingConfig gapf = defaultGapfPathProcessing();

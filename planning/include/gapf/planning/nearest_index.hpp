@@ -4,7 +4,7 @@
 // logarithmic set of static trees, O(log^2 n) amortised inserts, O(log^2 n) queries).
 //
 // It replaces a uniform hash grid whose cost grew with the distance from a query to the tree in
-// cells (issue 13: 14 ms a query in a 1e6 m box, a hang at 1e12 m, int overflow at 1e308): a
+// cells (14 ms a query in a 1e6 m box, a hang at 1e12 m, int overflow at 1e308): a
 // k-d tree's cost depends only on the number of nodes, whatever the bounds. Squared distances
 // overflow to +inf beyond ~1e154 m; the planners keep their samples inside
 // detail::samplingBounds() so that this never happens for tree nodes, and nearest() reports

@@ -124,7 +124,7 @@ class ProblemWorld final : public World {
 void finishResult(const ProblemWorld& world, PlanResult& result);
 // Planners sample and place nodes only within +-kMaxCoordinate [m] on each axis: beyond ~1e154 m
 // squared distances overflow a double, so nearest-node queries would compare infinities
-// (issue 13: bounds of 1e308). Start and goal beyond it are invalid. 1e150 m is far beyond any
+// (bounds of 1e308). Start and goal beyond it are invalid. 1e150 m is far beyond any
 // map; the clip keeps every planner correct at any bounds.
 inline constexpr double kMaxCoordinate = 1e150;
 Aabb samplingBounds(const Aabb& bounds);

@@ -1,6 +1,6 @@
 #pragma once
 // Primitive obstacles. Their distance is always to the SURFACE (the paper's d(X, X_t) measured to
-// the obstacle's extent, not its centre; SPEC "Potential fields"). In common (issue 14) because
+// the obstacle's extent, not its centre; SPEC "Potential fields"). In the world module because
 // mapping builds them and planning plans around them.
 #include "gapf/common/frames.hpp"
 #include "gapf/common/obstacle_class.hpp"
