@@ -183,7 +183,7 @@ void ApfStepper::walkStraight(const Vec3& target, Stage stage) {
   // not exhaust memory (it did, at 13 GB, before this cap).
   // 2e5 points are a 40 km walk at 0.2 m: past that the points only thin out, the polyline stays
   // the same, and building and post-processing a million of them took the 1e11 m case 1.2 s past
-  // its deadline under the sanitizers (issue 12, sixth pass).
+  // its deadline under the sanitizers.
   constexpr double kMaxPathPoints = 2e5;
   const double room = std::max(1.0, kMaxPathPoints - static_cast<double>(path_.size()));
   const double count = std::ceil(length / cfg_.step);

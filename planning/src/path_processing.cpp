@@ -160,7 +160,7 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
   if (path.size() < 3) return path;
   const double radius = safety_radius + cfg.clearance_margin;
   // The first round's input may be much denser than densify_spacing (an IAPF walk in 0.2 m
-  // steps): its scans stride over points to about that spacing (issue 12: paper-complex, post
+  // steps): its scans stride over points to about that spacing (paper-complex, post
   // 34 -> 28 us per path, mean length 45.81 -> 45.87 m, 200 seeds).
   const std::vector<Waypoint> dense = resamplePath(path, cfg.densify_spacing);
   const double mean_step = pathLength(dense) / static_cast<double>(dense.size() - 1);
@@ -172,7 +172,7 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
   // Rounds alternate direction: a forward pass leaves each corner on the tangent from the point
   // before it, the backward pass then slides it along that tangent to where the point after it
   // sees it (around a single obstacle: the apex of the two tangents, in two rounds).
-  // The rounds stop at the first that does not shorten (issue 12: waiting for a second idle
+  // The rounds stop at the first that does not shorten (waiting for a second idle
   // round in the other direction cost ~2.5 us per paper-complex path and won 0.1 mm on average).
   double length = pathLength(out);
   int idle = 0;
@@ -194,9 +194,8 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
     relax(world, out, radius, cfg.relax_iterations, stop);
     // Drop the points the relaxation left redundant: one pass, a point goes when the last kept
     // point sees the next one (O(n) short checks, where a greedy pass would scan to the end).
-    // A point on the segment from the last kept point to the next one goes unchecked (issue 12:
-    // the straight runs the relaxation left): that segment is the last
-    // kept point's segment to it, free (checked when the points before it went, or a path
+    // A point on the segment from the last kept point to the next one goes unchecked (the straight runs the
+    // relaxation left): that segment is the last kept point's segment to it, free (checked when the points before it went, or a path
     // segment), joined to the path's next segment.
     std::vector<Waypoint> kept{out.front()};
     for (size_t k = 1; k + 1 < out.size(); ++k)

@@ -40,7 +40,7 @@ StopCondition StopCondition::after(std::chrono::duration<double> budget, std::ui
     s.deadline_ = now;  // zero, negative, NaN: nothing left to spend
     return s;
   }
-  // duration_cast of a double beyond the clock's int64 nanoseconds is undefined (issue 13: inf and
+  // duration_cast of a double beyond the clock's int64 nanoseconds is undefined (inf and
   // 1e10 s gave an instant timeout). Compare in double first; what is left until the clock's end
   // is ~292 years from its epoch.
   const double left = std::chrono::duration<double>(Clock::time_point::max() - now).count();

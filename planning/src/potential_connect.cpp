@@ -18,7 +18,7 @@ namespace {
 constexpr double kMaxDefaultRange = 1000.0;
 // Points of the global path are resampled at this before the candidate's greedy shortcut: the
 // tree path's corners alone leave the cut longer than the route it stands for, which sends
-// routes that are already short to a second candidate (issue 12, sixth pass: 2 m took
+// routes that are already short to a second candidate (2 m took
 // paper-complex from 44 to 34 seeds of 100 with a second candidate, planning/README.md).
 constexpr double kShortcutSpacing = 2.0;
 // ... and at no more points than this (coarser on long paths): the greedy scan is quadratic in

@@ -1,4 +1,4 @@
-// map.bt at real scale (issue 11): a 1 km x 1 km x 120 m flight box with 200 obstacles at gapf
+// map.bt at real scale: a 1 km x 1 km x 120 m flight box with 200 obstacles at gapf
 // run's 0.2 m voxels. The map is written sparsely, the octree reloads with
 // octomap::OcTree::readBinary, and the voxel world read from it answers collision queries as the
 // primitive truth at 1,000 seeded random points (outside the documented resolution band, where the

@@ -1,6 +1,6 @@
 // Mapping alone on the bundled sample: the renderer's exact ground-truth boxes of
 // data/sample/flight-01, lifted with its pose file and camera and fused, against the world's
-// ground truth. This separates the mapping's share of issue 4's accuracy bar from the detector's.
+// ground truth. This separates the mapping's share of the accuracy bar from the detector's.
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/obstacle_map.hpp"
 #include "gapf/mapping/telemetry.hpp"

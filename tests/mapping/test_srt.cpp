@@ -35,7 +35,7 @@ TEST(Srt, EveryFixtureParsesOrFailsClearly) {
     if (!isSrt(entry.path())) continue;
     const std::string name = entry.path().filename().string();
     SCOPED_TRACE(name);
-    // broken_incomplete.SRT, cut off in its last block, parses since issue 10 (the cut block is
+    // broken_incomplete.SRT, cut off in its last block, parses (the cut block is
     // skipped and counted; Srt.BrokenFixturesGiveClearErrors checks it and the strict mode).
     const bool broken = name == "broken_empty.SRT";
     try {
@@ -192,7 +192,7 @@ TEST(Srt, AbsoluteAltitudeOnlyNeedsTheGround) {
 }
 
 TEST(Srt, MalformedInputNamesTheLine) {
-  // A block without a position beside good ones is skipped (issue 10); a file without any fails.
+  // A block without a position beside good ones is skipped; a file without any fails.
   const auto one = parseSrt("1\n00:00:00,000 --> 00:00:01,000\nhello world\n\n2\n00:00:01,000 --> 00:00:02,000\n[latitude: 1] [longitude: 2] [altitude: 3]\n", "s.srt");
   EXPECT_EQ(one.poses().size(), 1u);
   ASSERT_EQ(one.info.skipped.size(), 1u);

@@ -1,5 +1,4 @@
-// `gapf plan` at the edges of its numeric options and of the world's scale (issue 13, items 3
-// and 4): bad --time-limit / --seed values are usage errors naming the option; huge bounds give
+// `gapf plan` at the edges of its numeric options and of the world's scale: bad --time-limit / --seed values are usage errors naming the option; huge bounds give
 // the right start and return on time; time limits beyond the clock's range mean no deadline.
 #include "gapf_cli.hpp"
 #include "temp_dir_test.hpp"
@@ -52,7 +51,7 @@ TEST_F(PlanLimits, ANegativeOrOverflowingSeedIsAUsageError) {
 }
 
 TEST_F(PlanLimits, InfiniteAndHugeTimeLimitsMeanNoDeadline) {
-  // duration_cast overflowed here, so the planner timed out at once (issue 13).
+  // duration_cast overflowed here, so the planner timed out at once.
   for (const char* v : {"inf", "1e10"}) {
     const fs::path out = dir_ / "p.json";
     const auto r = runGapf("plan --scenario " + kSimple + " --time-limit " + v + " --out " + out.string());

@@ -119,7 +119,7 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   EXPECT_TRUE(gapf::testing::quotedFigure(bounds.max.z(), 28.0, 0.05, "README.md: the sample's planning ceiling [m]"));
   EXPECT_EQ(path["coverage"]["path_unobserved_fraction"].get<double>(), 0.0)
       << "README.md (Coverage): the sample's path lies wholly over observed ground";
-  // ... plus the map margin, now 0 by default: each obstacle's uncertainty replaces it (issue 11),
+  // ... plus the map margin, now 0 by default: each obstacle's uncertainty replaces it,
   // recorded per obstacle and never negative.
   EXPECT_EQ(path["map_margin_m"].get<double>(), 0.0);
   EXPECT_EQ(path["uncertainty"]["k_sigma"].get<double>(), 2.0);
@@ -133,7 +133,7 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   EXPECT_TRUE(check.ok) << "clearance to the mapped obstacles " << check.min_clearance << " < " << kept;
 }
 
-// Issue 4's accuracy bar: recall of the true obstacles in the camera's view, the fused position
+// The accuracy bar (README): recall of the true obstacles in the camera's view, the fused position
 // error, and the path against the ground-truth world with the safety radius.
 TEST_F(SampleRun, AgainstGroundTruthRecallPositionErrorAndClearance) {
   ASSERT_EQ(result_.exit_code, 0) << result_.output;
@@ -208,7 +208,7 @@ TEST_F(RunCli, KillDashNineThenRerunEqualsAnUninterruptedRun) {
   EXPECT_EQ(rerun, reference);
 }
 
-// Issue 13: SIGTERM mid-batch abandons the current sequence whole, says where it stopped, exits
+// SIGTERM mid-batch abandons the current sequence whole, says where it stopped, exits
 // 143 (128 + 15); the rerun resumes and ends equal to an uninterrupted run.
 TEST_F(RunCli, SigtermThenRerunEqualsAnUninterruptedRun) {
   const fs::path batch = makeBatch("batch");

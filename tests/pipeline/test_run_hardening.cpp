@@ -1,4 +1,4 @@
-// Issue 13 regressions through the real executable: coverage (no silent success on thin data),
+// Regressions through the real executable: coverage (no silent success on thin data),
 // the resume rule, number checks, truncated frames and output failures (exit codes, OS reasons,
 // no leftovers). The SIGTERM-then-resume test sits beside the kill -9 one in test_run.cpp.
 #include "gapf_cli.hpp"
@@ -55,7 +55,7 @@ class Hardening : public gapf::testing::SampleRunTest {
 
 }  // namespace
 
-// Issue 13 defect 1: a pose file that stops after 3 of 40 frames.
+// A pose file that stops after 3 of 40 frames.
 TEST_F(Hardening, ThreePosesOfFortyFramesExitsOneWithACoverageStatus) {
   const fs::path seq = cut("thin", 0, 40, 3);
   const CliResult r = runGapf(args(seq, dir_ / "out"));
@@ -86,7 +86,7 @@ TEST_F(Hardening, ThreePosesOfFortyFramesExitsOneWithACoverageStatus) {
   EXPECT_LT(share, 0.6);
 }
 
-// Issue 13 defect 2: a sequence that did not fully succeed is redone, not "complete (skipped)".
+// A sequence that did not fully succeed is redone, not "complete (skipped)".
 TEST_F(Hardening, AFailedSequenceIsRedoneOnRerun) {
   const fs::path seq = cut("short", 0, 4, 4);  // 4 frames see a fraction of the mission's path
   const CliResult first = runGapf(args(seq, dir_ / "out"));
@@ -143,7 +143,7 @@ TEST_F(Hardening, ATruncatedJpegIsSkippedAndCounted) {
   EXPECT_NE(d.output.find("truncated JPEG"), std::string::npos) << d.output;
 }
 
-// Issue 13 "Numbers": every numeric option rejects NaN, inf and out-of-range values, naming it.
+// Numbers: every numeric option rejects NaN, inf and out-of-range values, naming it.
 TEST_F(Hardening, BadNumbersAreUsageErrorsNamingTheOption) {
   const std::string run = args(kSample, dir_ / "out");
   struct Case {
@@ -203,7 +203,7 @@ TEST_F(Hardening, ExportRejectsNonFiniteAndHugeValues) {
   EXPECT_FALSE(fs::exists(dir_ / "x.plan"));
 }
 
-// Issue 13 "Outputs": a path under a regular file or an existing directory is a usage error (2)
+// Outputs: a path under a regular file or an existing directory is a usage error (2)
 // whose message names the file and the OS reason; nothing is left behind.
 TEST_F(Hardening, OutputPathProblemsExitTwoWithTheOsReason) {
   std::ofstream(dir_ / "a-file") << "x";

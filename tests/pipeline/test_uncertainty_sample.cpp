@@ -1,4 +1,4 @@
-// Issue 11, "Must show": the bundled sample flown with noisy telemetry (horizontal sigma 2 m,
+// The bundled sample flown with noisy telemetry (horizontal sigma 2 m,
 // heading sigma 3 deg, seeded, drawn here) keeps the safety radius from the TRUE world in at least
 // 19 of 20 seeds, and as an MP4 + SRT through `gapf run`. Detection runs once (the frames do not
 // change with the poses); mapping and planning run per seed through the same library steps as

@@ -1,4 +1,4 @@
-// Issue 12's speed-ups must not change an answer: the closed-form segment decisions for columns
+// The planners' speed-ups must not change an answer: the closed-form segment decisions for columns
 // and boxes (and the last-blocker hint) against dense sampling of the brute-force distance, the
 // linear scan of small trees against the k-d tree, and the clearance a post-processed plan reports
 // (the raw path's is skipped) against the clearance of the path it returns.

@@ -1,5 +1,5 @@
 // StopCondition (deadline, cancel flag, composition, overflow-free budgets) and planners at any
-// scale (issue 13: bounds of 1e308, 1e12 and 1e6 m): every planner returns a path that starts at
+// scale (bounds of 1e308, 1e12 and 1e6 m): every planner returns a path that starts at
 // the start, within its deadline plus a slack. Deadline tests assert the elapsed time with a
 // generous slack (the CI machine is shared); nothing else here is timed.
 #include "gapf/planning/json_adapter.hpp"
@@ -36,7 +36,7 @@ Scenario load(const std::string& name) { return loadScenario(std::string(GAPF_SO
 }  // namespace
 
 TEST(StopCondition, BudgetsBeyondTheClockMeanNoDeadline) {
-  // duration_cast of these to nanoseconds overflows int64 (issue 13: an instant timeout).
+  // duration_cast of these to nanoseconds overflows int64 (an instant timeout).
   for (double budget : {std::numeric_limits<double>::infinity(), 1e10, 1e300}) {
     const StopCondition s = StopCondition::after(std::chrono::duration<double>(budget));
     EXPECT_FALSE(s.hasDeadline()) << budget;

@@ -1,4 +1,4 @@
-// Issue 12 (local stage): G-APF's per-step "furthest guide point within subgoal_spacing of X"
+// G-APF's per-step "furthest guide point within subgoal_spacing of X"
 // skips whole guide segments by a distance bound (planning/src/subgoal_guide.hpp). It must give
 // exactly the index of the scan over every point it replaces, on guides with long, short, zero-
 // length and huge segments, for points on, near and far from the guide.
@@ -13,7 +13,7 @@ using namespace gapf::planning;
 
 namespace {
 
-// The scan the guide replaces (gapf_planner.cpp before issue 12's fifth pass).
+// The scan the guide replaces (gapf_planner.cpp before the guide index).
 int scanEveryPoint(const std::vector<Vec3>& guide, const Vec3& x, int from, double r2) {
   int progress = from;
   for (int j = from + 1; j < static_cast<int>(guide.size()); ++j)

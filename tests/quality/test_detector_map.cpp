@@ -90,7 +90,7 @@ TEST(BundledModel, TreesAndBuildingsReachAp50Of0_6OnFreshFrames) {
   EXPECT_GE(s.ap[static_cast<size_t>(ObstacleClass::Building)], 0.6);
 }
 
-// Issue 3's bar over all four classes.
+// The bar over all four classes.
 TEST(BundledModel, MapAtIoU50OnFreshRenderedFramesIsAtLeast0_6) {
   EXPECT_GE(freshFrameScores().map50, 0.6);
 }

@@ -192,7 +192,7 @@ TEST(MovingAi, FileErrorsNameTheFile) {
     std::ofstream(bad) << "voxel 2 2 2\n0 0\n";
   }
   expectThrowWith<gapf::InputError>([&] { gw::loadMovingAiMap(bad); }, {bad.string() + ":2:", "truncated"});
-  // The parts of the error, not only its text: file and line (issue 14).
+  // The parts of the error, not only its text: file and line.
   try {
     gw::loadMovingAiMap(bad);
   } catch (const gapf::InputError& e) {

@@ -88,7 +88,7 @@ TEST(VoxelWorldIo, SidecarVersion2RoundTripsAndStaysSmall) {
 TEST(VoxelWorldIo, ReadsVersion1Sidecars) {
   const fs::path dir = freshDir("gapf_voxel_io_v1");
   const auto w = savedHalfMetreWorld(dir / "w.bt");
-  // A version 1 sidecar as written before issue 11: one line per voxel off the default.
+  // A version 1 sidecar as older versions wrote it: one line per voxel off the default.
   std::map<std::pair<int, double>, int> palette;
   std::vector<std::pair<ObstacleClass, double>> entries;
   std::ostringstream body;

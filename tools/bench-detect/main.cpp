@@ -1,6 +1,6 @@
 // gapf-bench-detect: times gapf::detect per frame, split into preprocess (letterbox + blob), forward
 // (OpenCV DNN) and postprocess (DFL/anchor decode, NMS, mapping to frame pixels, class map), at the
-// input sizes asked for (default 640 and 320). Target of issue 3: pre + post <= 10% of forward.
+// input sizes asked for (default 640 and 320). Target: pre + post <= 10% of forward.
 //
 // A model exported at one size runs at another through DetectorConfig::input_size (cut heads are
 // size-agnostic), so one 640 export serves both sizes; --model can be given several times (e.g. a

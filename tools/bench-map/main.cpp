@@ -5,7 +5,7 @@
 // map.bt (gapf plan with a .bt) and G-APF along the route; also the same on a map of every true
 // obstacle of the world. Prints peak RSS (getrusage), mapping and planning time, and mapping time
 // against detection time for the same frames (per-frame detection time from --detect-ms, default:
-// detect/README.md's gapf-bench-detect figure). Targets (issue 11): peak RSS <= 2 GB,
+// detect/README.md's gapf-bench-detect figure). Targets: peak RSS <= 2 GB,
 // mapping <= 10% of detection.
 #include "gapf/common/log.hpp"
 #include "gapf/mapping/fusion.hpp"
