@@ -194,9 +194,10 @@ std::vector<Waypoint> shortcutPath(const CollisionWorld& world, const std::vecto
     relax(world, out, radius, cfg.relax_iterations, stop);
     // Drop the points the relaxation left redundant: one pass, a point goes when the last kept
     // point sees the next one (O(n) short checks, where a greedy pass would scan to the end).
-    // A point on the segment from the last kept point to the next one goes unchecked (the straight runs the
-    // relaxation left): that segment is the last kept point's segment to it, free (checked when the points before it went, or a path
-    // segment), joined to the path's next segment.
+    // A point on the segment from the last kept point to the next one goes unchecked (the
+    // straight runs the relaxation left): that segment is the last kept point's segment to it,
+    // free (checked when the points before it went, or a path segment), joined to the path's
+    // next segment.
     std::vector<Waypoint> kept{out.front()};
     for (size_t k = 1; k + 1 < out.size(); ++k)
       if (!onSegment(kept.back().p_W, out[k].p_W, out[k + 1].p_W) &&
