@@ -69,7 +69,6 @@ ApfPsoPlanner::ApfPsoPlanner(const ApfPsoConfig& cfg) : cfg_(cfg) {
 PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   history_.clear();
-  best_.clear();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
   const detail::ProblemWorld world(problem);
   const Stage stage = cfg_.apf.potential.goal_weighting || cfg_.apf.direction_weighting ? Stage::Iapf : Stage::Apf;
@@ -177,7 +176,6 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
   result.status = stopped && best.status != PlanStatus::Exact ? PlanStatus::Timeout : best.status;
   result.path = std::move(best.path);
   if (result.status == PlanStatus::Exact) result.path.back().stage = Stage::Goal;
-  best_ = {gbest[0], gbest[1], gbest[2]};
   char buf[160];
   std::snprintf(buf, sizeof buf, "best of %llu APF walks: k_att %.3g, k_rep %.3g, threat scale %.3g",
                 static_cast<unsigned long long>(evaluations), gbest[0], gbest[1], gbest[2]);

@@ -59,7 +59,7 @@ gapf::Aabb mapBounds(const std::vector<gapf::Obstacle>& obstacles, const std::ve
 // obstacles touch is occupied, with its class and confidence) and writes `bt` atomically, plus the
 // VoxelWorld class sidecar next to it. Sparse: only 8^3 bricks an obstacle meets are stored, a brick
 // inside one becomes a single OctoMap node, and no distance field is built, so a kilometre box
-// costs what its obstacles do. Throws std::runtime_error naming the path on failure.
+// costs what its obstacles do. Throws gapf::OutputError naming the path when it cannot be written.
 void writeObstacleMap(const std::vector<gapf::Obstacle>& obstacles, const gapf::Aabb& bounds,
                       const std::filesystem::path& bt, double resolution_m = 0.2,
                       const ThreatConfig& threat = {});

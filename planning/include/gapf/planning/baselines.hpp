@@ -23,13 +23,10 @@ class ApfPsoPlanner final : public Planner {
 
   // Best fitness of the swarm after each iteration of the last solve() (non-increasing).
   const std::vector<double>& fitnessHistory() const { return history_; }
-  // The coefficients of the best particle of the last solve(): k_att, k_rep, threat scale.
-  const std::vector<double>& bestCoefficients() const { return best_; }
 
  private:
   ApfPsoConfig cfg_;
   std::vector<double> history_;
-  std::vector<double> best_;
 };
 
 // MOD-RRT* (ref [44], Qi, Yang and Sun, IEEE Trans. Ind. Electron. 2021), its path-generation

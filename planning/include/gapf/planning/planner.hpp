@@ -120,7 +120,7 @@ struct PlanResult {
   PlanStatus status = PlanStatus::Infeasible;
   std::vector<Waypoint> path;     // start first; for failures the best partial path
   double length = 0.0;            // [m] polyline length of `path`
-  double min_clearance = 0.0;     // [m] smallest surface distance along `path` (sampled)
+  double min_clearance = 0.0;     // [m] smallest surface distance along `path` (pathClearance)
   PlanStatistics stats;
   SearchTree tree;                // RRT-family trees, for plots; empty otherwise
   std::string message;            // human-readable detail for non-Exact results

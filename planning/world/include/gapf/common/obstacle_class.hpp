@@ -18,7 +18,6 @@ inline constexpr std::array<ObstacleClass, 4> kAllObstacleClasses{
 std::string_view toString(ObstacleClass c);
 // Case-insensitive inverse of toString; std::nullopt for anything else.
 std::optional<ObstacleClass> parseObstacleClass(std::string_view name);
-inline bool isRigid(ObstacleClass c) { return c != ObstacleClass::Tree; }
 
 struct ThreatConfig {
   double rho0 = 1.0;  // base threat distance [m] (Table 3)
