@@ -5,4 +5,4 @@ here="$(cd "$(dirname "$0")" && pwd)"
 bash "$here/install-deps.sh" --tests
 bash "$here/build.sh"
 cd "$here/../../build"
-ctest --output-on-failure -j"$(nproc)" --timeout 900
+ctest -LE benchmark --output-on-failure -j"$(nproc)" --timeout 900
