@@ -4,6 +4,7 @@
 #   install-deps.sh --tests  also what the test suite needs (gdal-bin for ogrinfo, chromium; slurm-wlm,
 #                            munge and python3-yaml for the one-node Slurm test, tests/cluster/;
 #                            dpkg-dev and file for the .deb's Depends from dpkg-shlibdeps, check-deb.sh)
+#   install-deps.sh --sanitize  also clang 14 and its runtimes (sanitize.sh); both flags: one apt-get run
 set -euo pipefail
 
 packages=(
@@ -14,12 +15,13 @@ packages=(
   libgtest-dev libbenchmark-dev libompl-dev
   libnanoflann-dev
 )
-if [[ "${1:-}" == "--tests" ]]; then
-  packages+=(gdal-bin chromium slurm-wlm munge python3-yaml dpkg-dev file)
-fi
-if [[ "${1:-}" == "--sanitize" ]]; then  # tools/setup/sanitize.sh: clang 14, its sanitizer and libFuzzer runtimes
-  packages+=(clang-14 libclang-rt-14-dev gdal-bin chromium)
-fi
+for flag in "$@"; do
+  case "$flag" in
+    --tests) packages+=(gdal-bin chromium slurm-wlm munge python3-yaml dpkg-dev file) ;;
+    --sanitize) packages+=(clang-14 libclang-rt-14-dev gdal-bin chromium) ;;  # sanitize.sh: clang 14, its sanitizer and libFuzzer runtimes
+    *) echo "gapf: error: install-deps.sh: unknown option $flag (--tests, --sanitize)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do
