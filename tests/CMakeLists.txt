@@ -27,8 +27,9 @@ option(GAPF_BUILD_SLOW_TESTS "Build the test executables labelled slow (GAPF_SLO
 # labels.
 set(GAPF_BENCHMARK_TESTS pipeline_test_real_scale_benchmark)
 # ctest -j starts the costliest tests first, from Testing/Temporary/CTestCostData.txt once the
-# suite has run; on a fresh clone there is none, so the long end-to-end runs declare a cost (their
-# wall seconds, tools/setup/README.md) and do not start last and hold the suite up on one core.
+# suite has run; on a fresh clone there is none, so the long end-to-end runs declare a cost (about
+# their longest test's wall seconds at -j2 in that file) and do not start last and hold the suite
+# up on one core.
 set(GAPF_TEST_COSTS pipeline_test_real_scale_sample=120 pipeline_test_keyframes=35 pipeline_test_run_srt_dialects=20
                     pipeline_test_photo_survey=16 pipeline_test_viewer_chromium=13 pipeline_test_uncertainty_sample=9
                     pipeline_test_run=9)
