@@ -103,9 +103,10 @@ TEST(MappingConfig, OutOfRangeValuesNameTheirKey) {
       {R"({"resolve": {"track_min_displacement_m": 0}})", "resolve.track_min_displacement_m: must be > 0"},
       {R"({"octomap": {"resolution_m": 0.001}})", "octomap.resolution_m: must be in [0.01, 10]"},
   };
-  for (const auto& [text, message] : cases) {
+  for (const auto& c : cases) {
+    const std::string& text = c.first;  // a named reference: clang 14 cannot capture a structured binding
     const std::string e = errorOf([&] { parseMappingConfig(text, "m.json"); });
-    EXPECT_EQ(e, "m.json: " + message) << text;
+    EXPECT_EQ(e, "m.json: " + c.second) << text;
   }
   FusionConfig f;
   f.outlier_mads = -5;
