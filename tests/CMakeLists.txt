@@ -13,13 +13,13 @@ target_compile_definitions(gapf_test_main PUBLIC
 
 # Test executables labelled "slow": the accuracy runs of the bundled model and the paper worlds'
 # 100-seed statistics; the end-to-end runs that render or detect dozens of frames (real-scale
-# samples, noisy sample, SRT dialects, 30 fps keyframe flight, photo survey): under ASan each takes
+# samples, noisy sample, SRT dialects, 30 fps keyframe flight, photo and DEM surveys): under ASan each takes
 # minutes, and the normal suite covers them; the sanitizer stage (tools/setup/sanitize.sh) runs
 # every unit test of the code they call, and does not build them (GAPF_BUILD_SLOW_TESTS=OFF).
 set(GAPF_SLOW_TESTS quality_test_detector_map detect_test_bundled_model mapping_test_sample_geometry
                     planning_test_paper_worlds pipeline_test_real_scale_sample pipeline_test_real_scale_benchmark
                     pipeline_test_uncertainty_sample pipeline_test_run_srt_dialects pipeline_test_keyframes
-                    pipeline_test_photo_survey pipeline_test_survey_truth)
+                    pipeline_test_photo_survey pipeline_test_survey_truth pipeline_test_dem_survey)
 option(GAPF_BUILD_SLOW_TESTS "Build the test executables labelled slow (GAPF_SLOW_TESTS)" ON)
 # Labelled "benchmark" instead: the full 500 m real-scale line (about 400 s of CPU). The README's
 # test command and CI run `ctest -LE benchmark` and cover it with the 200 m line of
