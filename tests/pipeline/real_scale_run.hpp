@@ -5,6 +5,7 @@
 // (test_real_scale_sample.cpp) and the full 500 m line (test_real_scale_benchmark.cpp).
 #include "gapf_cli.hpp"
 #include "sample_run.hpp"
+#include "temp_dir_test.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -107,5 +108,22 @@ inline void runRealScale(const RealScaleCase& c, const std::filesystem::path& tm
               r.path["status"].get<std::string>().c_str(), r.path["length_m"].get<double>(),
               r.path["straight_line_m"].get<double>(), r.check.min_clearance);
 }
+
+// The properties both lines assert, whatever their quoted figures: every frame used, the accuracy
+// bar (recall >= 0.85, median fused error <= 2 m), and an exact path that keeps the safety radius
+// from the true world.
+inline void expectSafeRealScaleRun(const RealScaleResult& r, int frames) {
+  EXPECT_GE(r.path["sequence"]["frames_used"].get<int>(), frames);
+  EXPECT_GE(r.score.recall, 0.85);
+  EXPECT_LE(r.score.median_error_m, 2.0);
+  EXPECT_EQ(r.path["status"], "exact");
+  EXPECT_TRUE(r.check.ok) << "clearance to the true obstacles " << r.check.min_clearance;
+}
+
+// A fresh folder per line (dir_), removed afterwards.
+class RealScaleSample : public TempDirTest {
+ protected:
+  RealScaleSample() : TempDirTest("gapf-real-scale-") {}
+};
 
 }  // namespace gapf::testing

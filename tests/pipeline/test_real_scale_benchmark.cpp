@@ -9,32 +9,22 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <filesystem>
 #include <string>
 
-namespace fs = std::filesystem;
 using namespace gapf::testing;
 
-TEST(RealScaleSample, EndToEndAgainstItsTruth) {
-  const fs::path tmp = fs::temp_directory_path() / ("gapf-real-scale-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
+TEST_F(RealScaleSample, EndToEndAgainstItsTruth) {
   RealScaleCase c{"real-scale", 21, 150, 500.0, {}};
   if (const char* dir = std::getenv("GAPF_REAL_SCALE_DIR")) c.rendered = dir;
   RealScaleResult r;
-  runRealScale(c, tmp, r);
+  runRealScale(c, dir_, r);
   if (HasFatalFailure()) return;
 
-  EXPECT_GE(r.path["sequence"]["frames_used"].get<int>(), 150);
-  EXPECT_GE(r.score.recall, 0.85);
-  EXPECT_LE(r.score.median_error_m, 2.0);
-  EXPECT_EQ(r.path["status"], "exact");
-  EXPECT_TRUE(r.check.ok) << "clearance to the true obstacles " << r.check.min_clearance;
+  expectSafeRealScaleRun(r, 150);
   // The figures data/README-real-scale.md and mapping/README.md quote for this run.
   EXPECT_EQ(r.score.found, 88) << "data/README-real-scale.md: 88 of 89 found";
   EXPECT_EQ(r.score.in_view, 89u) << "data/README-real-scale.md: 89 in view";
   EXPECT_TRUE(quotedFigure(r.score.median_error_m, 1.57, 0.05, "data/README-real-scale.md: median fused error [m]"));
   EXPECT_TRUE(quotedFigure(r.path["length_m"].get<double>(), 483.8, 4.8, "data/README-real-scale.md: path length [m]"));
   EXPECT_TRUE(quotedFigure(r.check.min_clearance, 4.56, 0.1, "data/README-real-scale.md: clearance to the truth [m]"));
-  fs::remove_all(tmp);
 }

@@ -7,30 +7,20 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <string>
 
-namespace fs = std::filesystem;
 using namespace gapf::testing;
 
-TEST(RealScaleSample, ShortLineEndToEndAgainstItsTruth) {
-  const fs::path tmp = fs::temp_directory_path() / ("gapf-real-scale-short-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
+TEST_F(RealScaleSample, ShortLineEndToEndAgainstItsTruth) {
   RealScaleResult r;
-  runRealScale({"real-scale 200 m", 22, 60, 200.0, {}}, tmp, r);
+  runRealScale({"real-scale 200 m", 22, 60, 200.0, {}}, dir_, r);
   if (HasFatalFailure()) return;
 
-  EXPECT_GE(r.path["sequence"]["frames_used"].get<int>(), 60);
-  EXPECT_GE(r.score.recall, 0.85);
-  EXPECT_LE(r.score.median_error_m, 2.0);
-  EXPECT_EQ(r.path["status"], "exact");
-  EXPECT_TRUE(r.check.ok) << "clearance to the true obstacles " << r.check.min_clearance;
+  expectSafeRealScaleRun(r, 60);
   // The figures data/README-real-scale.md quotes for this run ("In CI").
   EXPECT_EQ(r.score.found, 40) << "data/README-real-scale.md: 40 of 42 found";
   EXPECT_EQ(r.score.in_view, 42u) << "data/README-real-scale.md: 42 in view";
   EXPECT_TRUE(quotedFigure(r.score.median_error_m, 1.07, 0.05, "data/README-real-scale.md: 200 m line, median fused error [m]"));
   EXPECT_TRUE(quotedFigure(r.path["length_m"].get<double>(), 189.4, 1.9, "data/README-real-scale.md: 200 m line, path length [m]"));
   EXPECT_TRUE(quotedFigure(r.check.min_clearance, 5.16, 0.1, "data/README-real-scale.md: 200 m line, clearance to the truth [m]"));
-  fs::remove_all(tmp);
 }
