@@ -60,7 +60,8 @@ def dihedral(img: np.ndarray, boxes: np.ndarray, k: int):
 
 
 def crops(img: np.ndarray, boxes: np.ndarray, size: int, rng: np.random.Generator, n: int):
-    """n windows of size x size (gray padded where the image is smaller) with their boxes."""
+    """n windows of size x size (gray padded where the image is smaller) with their boxes and the
+    mask of `boxes` that they keep."""
     h, w = img.shape[:2]
     for _ in range(n):
         x0 = int(rng.integers(0, w - size + 1)) if w > size else -int(rng.integers(0, size - w + 1))
@@ -76,7 +77,7 @@ def crops(img: np.ndarray, boxes: np.ndarray, size: int, rng: np.random.Generato
         c[:, [1, 3]] = c[:, [1, 3]].clip(max(-y0, 0), min(h - y0, size))
         cw, ch = c[:, 2] - c[:, 0], c[:, 3] - c[:, 1]
         keep = (cw > 2) & (ch > 2) & (cw * ch >= 0.4 * area)
-        yield canvas, c[keep]
+        yield canvas, c[keep], keep
 
 
 def main() -> int:
@@ -121,7 +122,7 @@ def main() -> int:
                 timg, tb = dihedral(simg, sb, k)
                 h, w = timg.shape[:2]
                 n = max(1, int(round(args.per_view * h * w / (args.size * args.size))))
-                for canvas, cb in crops(timg, tb, args.size, rng, n):
+                for canvas, cb, _ in crops(timg, tb, args.size, rng, n):
                     name = f"{args.prefix}{index:06d}"
                     ok, buf = cv2.imencode(".jpg", canvas, [cv2.IMWRITE_JPEG_QUALITY, args.quality])
                     assert ok

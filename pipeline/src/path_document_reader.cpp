@@ -40,22 +40,6 @@ std::string stringOr(const json& j, const std::string& key, const std::string& f
   return j.at(key).get<std::string>();
 }
 
-Vec3 vec3(const json& j, const std::string& key, const std::string& where, const std::string& source) {
-  if (!j.contains(key)) fail(source, where + key, "is missing");
-  const json& v = j.at(key);
-  if (!v.is_array() || v.size() != 3) fail(source, where + key, "must be an array of three numbers");
-  Vec3 p;
-  for (int i = 0; i < 3; ++i) {
-    if (!v[static_cast<size_t>(i)].is_number()) fail(source, where + key, "must be an array of three numbers");
-    p[i] = v[static_cast<size_t>(i)].get<double>();
-  }
-  if (!p.allFinite()) fail(source, where + key, "must be finite");
-  // Beyond 10,000 km from the home point a coordinate is corrupt, and its WGS84 conversion would
-  // overflow to a non-number ("Altitude": null in a .plan).
-  if (p.cwiseAbs().maxCoeff() > 1e7) fail(source, where + key, "is out of range (a coordinate beyond 1e7 m)");
-  return p;
-}
-
 Vec3 finiteVec3(const json& j, const std::string& key, const std::string& where, const std::string& source) {
   if (!j.contains(key)) fail(source, where + key, "is missing");
   const json& v = j.at(key);
@@ -66,6 +50,14 @@ Vec3 finiteVec3(const json& j, const std::string& key, const std::string& where,
     p[i] = v[static_cast<size_t>(i)].get<double>();
   }
   if (!p.allFinite()) fail(source, where + key, "must be finite");
+  return p;
+}
+
+Vec3 vec3(const json& j, const std::string& key, const std::string& where, const std::string& source) {
+  const Vec3 p = finiteVec3(j, key, where, source);
+  // Beyond 10,000 km from the home point a coordinate is corrupt, and its WGS84 conversion would
+  // overflow to a non-number ("Altitude": null in a .plan).
+  if (p.cwiseAbs().maxCoeff() > 1e7) fail(source, where + key, "is out of range (a coordinate beyond 1e7 m)");
   return p;
 }
 

@@ -7,6 +7,7 @@
 #include "gapf/common/log.hpp"
 #include "gapf/mapping/json_adapter.hpp"
 #include "gapf/mapping/photo_metadata.hpp"
+#include "gapf/mapping/terrain_obstacles.hpp"
 #include "gapf/pipeline/batch_safety.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "gapf/planning/json_adapter.hpp"
@@ -157,6 +158,7 @@ SequenceMap buildSequenceMap(const SequenceInput& in, const RunConfig& cfg, cons
     const double floor = mapping::lowestGroundUnder(*poses.terrain, m.bounds.min.head<2>(), m.bounds.max.head<2>(), 41)
                              .value_or(poses.terrain->minHeight());
     m.bounds.min.z() = std::min(floor, m.bounds.max.z() - cfg.bounds_margin_m);
+    m.ground = mapping::terrainObstacles(*poses.terrain, m.bounds);
   }
   m.obstacle_list = mapping::fusedObstaclesJson(m.fused, poses.geo, &m.inflated.inflation);
   return m;
@@ -179,7 +181,9 @@ double planningMargin(const world::PrimitiveWorld& world, const Vec3& start, con
 }
 
 SequencePlan planSequence(const RunConfig& cfg, const SequenceMap& map, const std::string& sequence) {
-  const world::PrimitiveWorld world(map.bounds, map.inflated.obstacles, cfg.threat);
+  std::vector<gapf::Obstacle> obstacles = map.inflated.obstacles;
+  obstacles.insert(obstacles.end(), map.ground.begin(), map.ground.end());
+  const world::PrimitiveWorld world(map.bounds, std::move(obstacles), cfg.threat);
   auto planner = planning::makePlanner(cfg.planner, cfg.planners);
   SequencePlan plan;
   plan.planner = planner->name();
@@ -250,8 +254,9 @@ json sequenceDocument(const SequenceInput& in, const detect::ModelInfo& model, c
   }
   doc["obstacles"] = map.obstacle_list;
   if (poses.terrain && !poses.terrain->isFlat()) {
-    // The planner keeps the safety radius from the obstacles and the volume's floor, not from the
-    // DEM's surface itself: the path's least height above it is recorded, and warned when short.
+    // The planner kept the safety radius from the DEM's ground boxes (terrain_obstacles.hpp); the
+    // path's least height above the DEM itself, sampled every metre, is recorded as the check of
+    // that, and a path below the safety radius is not a success.
     std::optional<double> clearance;
     for (std::size_t i = 0; i + 1 < result.path.size(); ++i) {
       const Vec3 a = result.path[i].p_W, b = result.path[i + 1].p_W;
@@ -263,8 +268,18 @@ json sequenceDocument(const SequenceInput& in, const detect::ModelInfo& model, c
     }
     if (clearance) {
       doc["terrain"]["path_clearance_min_m"] = *clearance;
-      if (*clearance < cfg.safety_radius)
-        log::warn("sequence '{}': the path comes within {:.2f} m of the DEM's ground (safety radius {} m)", in.name, *clearance, cfg.safety_radius);
+      if (*clearance < cfg.safety_radius) {
+        const std::string why = "the path comes within " + std::to_string(*clearance) + " m of the DEM's ground (safety radius " +
+                                std::to_string(cfg.safety_radius) + " m)";
+        log::warn("sequence '{}': {}", in.name, why);
+        if (report.status == "exact") {
+          doc["planner_status"] = report.status;
+          report.status = "ground_too_close";
+          doc["status"] = report.status;
+          const std::string message = doc.value("message", "");
+          doc["message"] = "terrain: " + why + (message.empty() ? "" : "; " + message);
+        }
+      }
     }
   }
   if (cfg.timings) {

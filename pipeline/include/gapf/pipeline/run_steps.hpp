@@ -75,6 +75,7 @@ struct SequenceMap {
   std::vector<mapping::FusedObstacle> fused;
   std::vector<gapf::Obstacle> obstacles;  // the estimates, as written to map.bt
   mapping::InflatedMap inflated;              // what the planner avoids
+  std::vector<gapf::Obstacle> ground;         // and a DEM's ground (terrain_obstacles.hpp); none when flat
   Vec3 start = Vec3::Zero(), goal = Vec3::Zero();
   gapf::Aabb bounds;
   nlohmann::json obstacle_list;  // obstacles.json's and path.json's "obstacles"
