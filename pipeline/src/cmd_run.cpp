@@ -166,8 +166,6 @@ int runCommand(const RunOptions& o) {
   mapping::SrtConfig given_srt;
   o.srt.apply(given_srt);
   if (given_srt.altitude_m) cfg.altitude_m = given_srt.altitude_m;
-  checkParams(cfg, "gapf run");  // the options' checks ran already; this covers the defaults too
-  planning::makePlanner(cfg.planner, cfg.planners);  // the planners' own ranges fail before any work
   if (!o.keyframes.empty()) {
     if (cfg.frame_step > 1) throw InputError("give either --keyframes or --frame-step (= --keyframes step:K), not both");
     cfg.keyframes = parseKeyframes(o.keyframes);

@@ -2,6 +2,7 @@
 #include "gapf/common/quote.hpp"
 #include "gapf/pipeline/run.hpp"
 #include "gapf/pipeline/run_steps.hpp"
+#include "gapf/pipeline/run_params.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
@@ -434,6 +435,9 @@ SequenceReport processSequence(const SequenceInput& in, const detect::Detector& 
 
 std::vector<SequenceReport> runBatch(const fs::path& input, const fs::path& out, const RunConfig& cfg,
                                      const BatchOptions& batch, int& failures) {
+  // A library caller's RunConfig meets the same declared ranges as the command line's.
+  checkParams(cfg, "gapf run");
+  planning::makePlanner(cfg.planner, cfg.planners);
   if (batch.shard_count < 1 || batch.shard_index < 0 || batch.shard_index >= batch.shard_count)
     throw InputError("--shard must be k/n with 1 <= k <= n");
   const std::vector<SequenceInput> all = discoverSequences(input);

@@ -151,6 +151,25 @@ TEST(RunParams, OutOfRangeValuesExitTwoNamingTheKey) {
   EXPECT_NE(t.output.find("--altitude"), std::string::npos) << t.output;
 }
 
+// The library entry checks a RunConfig as the command line does: an InputError naming the key,
+// before it looks at the input.
+TEST(RunParams, RunBatchRefusesAnOutOfRangeConfigNamingTheKey) {
+  const fs::path d = scratch("library");
+  gapf::pipeline::RunConfig cfg;
+  cfg.safety_radius = -1.0;
+  int failures = 0;
+  try {
+    gapf::pipeline::runBatch(d / "no-such-input", d / "out", cfg, {}, failures);
+    ADD_FAILURE() << "no error";
+  } catch (const gapf::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("safety_radius"), std::string::npos) << e.what();
+  }
+  cfg = {};
+  cfg.planner = "astar";
+  EXPECT_THROW(gapf::pipeline::runBatch(d / "no-such-input", d / "out", cfg, {}, failures), gapf::InputError);
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
 std::string helpLine(const std::string& help, const std::string& flag) {
   const size_t at = help.find("  " + flag + " ");
   if (at == std::string::npos) return "(no " + flag + ")";
