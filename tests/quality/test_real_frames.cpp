@@ -26,33 +26,49 @@ namespace re = gapf::testing::real_eval;
 namespace {
 
 // ---- Floors (the one table to change when the model changes) -------------------------------
-// Recall at IoU 0.3 with the clump rule, per class, over the 4 photos, and the pooled share of
-// labelled tree + building area covered by same-class boxes. Measured on the bundled model
-// (2026-12-21, see models/REAL-EVAL.md): tree 4/46 = 0.087, pole 0/78, sign 3/48 = 0.063,
-// building 0/47; area cover 0.0093.
-struct Floor {
-  ObstacleClass cls;
-  double recall;
+// Recall at IoU 0.3 with the clump rule, per class, and the pooled share of labelled tree +
+// building area covered by same-class boxes, on two sets: the two report photos, which no model
+// was trained on (DJI_0010 nadir, DJI_0022 pitch -77; models/REAL-EVAL.md "Held out"), and all
+// four (models/photo_crops.py trains on DJI_0012 and DJI_0019 only, so a model trained with them
+// is partly remembering there). Measured on the bundled model, see models/REAL-EVAL.md.
+struct Floors {
+  std::array<double, 4> recall;  // tree, pole, sign, building
+  double tree_building_area_cover;
 };
-constexpr std::array<Floor, 4> kRecallFloors{{
-    {ObstacleClass::Tree, 0.08},
-    {ObstacleClass::Pole, 0.0},
-    {ObstacleClass::Sign, 0.06},
-    {ObstacleClass::Building, 0.0},
-}};
-constexpr double kTreeBuildingAreaCoverFloor = 0.008;
+constexpr Floors kHeldOutFloors{{0.26, 0.0, 0.08, 0.0}, 0.013};
+constexpr Floors kAllFourFloors{{0.08, 0.0, 0.06, 0.0}, 0.008};
 // ---------------------------------------------------------------------------------------------
 
 const char* const kPhotos[] = {"DJI_0010", "DJI_0012", "DJI_0019", "DJI_0022"};
+bool heldOut(const std::string& stem) { return stem == "DJI_0010" || stem == "DJI_0022"; }
 
 struct Totals {
   std::array<re::ClassCounts, re::kClasses> per_class;
   double tree_building_area_cover = -1;
 };
 
-const Totals& realFrameTotals() {
-  static const Totals totals = [] {
-    Totals t;
+void finish(Totals& t, const char* set) {
+  const auto& tree = t.per_class[0];
+  const auto& bld = t.per_class[3];
+  t.tree_building_area_cover = re::ClassCounts::ratio(tree.covered_area_px + bld.covered_area_px,
+                                                      tree.label_area_px + bld.label_area_px);
+  for (ObstacleClass c : kAllObstacleClasses) {
+    const auto& r = t.per_class[static_cast<size_t>(c)];
+    std::printf("[ figures  ] %-9s %-8s labelled %3ld detections %3ld | IoU0.3 %3ld | IoU0.5 %3ld | 0.3+clump %3ld"
+                " recall %.3f precision %.3f | area %ld of %ld px\n",
+                set, std::string(toString(c)).c_str(), r.labelled, r.detections, r.found_iou03, r.found_iou05, r.found_clump,
+                r.recallClump(), r.precisionClump(), r.covered_area_px, r.label_area_px);
+  }
+  std::printf("[ figures  ] %-9s tree+building area cover %.4f\n", set, t.tree_building_area_cover);
+}
+
+struct Sets {
+  Totals held_out, all_four;
+};
+
+const Sets& realFrameTotals() {
+  static const Sets sets = [] {
+    Sets out;
     const std::filesystem::path model = std::getenv("GAPF_TEST_MODEL")
                                             ? std::filesystem::path(std::getenv("GAPF_TEST_MODEL"))
                                             : std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
@@ -71,45 +87,40 @@ const Totals& realFrameTotals() {
       }
       for (int c = 0; c < re::kClasses; ++c) {
         const auto k = static_cast<size_t>(c);
-        t.per_class[k] += re::evaluateClass(c, lab[k], det[k], bgr.cols, bgr.rows);
+        const re::ClassCounts counts = re::evaluateClass(c, lab[k], det[k], bgr.cols, bgr.rows);
+        out.all_four.per_class[k] += counts;
+        if (heldOut(stem)) out.held_out.per_class[k] += counts;
       }
     }
-    const auto& tree = t.per_class[0];
-    const auto& bld = t.per_class[3];
-    t.tree_building_area_cover = re::ClassCounts::ratio(tree.covered_area_px + bld.covered_area_px,
-                                                        tree.label_area_px + bld.label_area_px);
-    for (ObstacleClass c : kAllObstacleClasses) {
-      const auto& r = t.per_class[static_cast<size_t>(c)];
-      std::printf("[ figures  ] %-8s labelled %3ld detections %3ld | IoU0.3 %3ld | IoU0.5 %3ld | 0.3+clump %3ld"
-                  " recall %.3f precision %.3f | area %ld of %ld px\n",
-                  std::string(toString(c)).c_str(), r.labelled, r.detections, r.found_iou03, r.found_iou05,
-                  r.found_clump, r.recallClump(), r.precisionClump(), r.covered_area_px, r.label_area_px);
-    }
-    std::printf("[ figures  ] tree+building area cover %.4f\n", t.tree_building_area_cover);
-    return t;
+    finish(out.held_out, "held-out");
+    finish(out.all_four, "all four");
+    return out;
   }();
-  return totals;
+  return sets;
+}
+
+void expectAboveFloors(const Totals& t, const Floors& f, const char* set) {
+  for (ObstacleClass c : kAllObstacleClasses) {
+    const auto& r = t.per_class[static_cast<size_t>(c)];
+    ASSERT_GT(r.labelled, 0) << set << " " << toString(c);
+    EXPECT_GE(r.recallClump(), f.recall[static_cast<size_t>(c)]) << set << " " << toString(c) << ": " << r.found_clump << " of " << r.labelled;
+  }
+  EXPECT_GE(t.tree_building_area_cover, f.tree_building_area_cover) << set;
 }
 
 }  // namespace
 
 TEST(RealFrames, LabelsCoverEveryClass) {
-  const Totals& t = realFrameTotals();
-  for (ObstacleClass c : kAllObstacleClasses) EXPECT_GT(t.per_class[static_cast<size_t>(c)].labelled, 0) << toString(c);
-}
-
-TEST(RealFrames, RecallAtIoU03WithClumpRuleStaysAboveTheFloors) {
-  const Totals& t = realFrameTotals();
-  for (const Floor& f : kRecallFloors) {
-    const auto& r = t.per_class[static_cast<size_t>(f.cls)];
-    ASSERT_GT(r.labelled, 0);
-    EXPECT_GE(r.recallClump(), f.recall) << toString(f.cls) << ": " << r.found_clump << " of " << r.labelled;
+  const Sets& s = realFrameTotals();
+  for (ObstacleClass c : kAllObstacleClasses) {
+    EXPECT_GT(s.held_out.per_class[static_cast<size_t>(c)].labelled, 0) << toString(c);
+    EXPECT_GT(s.all_four.per_class[static_cast<size_t>(c)].labelled, 0) << toString(c);
   }
 }
 
-TEST(RealFrames, TreeAndBuildingAreaCoverStaysAboveTheFloor) {
-  EXPECT_GE(realFrameTotals().tree_building_area_cover, kTreeBuildingAreaCoverFloor);
-}
+TEST(RealFrames, HeldOutPhotosStayAboveTheFloors) { expectAboveFloors(realFrameTotals().held_out, kHeldOutFloors, "held-out"); }
+
+TEST(RealFrames, AllFourPhotosStayAboveTheFloors) { expectAboveFloors(realFrameTotals().all_four, kAllFourFloors, "all four"); }
 
 // The metric itself, on hand-made boxes (the same cases hold for models/evaluate_real.py).
 TEST(RealEvalMetric, GreedyMatchingIsOneToOneByScore) {
