@@ -64,7 +64,14 @@ GroundCoverage::GroundCoverage(double ground_z, double max_range_m, CoverageConf
 
 void GroundCoverage::addFrame(const CameraIntrinsics& k, const Transform& T_W_C) {
   const Vec3 p_W = T_W_C.translation();
-  if (!(p_W.z() > ground_z_) || !p_W.allFinite()) return;  // at or below the ground: it sees none
+  const mapping::Terrain* dem = terrain_ && !terrain_->isFlat() ? terrain_.get() : nullptr;
+  if (!p_W.allFinite()) return;
+  if (dem) {
+    const auto z = dem->heightAt(p_W.x(), p_W.y());
+    if (!z || !(p_W.z() > *z)) return;  // at or below the ground, or off the DEM: it sees none
+  } else if (!(p_W.z() > ground_z_)) {
+    return;
+  }
   const int n = std::max(1, config_.border_samples);
   std::vector<Eigen::Vector2d> border;
   for (int side = 0; side < 4; ++side)
@@ -80,7 +87,19 @@ void GroundCoverage::addFrame(const CameraIntrinsics& k, const Transform& T_W_C)
   for (const auto& px : border) {
     const Vec3 d_W = T_W_C.rotation() * k.ray(px);
     Eigen::Vector2d reach;
-    if (d_W.z() < -1e-9) {
+    if (dem) {
+      // The ray's horizontal run is cut at the range, as over flat ground.
+      const double run = d_W.head<2>().norm();
+      if (run < 1e-9 && d_W.z() >= 0) continue;  // straight up
+      const double max_s = run > 1e-9 ? max_range_m_ / run : (p_W.z() - dem->minHeight() + 1.0) / -d_W.z();
+      if (const auto hit = dem->intersect(p_W, d_W, max_s)) {
+        reach = hit->head<2>() - p_W.head<2>();
+        hits_ground = true;
+      } else {
+        if (run < 1e-9) continue;
+        reach = max_range_m_ * d_W.head<2>().normalized();
+      }
+    } else if (d_W.z() < -1e-9) {
       const double t = (ground_z_ - p_W.z()) / d_W.z();
       reach = t * d_W.head<2>();
       hits_ground = true;

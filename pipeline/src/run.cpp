@@ -280,6 +280,7 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
   const bool srt = isSrt(telemetry_source);
 
   FrameStage out(cfg.lift.ground_z, cfg.lift.max_range_m, cfg.coverage);
+  out.coverage.setTerrain(poses.terrain);
   json& skipped = out.skipped;
   auto skip = [&](const std::string& frame, const std::string& why) {
     ++report.frames_skipped;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 using namespace gapf;
 using namespace gapf::pipeline;
@@ -32,6 +33,28 @@ TEST(Coverage, NadirFootprintIsTheClosedFormSquare) {
   EXPECT_TRUE(c.start_observed && c.goal_observed);
   EXPECT_DOUBLE_EQ(c.unobserved_m, 0.0);
   EXPECT_DOUBLE_EQ(c.length_m, 20.0);
+}
+
+// Ground 8 m above the take-off height everywhere, as a terrain that is not flat (a DEM's kind).
+class RaisedGround final : public mapping::Terrain {
+ public:
+  std::optional<double> heightAt(double, double) const override { return 8.0; }
+  double minHeight() const override { return 8.0; }
+  double maxHeight() const override { return 8.0; }
+  mapping::TerrainInfo info() const override { return {}; }
+};
+
+TEST(Coverage, OverADemTheFootprintMeetsItsGround) {
+  GroundCoverage g(0.0, 150.0);
+  g.setTerrain(std::make_shared<RaisedGround>());
+  const CameraIntrinsics k = CameraIntrinsics::fromHorizontalFov(800, 800, 90.0);
+  g.addFrame(k, cameraPose(Vec3(0, 0, 20), 0.0, -90.0, 0.0));
+  ASSERT_EQ(g.footprints().size(), 1u);
+  // 12 m above that ground: a 24 x 24 m square, not flat ground's 40 x 40.
+  for (const auto& p : g.footprints()[0]) EXPECT_NEAR(std::max(std::abs(p.x()), std::abs(p.y())), 12.0, 0.01);
+  // A camera below the ground sees none.
+  g.addFrame(k, cameraPose(Vec3(50, 0, 5), 0.0, -90.0, 0.0));
+  EXPECT_EQ(g.footprints().size(), 1u);
 }
 
 TEST(Coverage, ThePathBeyondTheFootprintIsMeasured) {

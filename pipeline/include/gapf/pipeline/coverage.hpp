@@ -1,5 +1,5 @@
 #pragma once
-// Ground coverage of a sequence: which flat ground (z = ground_z) the used frames observed, and
+// Ground coverage of a sequence: which ground (flat at z = ground_z, or a DEM's) the used frames observed, and
 // how much of the planned path lies over ground no frame saw. A path over unobserved ground was
 // planned against a map that cannot know what stands there (e.g. a pose file that stops after 3
 // of 40 frames gave an "exact" path 1.96 m inside a tree the full sequence maps).
@@ -10,9 +10,11 @@
 // OpenCV (cv::fillPoly) for the path test.
 #include "gapf/common/camera.hpp"
 #include "gapf/common/frames.hpp"
+#include "gapf/mapping/terrain.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,10 @@ struct PathCoverage {
 class GroundCoverage {
  public:
   GroundCoverage(double ground_z, double max_range_m, CoverageConfig config = {});
+  // Over a DEM (a terrain that is not flat) the border rays meet its ground instead of the plane
+  // z = ground_z: a slope rising towards the camera shortens the footprint, one falling away
+  // lengthens it. Set before the first addFrame.
+  void setTerrain(std::shared_ptr<const mapping::Terrain> terrain) { terrain_ = std::move(terrain); }
   // Adds the footprint of a camera with intrinsics `k` at pose T_W_C.
   void addFrame(const CameraIntrinsics& k, const Transform& T_W_C);
   // Footprint polygons (E, N in W), one per frame that sees any ground.
@@ -51,6 +57,7 @@ class GroundCoverage {
  private:
   double ground_z_, max_range_m_;
   CoverageConfig config_;
+  std::shared_ptr<const mapping::Terrain> terrain_;
   std::vector<std::vector<Eigen::Vector2d>> footprints_;
 };
 
