@@ -152,6 +152,29 @@ void standingBounds(Obj& o, const Vec3& base, double r, double z_top) {
   o.hi = Vec3(base.x() + r, base.y() + r, z_top);
 }
 
+// The i-th of n lobes in the ring around a crown (c, R), touching its bounding sphere
+// horizontally; draws its radius, angle and height from lr in that order.
+struct RingLobe {
+  Vec3 centre;
+  double radius;
+};
+RingLobe ringLobe(LookRng& lr, const Vec3& c, double R, double phase, int i, int n) {
+  const double rl = R * lr.uni(0.42, 0.58);
+  const double a = phase + 2 * M_PI * (i + lr.uni(-0.25, 0.25)) / n;
+  const double dz = lr.uni(-0.25, 0.2) * (R - rl);
+  const double rad = std::sqrt(std::max(0.0, (R - rl) * (R - rl) - dz * dz));
+  return {c + Vec3(rad * std::cos(a), rad * std::sin(a), dz), rl};
+}
+
+// A tree's object bounds: its canopy sphere, down to the trunk's foot.
+void endCrown(Scene& s, Obj& o, const Tree& t) {
+  const Vec3 c = t.canopyCentre();
+  const double R = t.canopy_radius;
+  o.lo = Vec3(c.x() - R, c.y() - R, t.base_W.z());
+  o.hi = c.array() + R;
+  endObj(s, o);
+}
+
 void addTree(Scene& s, const Tree& t) {
   LookRng lr(t.look);
   Obj o = obstacleObj(ObstacleClass::Tree, t.id, lr);
@@ -170,15 +193,10 @@ void addTree(Scene& s, const Tree& t) {
   const int n = 5 + lr.pick(3);
   const double phase = lr.uni(0, 2 * M_PI);
   for (int i = 0; i < n; ++i) {
-    const double rl = R * lr.uni(0.42, 0.58);
-    const double a = phase + 2 * M_PI * (i + lr.uni(-0.25, 0.25)) / n;
-    const double dz = lr.uni(-0.25, 0.2) * (R - rl);
-    const double rad = std::sqrt(std::max(0.0, (R - rl) * (R - rl) - dz * dz));
-    s.parts.push_back(sphere(c + Vec3(rad * std::cos(a), rad * std::sin(a), dz), rl, kCanopy));
+    const RingLobe l = ringLobe(lr, c, R, phase, i, n);
+    s.parts.push_back(sphere(l.centre, l.radius, kCanopy));
   }
-  o.lo = Vec3(c.x() - R, c.y() - R, t.base_W.z());
-  o.hi = c.array() + R;
-  endObj(s, o);
+  endCrown(s, o, t);
 }
 
 void addPole(Scene& s, const Pole& p) {
@@ -487,16 +505,11 @@ void addTreeReal(Scene& s, const Tree& t) {
     const int n = 4 + lr.pick(3);
     const double phase = lr.uni(0, 2 * M_PI);
     for (int i = 0; i < n; ++i) {
-      const double rl = R * lr.uni(0.42, 0.58);
-      const double a = phase + 2 * M_PI * (i + lr.uni(-0.25, 0.25)) / n;
-      const double dz = lr.uni(-0.25, 0.2) * (R - rl);
-      const double rad = std::sqrt(std::max(0.0, (R - rl) * (R - rl) - dz * dz));
-      s.parts.push_back(porous(c + Vec3(rad * std::cos(a), rad * std::sin(a), dz), rl, 1, lr.u32(), f, thr, kCanopy));
+      const RingLobe l = ringLobe(lr, c, R, phase, i, n);
+      s.parts.push_back(porous(l.centre, l.radius, 1, lr.u32(), f, thr, kCanopy));
     }
   }
-  o.lo = Vec3(c.x() - R, c.y() - R, t.base_W.z());
-  o.hi = c.array() + R;
-  endObj(s, o);
+  endCrown(s, o, t);
 }
 
 // Lamp posts with one or two arms and lamp heads, lanterns, utility poles with a crossarm.

@@ -172,15 +172,8 @@ class Generator {
       Footprint f{c - Eigen::Vector2d(0.5 * b.size_x, 0.5 * b.size_y), c + Eigen::Vector2d(0.5 * b.size_x, 0.5 * b.size_y)};
       if (!inside(f) || !freeOf(f, 2.0) || !clearOfRoads(f, w, 1.5)) continue;
       b.roof = chance(gable_p) ? RoofStyle::Gable : RoofStyle::Flat;
-      if (b.roof == RoofStyle::Gable) {
-        b.roof_height = std::min(uni(0.2, 0.45) * std::min(b.size_x, b.size_y), 0.5 * b.height);
-        b.height = std::max(b.height, b.roof_height + 2.5);
-      }
-      b.centre_W = Vec3(c.x(), c.y(), 0.0);
-      b.look = look();
-      b.id = "B" + std::to_string(w.buildings.size());
-      w.buildings.push_back(b);
-      taken_.push_back(f);
+      if (b.roof == RoofStyle::Gable) raiseGable(b);
+      placeBuilding(w, b, c, f);
       // Street frontage: neighbours of similar depth and height continue the row along the road.
       if (!by_road || !chance(0.6)) continue;
       const Eigen::Vector2d along_dir = long_x ? Eigen::Vector2d(chance(0.5) ? 1 : -1, 0) : Eigen::Vector2d(0, chance(0.5) ? 1 : -1);
@@ -194,21 +187,29 @@ class Generator {
         nb.size_x = long_x ? along2 : depth * uni(0.9, 1.1);
         nb.size_y = long_x ? depth * uni(0.9, 1.1) : along2;
         nb.height = std::max(2.5, b.height * uni(0.7, 1.3));
-        if (nb.roof == RoofStyle::Gable) {
-          nb.roof_height = std::min(uni(0.2, 0.45) * std::min(nb.size_x, nb.size_y), 0.5 * nb.height);
-          nb.height = std::max(nb.height, nb.roof_height + 2.5);
-        }
+        if (nb.roof == RoofStyle::Gable) raiseGable(nb);
         const Footprint f2{c2 - Eigen::Vector2d(0.5 * nb.size_x, 0.5 * nb.size_y), c2 + Eigen::Vector2d(0.5 * nb.size_x, 0.5 * nb.size_y)};
         if (!inside(f2) || !freeOf(f2, 2.0) || !clearOfRoads(f2, w, 1.5)) break;
-        nb.centre_W = Vec3(c2.x(), c2.y(), 0.0);
-        nb.look = look();
-        nb.id = "B" + std::to_string(w.buildings.size());
-        w.buildings.push_back(nb);
-        taken_.push_back(f2);
+        placeBuilding(w, nb, c2, f2);
         prev = c2;
         prev_along = along2;
       }
     }
+  }
+
+  // A gable's rise: 0.2-0.45 of the short side, at most half the height, over 2.5 m of wall.
+  void raiseGable(Building& b) {
+    b.roof_height = std::min(uni(0.2, 0.45) * std::min(b.size_x, b.size_y), 0.5 * b.height);
+    b.height = std::max(b.height, b.roof_height + 2.5);
+  }
+
+  // Adds b centred at c on footprint f (its look drawn now) and marks the footprint taken.
+  void placeBuilding(SceneWorld& w, Building b, const Eigen::Vector2d& c, const Footprint& f) {
+    b.centre_W = Vec3(c.x(), c.y(), 0.0);
+    b.look = look();
+    b.id = "B" + std::to_string(w.buildings.size());
+    w.buildings.push_back(b);
+    taken_.push_back(f);
   }
 
   void makeBuildings(SceneWorld& w) {
@@ -230,15 +231,8 @@ class Generator {
       if (on_road || roadDistance(c, w) < 0.5 * std::hypot(b.size_x, b.size_y) + 2.5) continue;
       b.height = uni(cfg_.building_height_min, cfg_.building_height_max);
       b.roof = chance(0.5) ? RoofStyle::Gable : RoofStyle::Flat;
-      if (b.roof == RoofStyle::Gable) {
-        b.roof_height = std::min(uni(0.2, 0.45) * std::min(b.size_x, b.size_y), 0.5 * b.height);
-        b.height = std::max(b.height, b.roof_height + 2.5);
-      }
-      b.centre_W = Vec3(c.x(), c.y(), 0.0);
-      b.look = look();
-      b.id = "B" + std::to_string(w.buildings.size());
-      w.buildings.push_back(b);
-      taken_.push_back(f);
+      if (b.roof == RoofStyle::Gable) raiseGable(b);
+      placeBuilding(w, b, c, f);
     }
   }
 
