@@ -80,17 +80,37 @@ def crops(img: np.ndarray, boxes: np.ndarray, size: int, rng: np.random.Generato
         yield canvas, c[keep], keep
 
 
+def add_crop_options(ap: argparse.ArgumentParser, scales: str, prefix: str, seed: int) -> None:
+    """The options every cropper shares (this one and photo_crops.py)."""
+    ap.add_argument("--out", required=True, help="YOLO folder (images/, labels/)")
+    ap.add_argument("--size", type=int, default=640)
+    ap.add_argument("--scales", default=scales)
+    ap.add_argument("--per-view", type=float, default=1.5,
+                    help="windows per scaled, turned image per 640x640 of its area (at least 1)")
+    ap.add_argument("--prefix", default=prefix)
+    ap.add_argument("--seed", type=int, default=seed)
+    ap.add_argument("--quality", type=int, default=92)
+
+
+def write_frame(out: str, name: str, canvas: np.ndarray, boxes: np.ndarray, classes, size: int, quality: int) -> None:
+    """DIR/images/NAME.jpg and DIR/labels/NAME.txt (YOLO, normalised to size), each written atomically."""
+    ok, buf = cv2.imencode(".jpg", canvas, [cv2.IMWRITE_JPEG_QUALITY, quality])
+    assert ok
+    img_path = os.path.join(out, "images", name + ".jpg")
+    buf.tofile(img_path + ".tmp")
+    os.replace(img_path + ".tmp", img_path)
+    lines = "".join(f"{c} {(b[0] + b[2]) / 2 / size:.6f} {(b[1] + b[3]) / 2 / size:.6f} "
+                    f"{(b[2] - b[0]) / size:.6f} {(b[3] - b[1]) / size:.6f}\n" for c, b in zip(classes, boxes))
+    lab_path = os.path.join(out, "labels", name + ".txt")
+    with open(lab_path + ".tmp", "w") as f:
+        f.write(lines)
+    os.replace(lab_path + ".tmp", lab_path)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("tiles", nargs="+", help="tile paths without extension (STEM.png + STEM.xml)")
-    ap.add_argument("--out", required=True, help="YOLO folder (images/, labels/)")
-    ap.add_argument("--size", type=int, default=640)
-    ap.add_argument("--scales", default="0.35,0.5,0.7,1.0,1.4,1.7")
-    ap.add_argument("--per-view", type=float, default=1.5,
-                    help="windows per scaled, turned tile per 640x640 of its area (at least 1)")
-    ap.add_argument("--prefix", default="neon_")
-    ap.add_argument("--seed", type=int, default=61)
-    ap.add_argument("--quality", type=int, default=92)
+    add_crop_options(ap, "0.35,0.5,0.7,1.0,1.4,1.7", "neon_", 61)
     args = ap.parse_args()
     for t in args.tiles:
         if "OSBS_029" in os.path.basename(t):
@@ -123,18 +143,7 @@ def main() -> int:
                 h, w = timg.shape[:2]
                 n = max(1, int(round(args.per_view * h * w / (args.size * args.size))))
                 for canvas, cb, _ in crops(timg, tb, args.size, rng, n):
-                    name = f"{args.prefix}{index:06d}"
-                    ok, buf = cv2.imencode(".jpg", canvas, [cv2.IMWRITE_JPEG_QUALITY, args.quality])
-                    assert ok
-                    img_path = os.path.join(args.out, "images", name + ".jpg")
-                    buf.tofile(img_path + ".tmp")
-                    os.replace(img_path + ".tmp", img_path)
-                    lines = "".join(f"0 {(b[0] + b[2]) / 2 / args.size:.6f} {(b[1] + b[3]) / 2 / args.size:.6f} "
-                                    f"{(b[2] - b[0]) / args.size:.6f} {(b[3] - b[1]) / args.size:.6f}\n" for b in cb)
-                    lab_path = os.path.join(args.out, "labels", name + ".txt")
-                    with open(lab_path + ".tmp", "w") as f:
-                        f.write(lines)
-                    os.replace(lab_path + ".tmp", lab_path)
+                    write_frame(args.out, f"{args.prefix}{index:06d}", canvas, cb, [0] * len(cb), args.size, args.quality)
                     index += 1
                     n_boxes += len(cb)
     print(f"{index} frames, {n_boxes} tree boxes -> {args.out}")

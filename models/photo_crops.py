@@ -23,7 +23,7 @@ import sys
 import cv2
 import numpy as np
 
-from neon_crops import crops, dihedral
+from neon_crops import add_crop_options, crops, dihedral, write_frame
 
 # Report photos: never trained on (models/REAL-EVAL.md).
 HELD_OUT = ("DJI_0010", "DJI_0022")
@@ -62,14 +62,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--nadir", nargs="*", default=[], help="nadir photos (8 symmetries)")
     ap.add_argument("--oblique", nargs="*", default=[], help="oblique photos (mirrored only)")
-    ap.add_argument("--out", required=True, help="YOLO folder (images/, labels/)")
-    ap.add_argument("--size", type=int, default=640)
-    ap.add_argument("--scales", default="0.16,0.25,0.35,0.5,0.7")
-    ap.add_argument("--per-view", type=float, default=1.5,
-                    help="windows per scaled, turned photo per 640x640 of its area (at least 1)")
-    ap.add_argument("--prefix", default="photo_")
-    ap.add_argument("--seed", type=int, default=62)
-    ap.add_argument("--quality", type=int, default=92)
+    add_crop_options(ap, "0.16,0.25,0.35,0.5,0.7", "photo_", 62)
     args = ap.parse_args()
     photos = [(p, range(8)) for p in args.nadir] + [(p, (0, 4)) for p in args.oblique]
     if not photos:
@@ -102,19 +95,7 @@ def main() -> int:
                 n = max(1, int(round(args.per_view * h * w / (args.size * args.size))))
                 for canvas, cb, keep in crops(timg, tb, args.size, rng, n):
                     kept = np.flatnonzero(keep)
-                    name = f"{args.prefix}{index:06d}"
-                    ok, buf = cv2.imencode(".jpg", canvas, [cv2.IMWRITE_JPEG_QUALITY, args.quality])
-                    assert ok
-                    img_path = os.path.join(args.out, "images", name + ".jpg")
-                    buf.tofile(img_path + ".tmp")
-                    os.replace(img_path + ".tmp", img_path)
-                    lines = "".join(f"{cls[i]} {(b[0] + b[2]) / 2 / args.size:.6f} {(b[1] + b[3]) / 2 / args.size:.6f} "
-                                    f"{(b[2] - b[0]) / args.size:.6f} {(b[3] - b[1]) / args.size:.6f}\n"
-                                    for i, b in zip(kept, cb))
-                    lab_path = os.path.join(args.out, "labels", name + ".txt")
-                    with open(lab_path + ".tmp", "w") as f:
-                        f.write(lines)
-                    os.replace(lab_path + ".tmp", lab_path)
+                    write_frame(args.out, f"{args.prefix}{index:06d}", canvas, cb, cls[kept], args.size, args.quality)
                     for i in kept:
                         counts[cls[i]] += 1
                     index += 1
