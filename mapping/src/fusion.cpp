@@ -353,17 +353,35 @@ std::optional<ParallaxBox> robustBoxFit(std::vector<const LiftedObservation*> vi
       }
     return b;
   };
-  auto p = best(views);
-  if (!p) return p;
-  const auto res = viewResiduals(views, *p, cfg.border_px);
-  std::vector<double> sorted = res;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-  const double limit = std::max(3.0 * sorted[sorted.size() / 2], cfg.max_rms_px);
-  std::vector<const LiftedObservation*> kept;
-  for (std::size_t i = 0; i < views.size(); ++i)
-    if (res[i] <= limit) kept.push_back(views[i]);
-  if (kept.size() == views.size() || static_cast<int>(kept.size()) < cfg.min_views) return p;
-  return best(kept);
+  auto refined = [&](const std::vector<const LiftedObservation*>& vs) {
+    auto p = best(vs);
+    if (!p) return p;
+    const auto res = viewResiduals(vs, *p, cfg.border_px);
+    std::vector<double> sorted = res;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double limit = std::max(3.0 * sorted[sorted.size() / 2], cfg.max_rms_px);
+    std::vector<const LiftedObservation*> kept;
+    for (std::size_t i = 0; i < vs.size(); ++i)
+      if (res[i] <= limit) kept.push_back(vs[i]);
+    if (kept.size() == vs.size() || static_cast<int>(kept.size()) < cfg.min_views) return p;
+    return best(kept);
+  };
+  auto acceptable = [&](const std::optional<ParallaxBox>& b) {
+    return b && b->rms_px <= cfg.max_rms_px && b->sigma_h <= cfg.max_relative_sigma * b->h;
+  };
+  auto p = refined(views);
+  if (acceptable(p) || static_cast<int>(views.size()) <= cfg.min_views) return p;
+  // One bad view (a neighbour's box associated to the track, a box the detector cut short) can
+  // spoil every fit or push its residual over the gate, and then the residual filter above never
+  // runs or keeps it: leave each view out once and keep the best fit that passes the gates.
+  std::optional<ParallaxBox> loo;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    std::vector<const LiftedObservation*> vs = views;
+    vs.erase(vs.begin() + static_cast<std::ptrdiff_t>(i));
+    const auto q = refined(vs);
+    if (acceptable(q) && (!loo || q->rms_px < loo->rms_px)) loo = q;
+  }
+  return loo ? loo : p;
 }
 
 }  // namespace

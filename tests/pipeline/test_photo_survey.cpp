@@ -110,8 +110,8 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
       const gapf::Vec3 p0(wps[i]["enu"][0].get<double>(), wps[i]["enu"][1].get<double>(), wps[i]["enu"][2].get<double>());
       const gapf::Vec3 p1(wps[i + 1]["enu"][0].get<double>(), wps[i + 1]["enu"][1].get<double>(), wps[i + 1]["enu"][2].get<double>());
       const int n = std::max(1, static_cast<int>(std::ceil((p1 - p0).norm() / 0.25)));
-      for (int k = 0; k <= n; ++k)
-        for (const auto& o : truth) least = std::min(least, gapf::surfaceDistance(o, p0 + (p1 - p0) * (double(k) / n)).distance);
+      for (int step = 0; step <= n; ++step)
+        for (const auto& o : truth) least = std::min(least, gapf::surfaceDistance(o, p0 + (p1 - p0) * (double(step) / n)).distance);
     }
     std::printf("figures: path %.1f m (%s), %.2f m from the true world (safety radius %.2f m)\n", a["length_m"].get<double>(),
                 a["status"].get<std::string>().c_str(), least, a["safety_radius_m"].get<double>());
@@ -121,6 +121,7 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
   // The buildings' heights against the truth (printed, with their source: the 15 %
   // target is not met for every building yet, mapping/README.md "Heights from parallax").
   const json world = json::parse(slurp(dir_ / "truth" / "world.json"));
+  int parallax_within_15 = 0;
   for (const auto& o : a["obstacles"]) {
     if (o["class"] != "building") continue;
     const auto c = horizontalCentre(o);
@@ -133,5 +134,11 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
     std::printf("figures: %s height %.1f m (%s), nearest true building %s %.1f m high, %.1f m away\n", o["id"].get<std::string>().c_str(),
                 2.0 * o["center"][2].get<double>(), o["height_source"].get<std::string>().c_str(),
                 (*best)["id"].get<std::string>().c_str(), (*best)["height"].get<double>(), best_d);
+    const double truth_h = (*best)["height"].get<double>();
+    if (o["height_source"] == "parallax" && best_d < 2.0 && std::abs(2.0 * o["center"][2].get<double>() - truth_h) <= 0.15 * truth_h)
+      ++parallax_within_15;
   }
+  // mapping/README.md: 5 of the 7 buildings within 15 % from parallax (B0 since the fit leaves a
+  // bad view out; B3 under its roof units and B4 not). A regression floor, re-measured with the model.
+  EXPECT_GE(parallax_within_15, 5);
 }
