@@ -47,23 +47,66 @@ Aabb samplingBounds(const Aabb& bounds) {
 }
 
 namespace {
-const CollisionWorld& collisionOf(const PlanningProblem& problem) {
-  if (problem.collision == nullptr) throw std::invalid_argument("planning problem has no CollisionWorld");
-  return *problem.collision;
+// Two interfaces as one World: forwards each query to the one it belongs to.
+class Forwarding final : public World {
+ public:
+  Forwarding(const CollisionWorld& collision, const ThreatField* threats) : collision_(collision), threats_(threats) {}
+
+  Aabb bounds() const override { return collision_.bounds(); }
+  bool isFree(const Vec3& p_W, double radius) const override { return collision_.isFree(p_W, radius); }
+  bool isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radius) const override {
+    return collision_.isSegmentFree(a_W, b_W, radius);
+  }
+  double clearance(const Vec3& p_W) const override { return collision_.clearance(p_W); }
+  world::SegmentBlock segmentBlocker(const Vec3& a_W, const Vec3& b_W, double radius) const override {
+    return collision_.segmentBlocker(a_W, b_W, radius);
+  }
+  double segmentClearance(const Vec3& a_W, const Vec3& b_W, double bound, double spacing) const override {
+    return collision_.segmentClearance(a_W, b_W, bound, spacing);
+  }
+  void gatherNear(const Vec3& p_W, double reach, double radius, world::NearSet& near) const override {
+    collision_.gatherNear(p_W, reach, radius, near);
+  }
+  bool isSegmentFreeNear(const world::NearSet& near, const Vec3& a_W, const Vec3& b_W, double radius) const override {
+    return collision_.isSegmentFreeNear(near, a_W, b_W, radius);
+  }
+
+  void nearObstacles(const Vec3& p_W, double range, std::vector<NearObstacle>& out) const override {
+    threats().nearObstacles(p_W, range, out);
+  }
+  double maxThreatDistance() const override { return threats().maxThreatDistance(); }
+  bool exactNearSet() const override { return threats().exactNearSet(); }
+  NearObstacle nearObstacle(int index, const Vec3& p_W) const override { return threats().nearObstacle(index, p_W); }
+
+ private:
+  const ThreatField& threats() const {
+    if (threats_ == nullptr) throw std::invalid_argument("planning problem has no ThreatField (this planner needs one)");
+    return *threats_;
+  }
+  const CollisionWorld& collision_;
+  const ThreatField* threats_;
+};
+
+// PlanningProblem::world, if it is the problem's two interfaces (an upcast of each, compared).
+const World* oneWorld(const PlanningProblem& problem) {
+  const World* w = problem.world;
+  if (w == nullptr) return nullptr;
+  const bool both = static_cast<const CollisionWorld*>(w) == problem.collision && static_cast<const ThreatField*>(w) == problem.threats;
+  return both ? w : nullptr;
 }
 }  // namespace
 
-ProblemWorld::ProblemWorld(const PlanningProblem& problem)
-    : collision_(collisionOf(problem)), threats_(problem.threats), report_min_clearance_(problem.report_min_clearance) {}
-
-const ThreatField& ProblemWorld::threats() const {
-  if (threats_ == nullptr) throw std::invalid_argument("planning problem has no ThreatField (this planner needs one)");
-  return *threats_;
+ProblemWorld::ProblemWorld(const PlanningProblem& problem) : world_(oneWorld(problem)) {
+  if (world_ != nullptr) return;
+  if (problem.collision == nullptr) throw std::invalid_argument("planning problem has no CollisionWorld");
+  forwarding_ = std::make_unique<Forwarding>(*problem.collision, problem.threats);
+  world_ = forwarding_.get();
 }
 
-void finishResult(const ProblemWorld& world, PlanResult& result) {
+void finishResult(const PlanningProblem& problem, PlanResult& result) {
   result.length = pathLength(result.path);
-  result.min_clearance = result.path.empty() || !world.reportMinClearance() ? 0.0 : pathClearance(world, result.path);
+  result.min_clearance =
+      result.path.empty() || !problem.report_min_clearance ? 0.0 : pathClearance(*problem.collision, result.path);
 }
 
 }  // namespace detail
@@ -75,7 +118,8 @@ ApfPlanner::ApfPlanner(std::string name, const ApfConfig& cfg) : name_(std::move
 PlanResult ApfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld world(problem);
+  const detail::ProblemWorld problem_world(problem);
+  const World& world = problem_world.get();
   const Stage stage = cfg_.potential.goal_weighting || cfg_.direction_weighting ? Stage::Iapf : Stage::Apf;
 
   detail::ApfStepper walker(world, cfg_, problem.safety_radius, problem.start_W);
@@ -110,7 +154,7 @@ PlanResult ApfPlanner::solve(const PlanningProblem& problem, const StopCondition
   result.stats.direction_corrections = walker.directionCorrections();
   result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.stage_times.push_back({name_, result.stats.total_seconds});
-  detail::finishResult(world, result);
+  detail::finishResult(problem, result);
   return result;
 }
 

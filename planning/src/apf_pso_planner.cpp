@@ -70,7 +70,8 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
   const auto t0 = std::chrono::steady_clock::now();
   history_.clear();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld world(problem);
+  const detail::ProblemWorld problem_world(problem);
+  const World& world = problem_world.get();
   const Stage stage = cfg_.apf.potential.goal_weighting || cfg_.apf.direction_weighting ? Stage::Iapf : Stage::Apf;
   const Vec lo{cfg_.k_att_min, cfg_.k_rep_min, cfg_.rho_scale_min};
   const Vec hi{cfg_.k_att_max, cfg_.k_rep_max, cfg_.rho_scale_max};
@@ -186,7 +187,7 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
   result.stats.direction_corrections = best.direction_corrections;
   result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.stage_times.push_back({"apf_pso", result.stats.total_seconds});
-  detail::finishResult(world, result);
+  detail::finishResult(problem, result);
   return result;
 }
 

@@ -47,7 +47,8 @@ class LocalStage {
  public:
   LocalStage(const PlanningProblem& problem, const GapfConfig& cfg, const std::vector<Waypoint>& global_path)
       : problem_(problem),
-        world_(problem),
+        problem_world_(problem),
+        world_(problem_world_.get()),
         cfg_(cfg),
         radius_(problem.safety_radius),
         guide_index_(global_path, cfg.subgoal_spacing),
@@ -75,7 +76,8 @@ class LocalStage {
   int nearestGuidePointAhead() const;
 
   const PlanningProblem& problem_;
-  const detail::ProblemWorld world_;
+  const detail::ProblemWorld problem_world_;
+  const World& world_;
   const GapfConfig& cfg_;
   const double radius_;
   const detail::SubgoalGuide guide_index_;
@@ -242,8 +244,6 @@ GapfPlanner::GapfPlanner(const GapfConfig& cfg) : cfg_(cfg) {
 PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld world(problem);
-
   PlanResult global = globalStage(problem, cfg_, stop);
   const auto t1 = std::chrono::steady_clock::now();
   PlanResult result;
@@ -258,7 +258,7 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
     result.message = "global stage (" + cfg_.global + "): " + global.message;
     result.stats.iterations = global.stats.iterations;
     result.stats.total_seconds = seconds(t0, t1);
-    detail::finishResult(world, result);
+    detail::finishResult(problem, result);
     return result;
   }
 
@@ -273,7 +273,7 @@ PlanResult GapfPlanner::solve(const PlanningProblem& problem, const StopConditio
   result.stats.direction_corrections = local.directionCorrections();
   result.stats.stage_times.push_back({"iapf", seconds(t1, t2)});
   result.stats.total_seconds = seconds(t0, t2);
-  detail::finishResult(world, result);
+  detail::finishResult(problem, result);
   return result;
 }
 

@@ -267,17 +267,16 @@ PlanResult ProcessedPlanner::solve(const PlanningProblem& problem, const StopCon
   PlanningProblem inner = problem;
   inner.report_min_clearance = false;
   PlanResult r = inner_->solve(inner, stop);
-  const detail::ProblemWorld world(problem);
   if (r.path.size() < 3) {
-    detail::finishResult(world, r);
+    detail::finishResult(problem, r);
     return r;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  r.path = processPath(world, r.path, problem.safety_radius, cfg_, &stop);
+  r.path = processPath(*problem.collision, r.path, problem.safety_radius, cfg_, &stop);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.stats.stage_times.push_back({"post", s});
   r.stats.total_seconds += s;
-  detail::finishResult(world, r);
+  detail::finishResult(problem, r);
   return r;
 }
 

@@ -65,7 +65,8 @@ class ConnectSearch {
  public:
   ConnectSearch(const PlanningProblem& problem, const ConnectConfig& cfg, const StopCondition& stop, std::uint64_t first_iteration)
       : problem_(problem),
-        world_(problem),
+        problem_world_(problem),
+        world_(problem_world_.get()),
         cfg_(cfg),
         stop_(stop),
         radius_(problem.safety_radius),
@@ -94,7 +95,8 @@ class ConnectSearch {
   void keepPartial(const Tree& from_start);
 
   const PlanningProblem& problem_;
-  const ProblemWorld world_;
+  const ProblemWorld problem_world_;
+  const World& world_;
   const ConnectConfig& cfg_;
   const StopCondition& stop_;
   const double radius_;

@@ -17,7 +17,8 @@ RrtPlanner::RrtPlanner(std::string name, const RrtConfig& cfg) : name_(std::move
 PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld world(problem);
+  const detail::ProblemWorld problem_world(problem);
+  const World& world = problem_world.get();
   const Aabb box = detail::samplingBounds(world.bounds());
   const Vec3& goal = problem.goal_W;
   const double radius = problem.safety_radius;
@@ -120,7 +121,7 @@ PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition
   result.stats.iterations = iteration;
   result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.stage_times.push_back({name_, result.stats.total_seconds});
-  detail::finishResult(world, result);
+  detail::finishResult(problem, result);
   return result;
 }
 

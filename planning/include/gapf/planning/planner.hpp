@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -43,10 +44,29 @@ struct Waypoint {
 inline constexpr double kDefaultSafetyRadiusM = 0.3;
 
 struct PlanningProblem {
+  PlanningProblem() = default;
+  PlanningProblem(const CollisionWorld* collision_world, const ThreatField* threat_field, const Vec3& start = Vec3::Zero(),
+                  const Vec3& goal = Vec3::Zero(), double radius = kDefaultSafetyRadiusM, std::uint64_t random_seed = 1)
+      : collision(collision_world), threats(threat_field), start_W(start), goal_W(goal), safety_radius(radius),
+        seed(random_seed) {}
+  // Two pointers to Worlds of one type (PrimitiveWorld, VoxelWorld): when they are one object,
+  // the usual case, it is also `world`.
+  template <class W, std::enable_if_t<std::is_base_of_v<World, W>, int> = 0>
+  PlanningProblem(const W* collision_world, const W* threat_field, const Vec3& start = Vec3::Zero(),
+                  const Vec3& goal = Vec3::Zero(), double radius = kDefaultSafetyRadiusM, std::uint64_t random_seed = 1)
+      : PlanningProblem(static_cast<const CollisionWorld*>(collision_world), static_cast<const ThreatField*>(threat_field),
+                        start, goal, radius, random_seed) {
+    if (collision_world == threat_field) world = collision_world;
+  }
+
   // Not owned; must outlive solve(). Every planner needs `collision`; the potential-field ones
   // (APF, IAPF, IRRT, G-APF, APF-PSO, ...) also `threats`. One World is often both.
   const CollisionWorld* collision = nullptr;
   const ThreatField* threats = nullptr;
+  // Both of them when they are one World: planners then query it directly, not through a layer
+  // that forwards each query to its interface (detail::ProblemWorld). Only a shortcut: ignored
+  // unless it is exactly `collision` and `threats`.
+  const World* world = nullptr;
   Vec3 start_W = Vec3::Zero();
   Vec3 goal_W = Vec3::Zero();
   double safety_radius = kDefaultSafetyRadiusM;  // [m] no path point or segment comes closer to a surface

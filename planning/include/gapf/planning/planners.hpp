@@ -79,49 +79,23 @@ namespace detail {
 // no CollisionWorld or non-finite coordinates) and returns InvalidStart/InvalidGoal results, or
 // std::nullopt when the problem is valid.
 std::optional<PlanResult> checkProblem(const PlanningProblem& problem);
-// The problem's interfaces as one World, for planners that use both (most do): forwards every
-// query, including the optional ones that a world may answer better than their defaults. A
-// threat query on a problem without a ThreatField throws std::invalid_argument.
-class ProblemWorld final : public World {
+// The problem's interfaces as one World, for planners that use both (most do), resolved once per
+// solve: PlanningProblem::world itself when the two are one World (the usual case: planners query
+// it directly); otherwise a layer that forwards every query, including the optional ones that a
+// world may answer better than their defaults, to its interface. A threat query on a problem
+// without a ThreatField throws std::invalid_argument.
+class ProblemWorld {
  public:
   explicit ProblemWorld(const PlanningProblem& problem);
-  bool reportMinClearance() const { return report_min_clearance_; }
-
-  Aabb bounds() const override { return collision_.bounds(); }
-  bool isFree(const Vec3& p_W, double radius) const override { return collision_.isFree(p_W, radius); }
-  bool isSegmentFree(const Vec3& a_W, const Vec3& b_W, double radius) const override {
-    return collision_.isSegmentFree(a_W, b_W, radius);
-  }
-  double clearance(const Vec3& p_W) const override { return collision_.clearance(p_W); }
-  world::SegmentBlock segmentBlocker(const Vec3& a_W, const Vec3& b_W, double radius) const override {
-    return collision_.segmentBlocker(a_W, b_W, radius);
-  }
-  double segmentClearance(const Vec3& a_W, const Vec3& b_W, double bound, double spacing) const override {
-    return collision_.segmentClearance(a_W, b_W, bound, spacing);
-  }
-  void gatherNear(const Vec3& p_W, double reach, double radius, world::NearSet& near) const override {
-    collision_.gatherNear(p_W, reach, radius, near);
-  }
-  bool isSegmentFreeNear(const world::NearSet& near, const Vec3& a_W, const Vec3& b_W, double radius) const override {
-    return collision_.isSegmentFreeNear(near, a_W, b_W, radius);
-  }
-
-  void nearObstacles(const Vec3& p_W, double range, std::vector<NearObstacle>& out) const override {
-    threats().nearObstacles(p_W, range, out);
-  }
-  double maxThreatDistance() const override { return threats().maxThreatDistance(); }
-  bool exactNearSet() const override { return threats().exactNearSet(); }
-  NearObstacle nearObstacle(int index, const Vec3& p_W) const override { return threats().nearObstacle(index, p_W); }
+  const World& get() const { return *world_; }
 
  private:
-  const ThreatField& threats() const;
-  const CollisionWorld& collision_;
-  const ThreatField* threats_;
-  bool report_min_clearance_;
+  std::unique_ptr<const World> forwarding_;  // only when the interfaces are not one World
+  const World* world_ = nullptr;
 };
 
 // Fills length, and min_clearance unless the problem says not to (report_min_clearance).
-void finishResult(const ProblemWorld& world, PlanResult& result);
+void finishResult(const PlanningProblem& problem, PlanResult& result);
 // Planners sample and place nodes only within +-kMaxCoordinate [m] on each axis: beyond ~1e154 m
 // squared distances overflow a double, so nearest-node queries would compare infinities
 // (bounds of 1e308). Start and goal beyond it are invalid. 1e150 m is far beyond any
