@@ -123,31 +123,11 @@ PlanResult ApfPlanner::solve(const PlanningProblem& problem, const StopCondition
   const Stage stage = cfg_.potential.goal_weighting || cfg_.direction_weighting ? Stage::Iapf : Stage::Apf;
 
   detail::ApfStepper walker(world, cfg_, problem.safety_radius, problem.start_W);
-  PlanResult result;
-  result.status = PlanStatus::LocalMinimum;
   std::uint64_t iteration = 0;
-  for (;; ++iteration) {
-    if (stop.shouldStop(iteration)) {
-      result.status = PlanStatus::Timeout;
-      result.message = "stop condition reached before the goal";
-      break;
-    }
-    if (iteration >= cfg_.max_steps) {
-      result.message = "step cap reached without reaching the goal";
-      break;
-    }
-    const detail::StepOutcome outcome = walker.step(problem.goal_W, stage);
-    if (outcome == detail::StepOutcome::ReachedGoal) {
-      result.status = PlanStatus::Exact;
-      break;
-    }
-    if (outcome != detail::StepOutcome::Moved || walker.stalled()) {
-      result.message = outcome == detail::StepOutcome::ZeroForce ? "local minimum: the total force vanished"
-                       : outcome == detail::StepOutcome::Blocked ? "local minimum: no step keeps the safety radius"
-                                                                 : "local minimum: no net progress over the stall window";
-      break;
-    }
-  }
+  const detail::WalkEnd end = walker.walk(problem.goal_W, stage, cfg_.max_steps, stop, iteration);
+  PlanResult result;
+  result.status = detail::statusOf(end);
+  result.message = detail::messageOf(end);
   result.path = std::move(walker.path());
   if (result.status == PlanStatus::Exact) result.path.back().stage = Stage::Goal;
   result.stats.iterations = iteration;

@@ -78,35 +78,20 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
 
   std::uint64_t iteration = 0;  // APF steps over every evaluation: the stop condition's count
   bool stopped = false;
-  // One APF walk with the particle's coefficients (the walk loop of ApfPlanner).
+  // One APF walk with the particle's coefficients (ApfStepper::walk, as in ApfPlanner).
   auto evaluate = [&](const Vec& x) {
     ApfConfig c = cfg_.apf;
     c.potential.k_att = x[0];
     c.potential.k_rep = x[1];
     const ScaledThreatWorld scaled(world, x[2]);
     detail::ApfStepper walker(scaled, c, problem.safety_radius, problem.start_W);
+    const detail::WalkEnd end = walker.walk(problem.goal_W, stage, c.max_steps, stop, iteration);
+    if (end == detail::WalkEnd::Stopped) stopped = true;
     Evaluation e;
-    for (std::uint64_t steps = 0;; ++steps, ++iteration) {
-      if (stop.shouldStop(iteration)) {
-        stopped = true;
-        e.status = PlanStatus::Timeout;
-        e.message = "stop condition reached before the goal";
-        break;
-      }
-      if (steps >= c.max_steps) {
-        e.message = "step cap reached without reaching the goal";
-        break;
-      }
-      const detail::StepOutcome outcome = walker.step(problem.goal_W, stage);
-      if (outcome == detail::StepOutcome::ReachedGoal) {
-        e.status = PlanStatus::Exact;
-        break;
-      }
-      if (outcome != detail::StepOutcome::Moved || walker.stalled()) {
-        e.message = "local minimum";
-        break;
-      }
-    }
+    e.status = detail::statusOf(end);
+    // Which local minimum does not matter here: the swarm's message names the coefficients.
+    const bool minimum = e.status == PlanStatus::LocalMinimum && end != detail::WalkEnd::StepCap;
+    e.message = minimum ? "local minimum" : detail::messageOf(end);
     e.path = std::move(walker.path());
     e.direction_corrections = walker.directionCorrections();
     const double length = pathLength(e.path);

@@ -27,6 +27,22 @@ bool angleAbove(double cos_da, double angle, double cos_angle) {
   return std::acos(cos_da) > angle;
 }
 
+PlanStatus statusOf(WalkEnd end) {
+  return end == WalkEnd::ReachedGoal ? PlanStatus::Exact : end == WalkEnd::Stopped ? PlanStatus::Timeout : PlanStatus::LocalMinimum;
+}
+
+const char* messageOf(WalkEnd end) {
+  switch (end) {
+    case WalkEnd::ReachedGoal: return "";
+    case WalkEnd::Stopped: return "stop condition reached before the goal";
+    case WalkEnd::StepCap: return "step cap reached without reaching the goal";
+    case WalkEnd::ZeroForce: return "local minimum: the total force vanished";
+    case WalkEnd::Blocked: return "local minimum: no step keeps the safety radius";
+    case WalkEnd::Stalled: return "local minimum: no net progress over the stall window";
+  }
+  return "";
+}
+
 ApfStepper::ApfStepper(const World& world, const ApfConfig& cfg, double safety_radius, const Vec3& start)
     : world_(world), cfg_(cfg), radius_(safety_radius),
       // Only an exact near set (PrimitiveWorld's: every obstacle within range, exact surface
@@ -172,6 +188,21 @@ StepOutcome ApfStepper::step(const Vec3& goal, Stage stage) {
   path_.push_back({next, stage});
   target_distance_.push_back((goal - next).norm());
   return StepOutcome::Moved;
+}
+
+WalkEnd ApfStepper::walk(const Vec3& goal, Stage stage, std::uint64_t max_steps, const StopCondition& stop,
+                         std::uint64_t& iteration) {
+  for (std::uint64_t steps = 0;; ++steps, ++iteration) {
+    if (stop.shouldStop(iteration)) return WalkEnd::Stopped;
+    if (steps >= max_steps) return WalkEnd::StepCap;
+    switch (step(goal, stage)) {
+      case StepOutcome::ReachedGoal: return WalkEnd::ReachedGoal;
+      case StepOutcome::ZeroForce: return WalkEnd::ZeroForce;
+      case StepOutcome::Blocked: return WalkEnd::Blocked;
+      case StepOutcome::Moved: break;
+    }
+    if (stalled()) return WalkEnd::Stalled;
+  }
 }
 
 void ApfStepper::walkStraight(const Vec3& target, Stage stage) {

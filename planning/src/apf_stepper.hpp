@@ -10,6 +10,13 @@
 namespace gapf::planning::detail {
 
 enum class StepOutcome { Moved, ReachedGoal, ZeroForce, Blocked };
+// How ApfStepper::walk ended: at the goal, by the stop condition, at the step cap, or at one of
+// the three local minima (the force vanished, no step keeps the safety radius, a stall).
+enum class WalkEnd { ReachedGoal, Stopped, StepCap, ZeroForce, Blocked, Stalled };
+// Exact, Timeout, or LocalMinimum (the step cap and the local minima).
+PlanStatus statusOf(WalkEnd end);
+// The result message for it ("" at the goal).
+const char* messageOf(WalkEnd end);
 
 class ApfStepper {
  public:
@@ -18,6 +25,10 @@ class ApfStepper {
   // One CalLocation step (Alg. 3) towards `goal`, recorded with `stage`. Steps onto the goal
   // itself when it is within one step and the segment is free.
   StepOutcome step(const Vec3& goal, Stage stage);
+  // The APF walk of ApfPlanner (and of each APF-PSO particle): steps towards `goal` until one of
+  // the ends of WalkEnd. Takes at most `max_steps` steps; `iteration` counts on by one a step and
+  // is what the stop condition sees.
+  WalkEnd walk(const Vec3& goal, Stage stage, std::uint64_t max_steps, const StopCondition& stop, std::uint64_t& iteration);
 
   // True when, over the last stall_window steps, the walker moved less than stall_fraction of
   // the possible displacement (oscillation, creeping) or came no closer to its target by that

@@ -108,6 +108,45 @@ TEST_P(PlannerContract, HonoursADeadline) {
   EXPECT_LE(elapsed, 0.2 + 1.0) << GetParam();
 }
 
+namespace {
+void expectSameResult(const PlanResult& a, const PlanResult& b) {
+  EXPECT_EQ(a.status, b.status);
+  ASSERT_EQ(a.path.size(), b.path.size());
+  for (size_t i = 0; i < a.path.size(); ++i) {
+    EXPECT_EQ(a.path[i].p_W, b.path[i].p_W) << "waypoint " << i;
+    EXPECT_EQ(a.path[i].stage, b.path[i].stage) << "waypoint " << i;
+  }
+  EXPECT_EQ(a.min_clearance, b.min_clearance);
+  EXPECT_EQ(a.stats.iterations, b.stats.iterations);
+}
+}  // namespace
+
+// One World passed as both interfaces is planned on directly (PlanningProblem::world); the same
+// World behind two separate interface pointers goes through the forwarding layer. Same answers.
+TEST_P(PlannerContract, SeparateInterfacesPlanAsTheOneWorld) {
+  const PrimitiveWorld world(kBounds, openWorldObstacles());
+  const PlanningProblem one{&world, &world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
+  const PlanningProblem two{static_cast<const CollisionWorld*>(&world), static_cast<const ThreatField*>(&world),
+                            Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
+  ASSERT_EQ(one.world, static_cast<const World*>(&world));
+  ASSERT_EQ(two.world, nullptr);
+  expectSameResult(planner()->solve(one, StopCondition::iterations(500000)),
+                   planner()->solve(two, StopCondition::iterations(500000)));
+}
+
+// PlanningProblem::world is a shortcut only while it is the problem's two interfaces: a problem
+// whose interfaces were reassigned afterwards is planned on them, not on the stale World.
+TEST_P(PlannerContract, StaleWorldIsIgnored) {
+  const PrimitiveWorld empty(kBounds, std::vector<Obstacle>{});
+  const PrimitiveWorld world(kBounds, openWorldObstacles());
+  PlanningProblem stale{&empty, &empty, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
+  stale.collision = &world;
+  stale.threats = &world;
+  const PlanningProblem fresh{&world, &world, Vec3(1, 1, 1), Vec3(18, 17, 12), 0.3, 7};
+  expectSameResult(planner()->solve(stale, StopCondition::iterations(500000)),
+                   planner()->solve(fresh, StopCondition::iterations(500000)));
+}
+
 TEST_P(PlannerContract, MisuseThrows) {
   EXPECT_THROW(planner()->solve({nullptr, nullptr, Vec3::Zero(), Vec3::Ones(), 0.3, 1}, StopCondition::iterations(10)),
                std::invalid_argument);

@@ -33,6 +33,29 @@ double squaredDistanceToBox(const Aabb& box, const Vec3& p) {
 
 Aabb merge(const Aabb& a, const Aabb& b) { return {a.min.cwiseMin(b.min), a.max.cwiseMax(b.max)}; }
 
+// Depth-first over the bounding-volume hierarchy for the queries with one box filter: calls
+// visit(k) for each leaf entry k whose box `touches` accepts, as do the boxes of all its
+// ancestors, in the tree's order, until a visit returns true; returns whether one did.
+// (clearance walks its own way: the nearer child first, under a shrinking bound.)
+template <class Nodes, class Touches, class Visit>
+bool anyInBvh(const Nodes& nodes, const std::vector<Aabb>& leaf_boxes, Touches&& touches, Visit&& visit) {
+  int stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const auto& n = nodes[static_cast<size_t>(stack[--top])];
+    if (!touches(n.box)) continue;
+    if (n.left < 0) {
+      for (int k = n.begin; k < n.end; ++k)
+        if (touches(leaf_boxes[static_cast<size_t>(k)]) && visit(k)) return true;
+    } else {
+      stack[top++] = n.left;
+      stack[top++] = n.right;
+    }
+  }
+  return false;
+}
+
 // A segment prepared once per query for the slab tests of every box it meets: the reciprocals of
 // its direction replace a division per axis and box by a multiplication.
 struct Segment {
@@ -276,27 +299,14 @@ void PrimitiveWorld::nearObstacles(const Vec3& p_W, double range, std::vector<Ne
     }
     return;
   }
-  int stack[64];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if (squaredDistanceToBox(n.box, p_W) > range2) continue;
-    if (n.left < 0) {
-      for (int k = n.begin; k < n.end; ++k) {
-        // The obstacle is no nearer than its bounding box: skip the exact distance when that is far.
-        if (squaredDistanceToBox(leaf_boxes_[static_cast<size_t>(k)], p_W) > range2) continue;
-        const int i = order_[k];
-        const SurfaceDistance sd = surfaceDistance(obstacles_[i], p_W);
-        if (sd.distance <= range) {
-          out.push_back({i, sd.distance, sd.direction, obstacles_[i].cls, rho_[i]});
-        }
-      }
-    } else {
-      stack[top++] = n.left;
-      stack[top++] = n.right;
-    }
-  }
+  // An obstacle is no nearer than its bounding box: the exact distance only where that is near.
+  const auto in_range = [&](const Aabb& box) { return !(squaredDistanceToBox(box, p_W) > range2); };
+  anyInBvh(nodes_, leaf_boxes_, in_range, [&](int k) {
+    const int i = order_[k];
+    const SurfaceDistance sd = surfaceDistance(obstacles_[i], p_W);
+    if (sd.distance <= range) out.push_back({i, sd.distance, sd.direction, obstacles_[i].cls, rho_[i]});
+    return false;
+  });
   // Traversal order depends only on the tree, but sort anyway so callers see a canonical order.
   std::sort(out.begin(), out.end(), [](const NearObstacle& a, const NearObstacle& b) { return a.index < b.index; });
 }
@@ -357,23 +367,9 @@ bool PrimitiveWorld::isFree(const Vec3& p_W, double radius) const {
   if (!bounds_.contains(p_W)) return false;
   if (nodes_.empty()) return true;
   const double r2 = radius * radius;
-  int stack[64];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if (squaredDistanceToBox(n.box, p_W) > r2) continue;
-    if (n.left < 0) {
-      for (int k = n.begin; k < n.end; ++k) {
-        if (squaredDistanceToBox(leaf_boxes_[static_cast<size_t>(k)], p_W) > r2) continue;
-        if (surfaceDistance(obstacles_[order_[k]], p_W).distance <= radius) return false;
-      }
-    } else {
-      stack[top++] = n.left;
-      stack[top++] = n.right;
-    }
-  }
-  return true;
+  const auto within_radius = [&](const Aabb& box) { return !(squaredDistanceToBox(box, p_W) > r2); };
+  return !anyInBvh(nodes_, leaf_boxes_, within_radius,
+                   [&](int k) { return surfaceDistance(obstacles_[order_[k]], p_W).distance <= radius; });
 }
 
 bool PrimitiveWorld::segmentHitsObstacle(const Obstacle& o, const Vec3& a, const Vec3& b, double radius) const {
@@ -427,28 +423,16 @@ int PrimitiveWorld::blockingObstacle(const Vec3& a_W, const Vec3& b_W, double ra
     if (segmentTouchesBox(seg, box.min, box.max, radius) && segmentHitsObstacle(obstacles_[static_cast<size_t>(i)], a_W, b_W, radius))
       return i;
   }
-  int stack[64];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    if (!segmentTouchesBox(seg, n.box.min, n.box.max, radius)) continue;
-    if (n.left < 0) {
-      for (int k = n.begin; k < n.end; ++k) {
-        const Aabb& box = leaf_boxes_[static_cast<size_t>(k)];
-        if (!segmentTouchesBox(seg, box.min, box.max, radius)) continue;
-        if (segmentHitsObstacle(obstacles_[order_[k]], a_W, b_W, radius)) {
-          last_blocker.world = this;
-          last_blocker.k = static_cast<size_t>(k);
-          return order_[k];
-        }
-      }
-    } else {
-      stack[top++] = n.left;
-      stack[top++] = n.right;
-    }
-  }
-  return -1;
+  const auto touches = [&](const Aabb& box) { return segmentTouchesBox(seg, box.min, box.max, radius); };
+  int blocker = -1;
+  anyInBvh(nodes_, leaf_boxes_, touches, [&](int k) {
+    if (!segmentHitsObstacle(obstacles_[order_[k]], a_W, b_W, radius)) return false;
+    last_blocker.world = this;
+    last_blocker.k = static_cast<size_t>(k);
+    blocker = order_[k];
+    return true;
+  });
+  return blocker;
 }
 
 SegmentBlock PrimitiveWorld::segmentBlocker(const Vec3& a_W, const Vec3& b_W, double radius) const {
