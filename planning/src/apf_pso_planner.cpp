@@ -70,42 +70,28 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
   const auto t0 = std::chrono::steady_clock::now();
   history_.clear();
   if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld world(problem);
+  const detail::ProblemWorld problem_world(problem);
+  const World& world = problem_world.get();
   const Stage stage = cfg_.apf.potential.goal_weighting || cfg_.apf.direction_weighting ? Stage::Iapf : Stage::Apf;
   const Vec lo{cfg_.k_att_min, cfg_.k_rep_min, cfg_.rho_scale_min};
   const Vec hi{cfg_.k_att_max, cfg_.k_rep_max, cfg_.rho_scale_max};
 
   std::uint64_t iteration = 0;  // APF steps over every evaluation: the stop condition's count
   bool stopped = false;
-  // One APF walk with the particle's coefficients (the walk loop of ApfPlanner).
+  // One APF walk with the particle's coefficients (ApfStepper::walk, as in ApfPlanner).
   auto evaluate = [&](const Vec& x) {
     ApfConfig c = cfg_.apf;
     c.potential.k_att = x[0];
     c.potential.k_rep = x[1];
     const ScaledThreatWorld scaled(world, x[2]);
     detail::ApfStepper walker(scaled, c, problem.safety_radius, problem.start_W);
+    const detail::WalkEnd end = walker.walk(problem.goal_W, stage, c.max_steps, stop, iteration);
+    if (end == detail::WalkEnd::Stopped) stopped = true;
     Evaluation e;
-    for (std::uint64_t steps = 0;; ++steps, ++iteration) {
-      if (stop.shouldStop(iteration)) {
-        stopped = true;
-        e.status = PlanStatus::Timeout;
-        e.message = "stop condition reached before the goal";
-        break;
-      }
-      if (steps >= c.max_steps) {
-        e.message = "step cap reached without reaching the goal";
-        break;
-      }
-      const detail::StepOutcome outcome = walker.step(problem.goal_W, stage);
-      if (outcome == detail::StepOutcome::ReachedGoal) {
-        e.status = PlanStatus::Exact;
-        break;
-      }
-      if (outcome != detail::StepOutcome::Moved || walker.stalled()) {
-        e.message = "local minimum";
-        break;
-      }
-    }
+    e.status = detail::statusOf(end);
+    // Which local minimum does not matter here: the swarm's message names the coefficients.
+    const bool minimum = e.status == PlanStatus::LocalMinimum && end != detail::WalkEnd::StepCap;
+    e.message = minimum ? "local minimum" : detail::messageOf(end);
     e.path = std::move(walker.path());
     e.direction_corrections = walker.directionCorrections();
     const double length = pathLength(e.path);
@@ -186,7 +172,7 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
   result.stats.direction_corrections = best.direction_corrections;
   result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.stage_times.push_back({"apf_pso", result.stats.total_seconds});
-  detail::finishResult(world, result);
+  detail::finishResult(problem, result);
   return result;
 }
 
