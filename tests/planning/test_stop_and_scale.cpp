@@ -27,9 +27,10 @@ namespace {
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Slack over a deadline: the check interval of the slowest loop plus post-processing's last
-// round, on a loaded 2-core machine.
-constexpr double kSlack = 1.0;
+// Slack over a deadline. These tests catch a planner that ignores its stop condition (it would
+// run for minutes or hang), not one a little late: on a 2-core machine shared with a training
+// run the on-time solves took up to 1.46 s against a 0.3 s deadline, so the slack is wide.
+constexpr double kSlack = 5.0;
 
 Scenario load(const std::string& name) { return loadScenario(std::string(GAPF_SOURCE_DIR) + "/data/scenarios/" + name + ".json"); }
 
