@@ -280,7 +280,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   o->pose_noise.add(*sub, mapping::PoseNoise{}, {"gps_sigma_m", "heading_sigma_deg"});
   sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)")->check(finiteIn(0.0, 0.999));
   addDetectorSpeedOptions(*sub, o->tiles, o->rect, o->threads);
-  o->run_settings.add(*sub, RunConfig{}, {"frame_step"});
+  o->run_settings.add(*sub, RunConfig{}, {"frame_step", "read_ahead"});
   sub->add_option("--keyframes", o->keyframes,
                   "Frames to detect: auto (by motion: moved > B m, turned > T deg, footprint overlap < O; auto:B,T,O sets them), all, "
                   "step:K (default auto)");

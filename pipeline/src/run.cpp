@@ -15,6 +15,7 @@
 #include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "gapf/pipeline/keyframes.hpp"
+#include "gapf/pipeline/read_ahead.hpp"
 #include "gapf/pipeline/track.hpp"
 #include "text_format.hpp"
 #include "image_read.hpp"
@@ -203,8 +204,11 @@ CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const
   return k;
 }
 
-// The frames of a sequence, read one at a time (images in name order, or a video's frames).
-class FrameSource {
+// The frames of a sequence, read one at a time (images in name order, or a video's frames). Only
+// the reader (run's read-ahead thread, or the caller when it is off) calls pass, decode and
+// rewind; has, name, total and isVideo read only what the constructor set, so the caller may ask
+// them meanwhile.
+class FrameSource : public SequentialFrames<cv::Mat> {
  public:
   explicit FrameSource(const SequenceInput& in) : in_(in) {
     if (!in.video.empty()) {
@@ -225,23 +229,28 @@ class FrameSource {
     if (isVideo()) return in_.video.filename().string() + "#" + std::to_string(i);
     return files_[static_cast<size_t>(i)].filename().string();
   }
-  bool has(int i) const { return isVideo() ? total_ <= 0 || i < total_ : i < total_; }
-  // Past frame i without decoding it (a video's grab(): demuxed, not decoded). False at the end.
-  bool skip(int i) {
-    if (isVideo()) return (total_ <= 0 || i < total_) && (cap_.grab() || total_ > 0);
+  bool has(int i) const override { return isVideo() ? total_ <= 0 || i < total_ : i < total_; }
+  // Past frame i without converting it (a video's grab(): demuxed and decoded, not converted to
+  // BGR). False at the end.
+  bool pass(int i) override {
+    if (isVideo()) {
+      if (!(total_ <= 0 || i < total_)) return false;
+      ++grabbed_;
+      return cap_.grab() || total_ > 0;
+    }
     return i < total_;
   }
-  // False at the end of a video. An unreadable frame gives an empty image (why() says why).
-  const std::string& why() const { return why_; }
-  bool read(int i, cv::Mat& bgr) {
-    why_ = "unreadable image";
+  // False at the end of a video. An unreadable frame gives an empty image and why.
+  bool decode(int i, cv::Mat& bgr, std::string& why) override {
+    why = "unreadable image";
     if (isVideo()) {
       if (total_ > 0 && i >= total_) return false;
       bool got = false;
       try {
-        got = cap_.grab() && cap_.retrieve(bgr);
+        ++grabbed_;
+        got = cap_.grab() && cap_.retrieve(bgr);  // retrieve copies: bgr is the caller's own
       } catch (const cv::Exception& e) {  // this frame's decoder failure
-        why_ = "not decodable: " + e.err;
+        why = "not decodable: " + e.err;
         bgr.release();
         return true;
       }
@@ -252,8 +261,22 @@ class FrameSource {
       return true;
     }
     if (i >= total_) return false;
-    bgr = readFrameImage(files_[static_cast<size_t>(i)], why_);
+    bgr = readFrameImage(files_[static_cast<size_t>(i)], why);
     return true;
+  }
+  // Image files are read by name; a video is reopened and grabbed up to frame i (every frame
+  // before i was grabbed once, so the decoder is where it was then). Outcomes of those grabs
+  // were had already.
+  void rewind(int i) override {
+    if (!isVideo() || grabbed_ == i) return;
+    cap_.open(in_.video.string());
+    if (!cap_.isOpened()) throw InputError(in_.video.string() + ": cannot reopen the video (OpenCV videoio)");
+    for (grabbed_ = 0; grabbed_ < i; ++grabbed_) {
+      try {
+        (void)cap_.grab();
+      } catch (const cv::Exception&) {  // that frame's failure, reported when it was read
+      }
+    }
   }
 
  private:
@@ -262,7 +285,7 @@ class FrameSource {
   std::vector<fs::path> files_;
   int total_ = 0;
   double fps_ = 0.0;
-  std::string why_;
+  int grabbed_ = 0;  // grab() calls since the video was opened
 };
 
 }  // namespace
@@ -309,26 +332,39 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
   const bool camera_given = !cfg.camera.empty() || !in.camera.empty() || cfg.hfov_deg.has_value();
   KeyframeSelector keys(key_cfg, !cfg.fixed_pose);
   KeyframeEta eta;
-  cv::Mat bgr;
+  // Is frame i decoded (a keyframe, or a frame without a pose, skipped with the reason) or passed
+  // over, in keyframe state k?
+  auto decodes = [&](int i, const std::optional<mapping::FramePose>& pose, const KeyframeSelector& k) {
+    return k.candidate(i) && !(pose && pose->p_W && !k.wants(*pose));
+  };
+  // The next frames are read on a thread while this one is detected (read_ahead.hpp). Only
+  // auto's decisions depend on which frames were used (keyframes.hpp: every other rule, and auto
+  // without motion, takes frames by index).
+  const bool by_outcome = key_cfg.rule == KeyframeConfig::Rule::Auto && !cfg.fixed_pose;
+  ReadAhead<cv::Mat, KeyframeSelector> ahead(
+      frames, static_cast<std::size_t>(cfg.read_ahead), [&](int i, const KeyframeSelector& k) { return decodes(i, poseOf(i), k); },
+      keys, by_outcome);
   for (int i = 0;; ++i) {
     throwIfInterrupted();
     auto t0 = Clock::now();
     const auto t_frame = t0;
     if (!frames.has(i)) break;
     const std::optional<mapping::FramePose> pose = poseOf(i);
-    if (!keys.candidate(i) || (pose && pose->p_W && !keys.wants(*pose))) {
-      if (!frames.skip(i)) break;
+    if (!decodes(i, pose, keys)) {
+      if (!ahead.take(i, false, keys).more) break;
       const double passed_s = since(t0);
       report.detect_s += passed_s;  // reading is part of the detect stage, as for keyframes
       eta.skipped(passed_s);
       if (progress && i % 30 == 0) progress->keyframes(i + 1, report.frames_total, report.frames_used, eta.planned, eta.left(i + 1, report.frames_total));
       continue;
     }
-    if (!frames.read(i, bgr)) break;
+    auto frame = ahead.take(i, true, keys);
+    if (!frame.more) break;
+    const cv::Mat& bgr = frame.pixels;
     const std::string name = frames.name(i);
     if (bgr.empty()) {
       report.detect_s += since(t0);
-      skip(name, frames.why());
+      skip(name, frame.why);
       continue;
     }
     if (!pose || !pose->p_W) {
@@ -367,6 +403,12 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
     }
     if (std::none_of(out.cameras.begin(), out.cameras.end(), [&](const auto& c) { return c.second == k_source && c.first.fx == k_frame.fx; }))
       out.cameras.emplace_back(k_frame, k_source);
+    if (ahead.wantsAssumptions()) {  // the reader plans the next frames as if this one is used
+      KeyframeSelector if_used = keys;
+      if_used.setCamera(k_frame);
+      if_used.accept(i, *pose);
+      ahead.assume(i, if_used);
+    }
     std::vector<detect::Detection> detections;
     if (std::string why = frameFailure([&] { detections = detector.detect(bgr); }); !why.empty()) {
       report.detect_s += since(t0);

@@ -27,6 +27,8 @@ void visitParams(ParamVisitor& v, RunConfig& c) {
     "Extra distance [m] the path keeps from mapped obstacles, on top of their uncertainty");
   visitParams(v, c.inflation);
   v("frame_step", c.frame_step, Range{1.0, 1e6}, "Use every k-th frame (the same as --keyframes step:K)");
+  v("read_ahead", c.read_ahead, Range{0.0, 64.0},
+    "Decoded frames read ahead by a reader thread while the detector runs (0: none; same outputs)");
   v("video_fps", c.video_fps, Range{0.0, 1e4, false, "0: the video's own rate"}, "Frame rate mapping video frames to telemetry time");
   v("bounds_margin_m", c.bounds_margin_m, Range{0.0, 1e4}, "[m] the planning volume's margin around obstacles, cameras, start and goal");
   v("coverage", c.coverage, "README \"Coverage\"");

@@ -83,6 +83,11 @@ struct RunConfig {
   double bounds_margin_m = 5.0;
   int frame_step = 1;  // use every k-th frame (> 1: overrides keyframes with step:k)
   KeyframeConfig keyframes{};  // which frames are detected (--keyframes, default auto)
+  // Decoded frames a reader thread holds ready while the detector runs on the current one
+  // (read_ahead.hpp; pipeline/README-keyframes.md "Read-ahead"); 0 = none, each frame read when
+  // its turn comes. Same outputs either way. 2: a slow decode after a fast forward pass still
+  // finds the next frame waiting, at the memory of two decoded frames.
+  int read_ahead = 2;
 
   bool timings = true;  // false: leave seconds out of path.json (byte-identical reruns)
   std::vector<std::string> exports;  // formats for gapf export, written beside path.json
