@@ -18,6 +18,7 @@
 #include "gapf/pipeline/read_ahead.hpp"
 #include "gapf/pipeline/track.hpp"
 #include "text_format.hpp"
+#include "frame_source.hpp"
 #include "image_read.hpp"
 #include "path_document.hpp"
 #include "gapf/planning/json_adapter.hpp"
@@ -40,26 +41,9 @@ using nlohmann::json;
 namespace {
 
 
-// Status queries that never throw: a symlink loop or an unreadable entry in an input folder is
-// no file and no folder here (a frame name among them is still listed, and skipped with the
-// reason when it is read).
-bool isFile(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
-}
 bool isDir(const fs::path& p) {
   std::error_code ec;
   return fs::is_directory(p, ec);
-}
-bool unreadableStatus(const fs::path& p) {
-  std::error_code ec;
-  (void)fs::status(p, ec);
-  return static_cast<bool>(ec) && ec != std::errc::no_such_file_or_directory;
-}
-
-bool isImage(const fs::path& p) {
-  static const std::set<std::string> ext{".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
-  return ext.count(text::lower(p.extension().string())) > 0;
 }
 
 bool isVideo(const fs::path& p) {
@@ -68,13 +52,6 @@ bool isVideo(const fs::path& p) {
 }
 
 bool isSrt(const fs::path& p) { return text::lower(p.extension().string()) == ".srt"; }
-
-std::vector<fs::path> sortedEntries(const fs::path& dir) {
-  std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path());
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 bool hasImages(const fs::path& dir) {
   if (!isDir(dir)) return false;
@@ -203,90 +180,6 @@ CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const
                     " frames but the frames are " + std::to_string(frame_size.width) + "x" + std::to_string(frame_size.height));
   return k;
 }
-
-// The frames of a sequence, read one at a time (images in name order, or a video's frames). Only
-// the reader (run's read-ahead thread, or the caller when it is off) calls pass, decode and
-// rewind; has, name, total and isVideo read only what the constructor set, so the caller may ask
-// them meanwhile.
-class FrameSource : public SequentialFrames<cv::Mat> {
- public:
-  explicit FrameSource(const SequenceInput& in) : in_(in) {
-    if (!in.video.empty()) {
-      cap_.open(in.video.string());
-      if (!cap_.isOpened()) throw InputError(in.video.string() + ": cannot open the video (OpenCV videoio)");
-      fps_ = cap_.get(cv::CAP_PROP_FPS);
-      total_ = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
-    } else {
-      for (const auto& e : sortedEntries(in.frames_dir))
-        if (isImage(e) && (isFile(e) || unreadableStatus(e))) files_.push_back(e);
-      total_ = static_cast<int>(files_.size());
-    }
-  }
-  int total() const { return total_; }
-  double fps() const { return fps_; }
-  bool isVideo() const { return !in_.video.empty(); }
-  std::string name(int i) const {
-    if (isVideo()) return in_.video.filename().string() + "#" + std::to_string(i);
-    return files_[static_cast<size_t>(i)].filename().string();
-  }
-  bool has(int i) const override { return isVideo() ? total_ <= 0 || i < total_ : i < total_; }
-  // Past frame i without converting it (a video's grab(): demuxed and decoded, not converted to
-  // BGR). False at the end.
-  bool pass(int i) override {
-    if (isVideo()) {
-      if (!(total_ <= 0 || i < total_)) return false;
-      ++grabbed_;
-      return cap_.grab() || total_ > 0;
-    }
-    return i < total_;
-  }
-  // False at the end of a video. An unreadable frame gives an empty image and why.
-  bool decode(int i, cv::Mat& bgr, std::string& why) override {
-    why = "unreadable image";
-    if (isVideo()) {
-      if (total_ > 0 && i >= total_) return false;
-      bool got = false;
-      try {
-        ++grabbed_;
-        got = cap_.grab() && cap_.retrieve(bgr);  // retrieve copies: bgr is the caller's own
-      } catch (const cv::Exception& e) {  // this frame's decoder failure
-        why = "not decodable: " + e.err;
-        bgr.release();
-        return true;
-      }
-      if (!got) {
-        if (total_ <= 0) return false;  // unknown length: the stream ended
-        bgr.release();
-      }
-      return true;
-    }
-    if (i >= total_) return false;
-    bgr = readFrameImage(files_[static_cast<size_t>(i)], why);
-    return true;
-  }
-  // Image files are read by name; a video is reopened and grabbed up to frame i (every frame
-  // before i was grabbed once, so the decoder is where it was then). Outcomes of those grabs
-  // were had already.
-  void rewind(int i) override {
-    if (!isVideo() || grabbed_ == i) return;
-    cap_.open(in_.video.string());
-    if (!cap_.isOpened()) throw InputError(in_.video.string() + ": cannot reopen the video (OpenCV videoio)");
-    for (grabbed_ = 0; grabbed_ < i; ++grabbed_) {
-      try {
-        (void)cap_.grab();
-      } catch (const cv::Exception&) {  // that frame's failure, reported when it was read
-      }
-    }
-  }
-
- private:
-  const SequenceInput& in_;
-  cv::VideoCapture cap_;
-  std::vector<fs::path> files_;
-  int total_ = 0;
-  double fps_ = 0.0;
-  int grabbed_ = 0;  // grab() calls since the video was opened
-};
 
 }  // namespace
 

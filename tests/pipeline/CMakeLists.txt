@@ -11,3 +11,5 @@ target_include_directories(pipeline_test_photo_folder SYSTEM PRIVATE ${GAPF_TEST
 target_link_libraries(pipeline_test_photo_folder PRIVATE ${GAPF_TEST_EXIV2_LINK_LIBRARIES})
 # The generated options (pipeline/src/cli_params.hpp) are tested in-process too.
 target_include_directories(pipeline_test_run_params PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/src)
+# The read-ahead's frame source (pipeline/src/frame_source.hpp) is tested directly.
+target_include_directories(pipeline_test_read_ahead PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/src)

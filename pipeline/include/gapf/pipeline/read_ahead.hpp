@@ -70,7 +70,6 @@ class ReadAhead {
     if (depth_ == 0) return readNow(i, decode);
     std::unique_lock<std::mutex> lock(m_);
     if (i != expected_) throw std::logic_error("ReadAhead: frames taken out of order");
-    ++expected_;
     if (by_outcome_ && waiting_for_ >= 0 && waiting_for_ < i && known_ < waiting_for_) {
       publish(i - 1, now);  // the frame the reader waits on was not used: the state as it is
       cv_.notify_all();
@@ -90,6 +89,7 @@ class ReadAhead {
     }
     Item item = std::move(queue_.front());
     queue_.pop_front();
+    expected_ = i + 1;
     if (item.decoded) --decoded_queued_;
     lock.unlock();
     cv_.notify_all();
