@@ -85,9 +85,10 @@ struct RunConfig {
   KeyframeConfig keyframes{};  // which frames are detected (--keyframes, default auto)
   // Decoded frames a reader thread holds ready while the detector runs on the current one
   // (read_ahead.hpp; pipeline/README-keyframes.md "Read-ahead"); 0 = none, each frame read when
-  // its turn comes. Same outputs either way. 2: a slow decode after a fast forward pass still
-  // finds the next frame waiting, at the memory of two decoded frames.
-  int read_ahead = 2;
+  // its turn comes. Same outputs either way. Off by default: on the 2-core machine measured, the
+  // reading (6 ms of CPU per 1280x720 frame) run beside the forward pass slowed it by more than
+  // it saved (detect/README.md); 2 is the value to try where decoding costs more.
+  int read_ahead = 0;
 
   bool timings = true;  // false: leave seconds out of path.json (byte-identical reruns)
   std::vector<std::string> exports;  // formats for gapf export, written beside path.json
