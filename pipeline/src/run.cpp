@@ -16,8 +16,10 @@
 #include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/export.hpp"
 #include "gapf/pipeline/keyframes.hpp"
+#include "gapf/pipeline/read_ahead.hpp"
 #include "gapf/pipeline/track.hpp"
 #include "text_format.hpp"
+#include "frame_source.hpp"
 #include "image_read.hpp"
 #include "path_document.hpp"
 #include "gapf/planning/json_adapter.hpp"
@@ -40,26 +42,9 @@ using nlohmann::json;
 namespace {
 
 
-// Status queries that never throw: a symlink loop or an unreadable entry in an input folder is
-// no file and no folder here (a frame name among them is still listed, and skipped with the
-// reason when it is read).
-bool isFile(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
-}
 bool isDir(const fs::path& p) {
   std::error_code ec;
   return fs::is_directory(p, ec);
-}
-bool unreadableStatus(const fs::path& p) {
-  std::error_code ec;
-  (void)fs::status(p, ec);
-  return static_cast<bool>(ec) && ec != std::errc::no_such_file_or_directory;
-}
-
-bool isImage(const fs::path& p) {
-  static const std::set<std::string> ext{".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff"};
-  return ext.count(text::lower(p.extension().string())) > 0;
 }
 
 bool isVideo(const fs::path& p) {
@@ -68,13 +53,6 @@ bool isVideo(const fs::path& p) {
 }
 
 bool isSrt(const fs::path& p) { return text::lower(p.extension().string()) == ".srt"; }
-
-std::vector<fs::path> sortedEntries(const fs::path& dir) {
-  std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path());
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 bool hasImages(const fs::path& dir) {
   if (!isDir(dir)) return false;
@@ -204,68 +182,6 @@ CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const
   return k;
 }
 
-// The frames of a sequence, read one at a time (images in name order, or a video's frames).
-class FrameSource {
- public:
-  explicit FrameSource(const SequenceInput& in) : in_(in) {
-    if (!in.video.empty()) {
-      cap_.open(in.video.string());
-      if (!cap_.isOpened()) throw InputError(in.video.string() + ": cannot open the video (OpenCV videoio)");
-      fps_ = cap_.get(cv::CAP_PROP_FPS);
-      total_ = static_cast<int>(cap_.get(cv::CAP_PROP_FRAME_COUNT));
-    } else {
-      for (const auto& e : sortedEntries(in.frames_dir))
-        if (isImage(e) && (isFile(e) || unreadableStatus(e))) files_.push_back(e);
-      total_ = static_cast<int>(files_.size());
-    }
-  }
-  int total() const { return total_; }
-  double fps() const { return fps_; }
-  bool isVideo() const { return !in_.video.empty(); }
-  std::string name(int i) const {
-    if (isVideo()) return in_.video.filename().string() + "#" + std::to_string(i);
-    return files_[static_cast<size_t>(i)].filename().string();
-  }
-  bool has(int i) const { return isVideo() ? total_ <= 0 || i < total_ : i < total_; }
-  // Past frame i without decoding it (a video's grab(): demuxed, not decoded). False at the end.
-  bool skip(int i) {
-    if (isVideo()) return (total_ <= 0 || i < total_) && (cap_.grab() || total_ > 0);
-    return i < total_;
-  }
-  // False at the end of a video. An unreadable frame gives an empty image (why() says why).
-  const std::string& why() const { return why_; }
-  bool read(int i, cv::Mat& bgr) {
-    why_ = "unreadable image";
-    if (isVideo()) {
-      if (total_ > 0 && i >= total_) return false;
-      bool got = false;
-      try {
-        got = cap_.grab() && cap_.retrieve(bgr);
-      } catch (const cv::Exception& e) {  // this frame's decoder failure
-        why_ = "not decodable: " + e.err;
-        bgr.release();
-        return true;
-      }
-      if (!got) {
-        if (total_ <= 0) return false;  // unknown length: the stream ended
-        bgr.release();
-      }
-      return true;
-    }
-    if (i >= total_) return false;
-    bgr = readFrameImage(files_[static_cast<size_t>(i)], why_);
-    return true;
-  }
-
- private:
-  const SequenceInput& in_;
-  cv::VideoCapture cap_;
-  std::vector<fs::path> files_;
-  int total_ = 0;
-  double fps_ = 0.0;
-  std::string why_;
-};
-
 }  // namespace
 
 // Step detectAndLift (run_steps.hpp): here beside the frame reader and the progress line.
@@ -311,26 +227,39 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
   const bool camera_given = !cfg.camera.empty() || !in.camera.empty() || cfg.hfov_deg.has_value();
   KeyframeSelector keys(key_cfg, !cfg.fixed_pose);
   KeyframeEta eta;
-  cv::Mat bgr;
+  // Is frame i decoded (a keyframe, or a frame without a pose, skipped with the reason) or passed
+  // over, in keyframe state k?
+  auto decodes = [&](int i, const std::optional<mapping::FramePose>& pose, const KeyframeSelector& k) {
+    return k.candidate(i) && !(pose && pose->p_W && !k.wants(*pose));
+  };
+  // The next frames are read on a thread while this one is detected (read_ahead.hpp). Only
+  // auto's decisions depend on which frames were used (keyframes.hpp: every other rule, and auto
+  // without motion, takes frames by index).
+  const bool by_outcome = key_cfg.rule == KeyframeConfig::Rule::Auto && !cfg.fixed_pose;
+  ReadAhead<cv::Mat, KeyframeSelector> ahead(
+      frames, static_cast<std::size_t>(cfg.read_ahead), [&](int i, const KeyframeSelector& k) { return decodes(i, poseOf(i), k); },
+      keys, by_outcome);
   for (int i = 0;; ++i) {
     throwIfInterrupted();
     auto t0 = Clock::now();
     const auto t_frame = t0;
     if (!frames.has(i)) break;
     const std::optional<mapping::FramePose> pose = poseOf(i);
-    if (!keys.candidate(i) || (pose && pose->p_W && !keys.wants(*pose))) {
-      if (!frames.skip(i)) break;
+    if (!decodes(i, pose, keys)) {
+      if (!ahead.take(i, false, keys).more) break;
       const double passed_s = since(t0);
       report.detect_s += passed_s;  // reading is part of the detect stage, as for keyframes
       eta.skipped(passed_s);
       if (progress && i % 30 == 0) progress->keyframes(i + 1, report.frames_total, report.frames_used, eta.planned, eta.left(i + 1, report.frames_total));
       continue;
     }
-    if (!frames.read(i, bgr)) break;
+    auto frame = ahead.take(i, true, keys);
+    if (!frame.more) break;
+    const cv::Mat& bgr = frame.pixels;
     const std::string name = frames.name(i);
     if (bgr.empty()) {
       report.detect_s += since(t0);
-      skip(name, frames.why());
+      skip(name, frame.why);
       continue;
     }
     if (!pose || !pose->p_W) {
@@ -369,6 +298,12 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
     }
     if (std::none_of(out.cameras.begin(), out.cameras.end(), [&](const auto& c) { return c.second == k_source && c.first.fx == k_frame.fx; }))
       out.cameras.emplace_back(k_frame, k_source);
+    if (ahead.wantsAssumptions()) {  // the reader plans the next frames as if this one is used
+      KeyframeSelector if_used = keys;
+      if_used.setCamera(k_frame);
+      if_used.accept(i, *pose);
+      ahead.assume(i, if_used);
+    }
     std::vector<detect::Detection> detections;
     if (std::string why = frameFailure([&] { detections = detector.detect(bgr); }); !why.empty()) {
       report.detect_s += since(t0);
