@@ -107,17 +107,25 @@ def write_frame(out: str, name: str, canvas: np.ndarray, boxes: np.ndarray, clas
     os.replace(lab_path + ".tmp", lab_path)
 
 
+def prepare_output(inputs, held_out, why: str, out: str) -> bool:
+    """Refuses (False, with an error naming the file) any input whose name holds a held-out stem,
+    else creates DIR/images and DIR/labels."""
+    for p in inputs:
+        if any(h in os.path.basename(p) for h in held_out):
+            print(f"error: {p}: {why}", file=sys.stderr)
+            return False
+    os.makedirs(os.path.join(out, "images"), exist_ok=True)
+    os.makedirs(os.path.join(out, "labels"), exist_ok=True)
+    return True
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("tiles", nargs="+", help="tile paths without extension (STEM.png + STEM.xml)")
     add_crop_options(ap, "0.35,0.5,0.7,1.0,1.4,1.7", "neon_", 61)
     args = ap.parse_args()
-    for t in args.tiles:
-        if "OSBS_029" in os.path.basename(t):
-            print(f"error: {t}: OSBS_029 is a report tile and must not go into training", file=sys.stderr)
-            return 2
-    os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
-    os.makedirs(os.path.join(args.out, "labels"), exist_ok=True)
+    if not prepare_output(args.tiles, ("OSBS_029",), "a report tile and must not go into training", args.out):
+        return 2
     rng = np.random.default_rng(args.seed)
     scales = [float(s) for s in args.scales.split(",")]
     index, n_boxes = 0, 0

@@ -23,7 +23,7 @@ import sys
 import cv2
 import numpy as np
 
-from neon_crops import add_crop_options, crops, dihedral, write_frame
+from neon_crops import add_crop_options, crops, dihedral, prepare_output, write_frame
 
 # Report photos: never trained on (models/REAL-EVAL.md).
 HELD_OUT = ("DJI_0010", "DJI_0022")
@@ -68,12 +68,8 @@ def main() -> int:
     if not photos:
         print("error: give --nadir and/or --oblique photos", file=sys.stderr)
         return 2
-    for p, _ in photos:
-        if any(h in os.path.basename(p) for h in HELD_OUT):
-            print(f"error: {p}: a report photo of models/REAL-EVAL.md, never trained on", file=sys.stderr)
-            return 2
-    os.makedirs(os.path.join(args.out, "images"), exist_ok=True)
-    os.makedirs(os.path.join(args.out, "labels"), exist_ok=True)
+    if not prepare_output([p for p, _ in photos], HELD_OUT, "a report photo of models/REAL-EVAL.md, never trained on", args.out):
+        return 2
     rng = np.random.default_rng(args.seed)
     scales = [float(s) for s in args.scales.split(",")]
     index, counts = 0, np.zeros(4, np.int64)

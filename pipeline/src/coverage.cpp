@@ -209,19 +209,27 @@ std::string applyCoverage(nlohmann::json& doc, const GroundCoverage& g, const st
   const CoverageVerdict v = judgeCoverage(c, frames_used, frames_skipped, config);
   doc["coverage"]["verdict"] = v.status.empty() ? std::string("observed") : v.status;
   if (v.status.empty()) return status;
-  std::string message = doc.value("message", "");
   if (allow_unobserved) {
-    message += std::string(message.empty() ? "" : "; ") + "coverage (allowed by --allow-unobserved): " + v.why;
-  } else if (status == "exact") {
-    doc["planner_status"] = status;
-    status = v.status;
-    doc["status"] = status;
-    message = "coverage: " + v.why + (message.empty() ? "" : "; planner: " + message);
+    const std::string message = doc.value("message", "");
+    doc["message"] = message + (message.empty() ? "" : "; ") + "coverage (allowed by --allow-unobserved): " + v.why;
+    return status;
+  }
+  return failSequence(doc, v.status, "coverage: " + v.why);
+}
+
+std::string failSequence(nlohmann::json& doc, const std::string& status, const std::string& why) {
+  std::string current = doc.value("status", "");
+  std::string message = doc.value("message", "");
+  if (current == "exact") {
+    doc["planner_status"] = current;
+    current = status;
+    doc["status"] = current;
+    message = why + (message.empty() ? "" : "; planner: " + message);
   } else {
-    message += std::string(message.empty() ? "" : "; ") + "coverage: " + v.why;
+    message += std::string(message.empty() ? "" : "; ") + why;
   }
   doc["message"] = message;
-  return status;
+  return current;
 }
 
 }  // namespace gapf::pipeline

@@ -272,13 +272,7 @@ json sequenceDocument(const SequenceInput& in, const detect::ModelInfo& model, c
         const std::string why = "the path comes within " + std::to_string(*clearance) + " m of the DEM's ground (safety radius " +
                                 std::to_string(cfg.safety_radius) + " m)";
         log::warn("sequence '{}': {}", in.name, why);
-        if (report.status == "exact") {
-          doc["planner_status"] = report.status;
-          report.status = "ground_too_close";
-          doc["status"] = report.status;
-          const std::string message = doc.value("message", "");
-          doc["message"] = "terrain: " + why + (message.empty() ? "" : "; " + message);
-        }
+        report.status = failSequence(doc, "ground_too_close", "terrain: " + why);
       }
     }
   }

@@ -78,6 +78,11 @@ nlohmann::json coverageJson(const GroundCoverage& g, const PathCoverage& c, cons
 // "exact" but the verdict fails, the document's status becomes the verdict's ("planner_status"
 // keeps the planner's) unless `allow_unobserved`, which only records a warning in the message.
 // Returns the document's status.
+// A check after planning that the sequence failed (coverage, the DEM's ground): an `exact` path.json
+// takes `status`, keeps the planner's as `planner_status`, and its message starts with `why`;
+// any other status stays and `why` is appended. Returns the document's status.
+std::string failSequence(nlohmann::json& doc, const std::string& status, const std::string& why);
+
 std::string applyCoverage(nlohmann::json& doc, const GroundCoverage& g, const std::vector<Vec3>& path_W, const Vec3& start_W,
                           const Vec3& goal_W, int frames_used, int frames_skipped, const CoverageConfig& config,
                           bool allow_unobserved);
