@@ -247,26 +247,38 @@ std::string fmt1(double v, const char* f = "%.1f") {
   return buf;
 }
 
-cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg) {
-  const View view(kind, doc);
-  const std::vector<Vec3> global = globalPath(doc);
+// What one view draws besides the document's obstacles and paths.
+struct ViewData {
+  std::vector<Vec3> global;   // the global path (globalPath)
+  std::vector<Vec3> cameras;  // the camera track of a `gapf run` document, top view only
+  std::vector<std::vector<Eigen::Vector2d>> footprints;  // the observed ground, top view only
+};
 
-  // Extent: everything drawn, threat zones included.
+ViewData viewData(const PathDocument& doc, View::Kind kind) {
+  ViewData vd;
+  vd.global = globalPath(doc);
+  if (kind != View::Top) return vd;
+  // path.json telemetry.camera_track_enu
+  if (doc.json.is_object() && doc.json.contains("telemetry") && doc.json["telemetry"].is_object() &&
+      doc.json["telemetry"].contains("camera_track_enu") && doc.json["telemetry"]["camera_track_enu"].is_array())
+    for (const auto& c : doc.json["telemetry"]["camera_track_enu"])
+      if (c.is_array() && c.size() == 3 && c[0].is_number() && c[1].is_number() && c[2].is_number())
+        vd.cameras.emplace_back(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
+  vd.footprints = footprintsFromJson(doc.json);
+  return vd;
+}
+
+// Everything drawn, threat zones included, at least kMinSpan on each axis (a one-point path or a
+// level line is still a picture), padded by 3%.
+Rect2 viewExtent(const PathDocument& doc, const View& view, const ViewData& vd, const PlotConfig& cfg) {
   Rect2 world;
   auto addPoint = [&](const Vec3& p) {
     const cv::Point2d q = view.uv(p);
     world.add(q.x, q.y);
   };
-  // The camera track of a `gapf run` document (path.json telemetry.camera_track_enu), top view.
-  std::vector<Vec3> cameras;
-  if (kind == View::Top && doc.json.is_object() && doc.json.contains("telemetry") && doc.json["telemetry"].is_object() &&
-      doc.json["telemetry"].contains("camera_track_enu") && doc.json["telemetry"]["camera_track_enu"].is_array())
-    for (const auto& c : doc.json["telemetry"]["camera_track_enu"])
-      if (c.is_array() && c.size() == 3 && c[0].is_number() && c[1].is_number() && c[2].is_number())
-        cameras.emplace_back(c[0].get<double>(), c[1].get<double>(), c[2].get<double>());
-  for (const Vec3& p : cameras) addPoint(p);
+  for (const Vec3& p : vd.cameras) addPoint(p);
   for (const PathWaypoint& w : doc.waypoints) addPoint(w.p_W);
-  for (const Vec3& p : global) addPoint(p);
+  for (const Vec3& p : vd.global) addPoint(p);
   for (const PathWaypoint& w : doc.raw_path) addPoint(w.p_W);
   if (cfg.draw_tree)
     for (const PathTreeNode& n : doc.tree) addPoint(n.p_W);
@@ -279,7 +291,6 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     world.add(s.cu + s.hu + g, s.cv + s.hv + g);
   }
   if (world.empty()) world.add(0, 0);
-  // At least kMinSpan on each axis: a one-point path or a level line is still a picture.
   constexpr double kMinSpan = 2.0;
   for (auto [lo, hi] : {std::pair<double*, double*>{&world.u0, &world.u1}, {&world.v0, &world.v1}})
     if (*hi - *lo < kMinSpan) {
@@ -292,31 +303,33 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
   world.v0 -= pad;
   world.u1 += pad;
   world.v1 += pad;
+  return world;
+}
 
-  constexpr int kLegendW = 230;
-  constexpr int kLegendEntries = 16;  // every entry below, and the grid line
-  Canvas canvas(world, cfg.size_px, kLegendW, Canvas::kTop + 10 + 24 * kLegendEntries + 16);
+// Ground the used frames observed (a gapf run document's "coverage"), under everything else; the
+// plot area outside it stays white. Footprints are cut at the plot's border.
+void drawObservedGround(Canvas& canvas, const std::vector<std::vector<Eigen::Vector2d>>& footprints) {
+  if (footprints.empty()) return;
   cv::Mat& img = canvas.img;
-
-  // Ground the used frames observed (a gapf run document's "coverage"), under everything else;
-  // the plot area outside it stays white. Footprints are cut at the plot's border.
-  const auto footprints = kind == View::Top ? footprintsFromJson(doc.json) : std::vector<std::vector<Eigen::Vector2d>>{};
-  if (!footprints.empty()) {
-    cv::Mat layer = cv::Mat::zeros(img.size(), CV_8U);
-    const double lim = 4.0 * std::max(world.u1 - world.u0, world.v1 - world.v0);
-    for (const auto& poly : footprints) {
-      std::vector<cv::Point> q;
-      for (const auto& p : poly)
-        q.push_back(canvas.px(std::clamp(p.x(), world.u0 - lim, world.u1 + lim), std::clamp(p.y(), world.v0 - lim, world.v1 + lim)));
-      cv::fillPoly(layer, std::vector<std::vector<cv::Point>>{q}, cv::Scalar(255), cv::LINE_8, kShift);
-    }
-    cv::Mat plot_area = cv::Mat::zeros(img.size(), CV_8U);
-    cv::rectangle(plot_area, canvas.pxInt(world.u0, world.v1), canvas.pxInt(world.u1, world.v0), cv::Scalar(255), -1);
-    cv::bitwise_and(layer, plot_area, layer);
-    img.setTo(kObservedColour, layer);
+  const Rect2& world = canvas.world();
+  cv::Mat layer = cv::Mat::zeros(img.size(), CV_8U);
+  const double lim = 4.0 * std::max(world.u1 - world.u0, world.v1 - world.v0);
+  for (const auto& poly : footprints) {
+    std::vector<cv::Point> q;
+    for (const auto& p : poly)
+      q.push_back(canvas.px(std::clamp(p.x(), world.u0 - lim, world.u1 + lim), std::clamp(p.y(), world.v0 - lim, world.v1 + lim)));
+    cv::fillPoly(layer, std::vector<std::vector<cv::Point>>{q}, cv::Scalar(255), cv::LINE_8, kShift);
   }
+  cv::Mat plot_area = cv::Mat::zeros(img.size(), CV_8U);
+  cv::rectangle(plot_area, canvas.pxInt(world.u0, world.v1), canvas.pxInt(world.u1, world.v0), cv::Scalar(255), -1);
+  cv::bitwise_and(layer, plot_area, layer);
+  img.setTo(kObservedColour, layer);
+}
 
-  // Grid and axes.
+// Grid lines with their labels, the plot's frame and the axis labels; returns the grid step [m].
+double drawGridAndAxes(Canvas& canvas, const View& view) {
+  cv::Mat& img = canvas.img;
+  const Rect2& world = canvas.world();
   const double step = niceStep(std::max(world.u1 - world.u0, world.v1 - world.v0), 8);
   for (double u = std::ceil(world.u0 / step) * step; u <= world.u1; u += step) {
     cv::line(img, canvas.pxInt(u, world.v0), canvas.pxInt(u, world.v1), kGridColour, 1);
@@ -331,42 +344,56 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
   cv::rectangle(img, canvas.pxInt(world.u0, world.v1), canvas.pxInt(world.u1, world.v0), {150, 150, 150}, 1);
   text(img, view.uLabel(), {Canvas::kLeft + 8, canvas.plotBottom() + 44}, 0.5);
   text(img, view.vLabel(), {8, Canvas::kTop - 8}, 0.5);
+  return step;
+}
 
-  // Threat zones: translucent fill, then a thin outline, under the obstacles.
-  if (cfg.draw_threat_zones && !doc.obstacles.empty()) {
-    cv::Mat layer = img.clone();
-    for (const PathObstacle& po : doc.obstacles)
-      canvas.shape(layer, view.shape(po.obstacle), po.threat_distance, classColour(po.obstacle.cls), -1);
-    cv::addWeighted(layer, 0.16, img, 0.84, 0.0, img);
-    for (const PathObstacle& po : doc.obstacles)
-      canvas.shape(img, view.shape(po.obstacle), po.threat_distance, classColour(po.obstacle.cls), 1);
-  }
-  if (cfg.draw_tree) {
-    for (const PathTreeNode& n : doc.tree)
-      if (n.parent >= 0)  // crisp one-pixel lines: a hundred anti-aliased ones read as grey haze
-        cv::line(img, canvas.px(view.uv(doc.tree[static_cast<size_t>(n.parent)].p_W)), canvas.px(view.uv(n.p_W)),
-                 kTreeColour, 1, cv::LINE_8, kShift);
-  }
-  if (!doc.obstacles.empty()) {
-    cv::Mat layer = img.clone();
-    for (const PathObstacle& po : doc.obstacles)
-      canvas.shape(layer, view.shape(po.obstacle), 0.0, classColour(po.obstacle.cls), -1);
-    cv::addWeighted(layer, 0.85, img, 0.15, 0.0, img);
-    for (const PathObstacle& po : doc.obstacles)
-      canvas.shape(img, view.shape(po.obstacle), 0.0, classColour(po.obstacle.cls) * 0.6, 1);
-  }
+// Threat zones: translucent fill, then a thin outline, under the obstacles.
+void drawThreatZones(Canvas& canvas, const View& view, const PathDocument& doc) {
+  cv::Mat& img = canvas.img;
+  cv::Mat layer = img.clone();
+  for (const PathObstacle& po : doc.obstacles)
+    canvas.shape(layer, view.shape(po.obstacle), po.threat_distance, classColour(po.obstacle.cls), -1);
+  cv::addWeighted(layer, 0.16, img, 0.84, 0.0, img);
+  for (const PathObstacle& po : doc.obstacles)
+    canvas.shape(img, view.shape(po.obstacle), po.threat_distance, classColour(po.obstacle.cls), 1);
+}
 
+void drawRrtTree(Canvas& canvas, const View& view, const PathDocument& doc) {
+  for (const PathTreeNode& n : doc.tree)
+    if (n.parent >= 0)  // crisp one-pixel lines: a hundred anti-aliased ones read as grey haze
+      cv::line(canvas.img, canvas.px(view.uv(doc.tree[static_cast<size_t>(n.parent)].p_W)), canvas.px(view.uv(n.p_W)),
+               kTreeColour, 1, cv::LINE_8, kShift);
+}
+
+// Nearly opaque fills with darker outlines.
+void drawObstacles(Canvas& canvas, const View& view, const PathDocument& doc) {
+  cv::Mat& img = canvas.img;
+  cv::Mat layer = img.clone();
+  for (const PathObstacle& po : doc.obstacles)
+    canvas.shape(layer, view.shape(po.obstacle), 0.0, classColour(po.obstacle.cls), -1);
+  cv::addWeighted(layer, 0.85, img, 0.15, 0.0, img);
+  for (const PathObstacle& po : doc.obstacles)
+    canvas.shape(img, view.shape(po.obstacle), 0.0, classColour(po.obstacle.cls) * 0.6, 1);
+}
+
+void drawCameraTrack(Canvas& canvas, const View& view, const std::vector<Vec3>& cameras) {
   std::vector<cv::Point2d> cam2;
   for (const Vec3& p : cameras) cam2.push_back(view.uv(p));
   canvas.polyline(cam2, kCameraColour, 1);
-  for (const auto& q : cam2) cv::circle(img, canvas.pxInt(q.x, q.y), 3, kCameraColour, -1, cv::LINE_AA);
+  for (const auto& q : cam2) cv::circle(canvas.img, canvas.pxInt(q.x, q.y), 3, kCameraColour, -1, cv::LINE_AA);
+}
 
+void drawGlobalPath(Canvas& canvas, const View& view, const std::vector<Vec3>& global) {
   std::vector<cv::Point2d> g2;
   for (const Vec3& p : global) g2.push_back(view.uv(p));
   canvas.polyline(g2, kGlobalColour, 2);
+}
 
-  // The planner's own path (before post-processing, when the document carries it) with its
-  // sub-goal stretches in the escape colour and each escape's start marked; the final path on top.
+// The planner's own path (before post-processing, when the document carries it) with its sub-goal
+// stretches in the escape colour and each escape's start marked; the final path on top; then start
+// and goal. Returns the number of sub-goal escapes.
+int drawPlannedPath(Canvas& canvas, const View& view, const PathDocument& doc) {
+  cv::Mat& img = canvas.img;
   const auto& wps = doc.waypoints;
   const bool has_raw = !doc.raw_path.empty();
   const std::vector<PathWaypoint>& stages = has_raw ? doc.raw_path : wps;
@@ -394,16 +421,26 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     const cv::Point2d q = view.uv(*doc.goal_W);
     cv::drawMarker(img, canvas.pxInt(q.x, q.y), kGoalColour, cv::MARKER_STAR, 18, 2, cv::LINE_AA);
   }
+  return escapes;
+}
 
-  // Title and legend.
+void drawTitle(cv::Mat& img, const PathDocument& doc, const View& view, int escapes) {
   const std::string name = doc.name.empty() ? std::string("path") : doc.name;
   text(img, name + " - " + view.title(), {Canvas::kLeft, 24}, 0.65, kTextColour, 2);
   std::string sub = (doc.planner.empty() ? std::string() : doc.planner + ", ") + (doc.status.empty() ? "" : doc.status + ", ") +
-                    std::to_string(wps.size()) + " waypoints, length " + fmt1(doc.length_m) + " m, clearance " +
+                    std::to_string(doc.waypoints.size()) + " waypoints, length " + fmt1(doc.length_m) + " m, clearance " +
                     fmt1(doc.min_clearance_m, "%.2f") + " m, " + std::to_string(escapes) + " sub-goal escape" +
                     (escapes == 1 ? "" : "s");
   text(img, sub, {Canvas::kLeft, 46}, 0.45);
+}
 
+constexpr int kLegendW = 230;
+constexpr int kLegendEntries = 16;  // every entry drawLegend may draw, and the grid line
+
+// Beside the plot: a swatch and a label per layer drawn, then the grid step.
+void drawLegend(Canvas& canvas, const PathDocument& doc, const ViewData& vd, const PlotConfig& cfg, double step) {
+  cv::Mat& img = canvas.img;
+  const bool has_raw = !doc.raw_path.empty();
   int y = Canvas::kTop + 10;
   const int x = canvas.plotRight() + 16;
   auto entry = [&](const std::string& label, auto&& swatch) {
@@ -411,7 +448,7 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     text(img, label, {x + 34, y + 5}, 0.45);
     y += 24;
   };
-  if (!footprints.empty())
+  if (!vd.footprints.empty())
     entry("observed ground", [&](cv::Point p) {
       cv::rectangle(img, {p.x, p.y - 7}, {p.x + 24, p.y + 7}, kObservedColour, -1);
     });
@@ -427,7 +464,7 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
   });
   if (cfg.draw_tree && !doc.tree.empty())
     entry("RRT tree", [&](cv::Point p) { cv::line(img, {p.x, p.y}, {p.x + 24, p.y}, kTreeColour, 1, cv::LINE_AA); });
-  if (g2.size() >= 2)
+  if (vd.global.size() >= 2)
     entry("global path (IRRT)", [&](cv::Point p) { cv::line(img, {p.x, p.y}, {p.x + 24, p.y}, kGlobalColour, 2, cv::LINE_AA); });
   if (has_raw)
     entry("G-APF path (before post)", [&](cv::Point p) { cv::line(img, {p.x, p.y}, {p.x + 24, p.y}, kRawColour, 2, cv::LINE_AA); });
@@ -436,7 +473,7 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
     cv::line(img, {p.x, p.y}, {p.x + 24, p.y}, kSubGoalColour, 2, cv::LINE_AA);
     cv::drawMarker(img, {p.x + 4, p.y}, kSubGoalColour, cv::MARKER_DIAMOND, 12, 2, cv::LINE_AA);
   });
-  if (!cam2.empty())
+  if (!vd.cameras.empty())
     entry("camera track", [&](cv::Point p) {
       cv::line(img, {p.x, p.y}, {p.x + 24, p.y}, kCameraColour, 1, cv::LINE_AA);
       cv::circle(img, {p.x + 12, p.y}, 3, kCameraColour, -1, cv::LINE_AA);
@@ -445,7 +482,24 @@ cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg
   entry("goal", [&](cv::Point p) { cv::drawMarker(img, {p.x + 12, p.y}, kGoalColour, cv::MARKER_STAR, 16, 2, cv::LINE_AA); });
   y += 8;
   text(img, "grid " + fmt1(step, step < 1 ? "%.1f" : "%.0f") + " m", {x, y}, 0.45);
-  return img;
+}
+
+cv::Mat drawView(const PathDocument& doc, View::Kind kind, const PlotConfig& cfg) {
+  const View view(kind, doc);
+  const ViewData vd = viewData(doc, kind);
+  Canvas canvas(viewExtent(doc, view, vd, cfg), cfg.size_px, kLegendW, Canvas::kTop + 10 + 24 * kLegendEntries + 16);
+  // Back to front.
+  drawObservedGround(canvas, vd.footprints);
+  const double step = drawGridAndAxes(canvas, view);
+  if (cfg.draw_threat_zones && !doc.obstacles.empty()) drawThreatZones(canvas, view, doc);
+  if (cfg.draw_tree) drawRrtTree(canvas, view, doc);
+  if (!doc.obstacles.empty()) drawObstacles(canvas, view, doc);
+  drawCameraTrack(canvas, view, vd.cameras);
+  drawGlobalPath(canvas, view, vd.global);
+  const int escapes = drawPlannedPath(canvas, view, doc);
+  drawTitle(canvas.img, doc, view, escapes);
+  drawLegend(canvas, doc, vd, cfg, step);
+  return canvas.img;
 }
 
 void writePng(const std::filesystem::path& file, const cv::Mat& img) {
