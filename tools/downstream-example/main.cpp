@@ -23,13 +23,9 @@ int main(int argc, char** argv) {
   const gapf::Aabb bounds{{0.0, 0.0, 0.0}, {40.0, 20.0, 20.0}};
   const gapf::world::PrimitiveWorld world(bounds, {tree, pole});
 
-  gp::PlanningProblem problem;
-  problem.collision = &world;
-  problem.threats = &world;
-  problem.start_W = {2.0, 10.0, 6.0};
-  problem.goal_W = {38.0, 10.0, 6.0};
-  problem.safety_radius = 0.5;
-  problem.seed = 1;
+  // One World as both interfaces: planners query it directly (PlanningProblem::world).
+  const gp::PlanningProblem problem(&world, &world, /*start=*/{2.0, 10.0, 6.0}, /*goal=*/{38.0, 10.0, 6.0},
+                                    /*radius=*/0.5, /*random_seed=*/1);
 
   const auto planner = gp::makePlanner(planner_name);
   const gp::PlanResult result = planner->solve(problem, gp::StopCondition::after(std::chrono::seconds(10)));
