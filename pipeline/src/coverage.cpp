@@ -59,6 +59,23 @@ Raster rasterise(const std::vector<std::vector<Eigen::Vector2d>>& polygons, cons
 
 }  // namespace
 
+std::optional<GroundReach> groundReach(const Vec3& p_W, const Vec3& d_W, double ground_z, const mapping::Terrain* dem,
+                                       double max_range_m) {
+  const double run = d_W.head<2>().norm();
+  if (dem && !dem->isFlat()) {
+    if (run < 1e-9 && d_W.z() >= 0) return std::nullopt;  // straight up
+    const double max_s = run > 1e-9 ? max_range_m / run : (p_W.z() - dem->minHeight() + 1.0) / -d_W.z();
+    if (const auto hit = dem->intersect(p_W, d_W, max_s)) return GroundReach{hit->head<2>() - p_W.head<2>(), true};
+  } else if (d_W.z() < -1e-9 && p_W.z() > ground_z) {
+    const double t = (ground_z - p_W.z()) / d_W.z();
+    Eigen::Vector2d reach = t * d_W.head<2>();
+    if (reach.norm() > max_range_m) reach *= max_range_m / reach.norm();
+    return GroundReach{reach, true};
+  }
+  if (run < 1e-9) return std::nullopt;
+  return GroundReach{max_range_m * d_W.head<2>().normalized(), false};
+}
+
 GroundCoverage::GroundCoverage(double ground_z, double max_range_m, CoverageConfig config)
     : ground_z_(ground_z), max_range_m_(max_range_m), config_(config) {}
 
@@ -85,30 +102,10 @@ void GroundCoverage::addFrame(const CameraIntrinsics& k, const Transform& T_W_C)
   std::vector<Eigen::Vector2d> poly;
   bool hits_ground = false;
   for (const auto& px : border) {
-    const Vec3 d_W = T_W_C.rotation() * k.ray(px);
-    Eigen::Vector2d reach;
-    if (dem) {
-      // The ray's horizontal run is cut at the range, as over flat ground.
-      const double run = d_W.head<2>().norm();
-      if (run < 1e-9 && d_W.z() >= 0) continue;  // straight up
-      const double max_s = run > 1e-9 ? max_range_m_ / run : (p_W.z() - dem->minHeight() + 1.0) / -d_W.z();
-      if (const auto hit = dem->intersect(p_W, d_W, max_s)) {
-        reach = hit->head<2>() - p_W.head<2>();
-        hits_ground = true;
-      } else {
-        if (run < 1e-9) continue;
-        reach = max_range_m_ * d_W.head<2>().normalized();
-      }
-    } else if (d_W.z() < -1e-9) {
-      const double t = (ground_z_ - p_W.z()) / d_W.z();
-      reach = t * d_W.head<2>();
-      hits_ground = true;
-      if (reach.norm() > max_range_m_) reach *= max_range_m_ / reach.norm();
-    } else {
-      if (d_W.head<2>().norm() < 1e-9) continue;  // straight up
-      reach = max_range_m_ * d_W.head<2>().normalized();
-    }
-    poly.push_back(p_W.head<2>() + reach);
+    const auto reach = groundReach(p_W, T_W_C.rotation() * k.ray(px), ground_z_, dem, max_range_m_);
+    if (!reach) continue;
+    hits_ground = hits_ground || reach->meets_ground;
+    poly.push_back(p_W.head<2>() + reach->offset_W);
   }
   if (hits_ground && poly.size() >= 3) footprints_.push_back(std::move(poly));
 }

@@ -1,4 +1,5 @@
 #include "gapf/common/input_error.hpp"
+#include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/keyframes.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -78,22 +79,13 @@ std::string keyframeRuleName(const KeyframeConfig& cfg) {
 }
 
 std::vector<Eigen::Vector2d> groundFootprint(const CameraIntrinsics& K, const Transform& T_W_C, double ground_z,
-                                             double max_range_m) {
+                                             double max_range_m, const mapping::Terrain* dem) {
   const Vec3 p_W = T_W_C.translation();
   const double w = K.width, h = K.height;
   std::vector<Eigen::Vector2d> out;
   for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h), Eigen::Vector2d(0, h)}) {
-    const Vec3 d_W = T_W_C.linear() * K.ray(px);
-    const Eigen::Vector2d horizontal = d_W.head<2>();
-    const double hn = horizontal.norm();
-    std::optional<Eigen::Vector2d> hit;
-    if (d_W.z() < -1e-9 && p_W.z() > ground_z) {
-      const double t = (ground_z - p_W.z()) / d_W.z();
-      const Eigen::Vector2d q = (p_W + t * d_W).head<2>();
-      if ((q - p_W.head<2>()).norm() <= max_range_m) hit = q;
-    }
-    if (!hit) hit = p_W.head<2>() + (hn > 1e-12 ? Eigen::Vector2d(horizontal / hn * max_range_m) : Eigen::Vector2d::Zero());
-    out.push_back(*hit);
+    const auto reach = groundReach(p_W, T_W_C.linear() * K.ray(px), ground_z, dem, max_range_m);
+    out.push_back(p_W.head<2>() + (reach ? reach->offset_W : Eigen::Vector2d::Zero()));
   }
   return out;
 }
@@ -127,7 +119,7 @@ KeyframeSelector::Reason KeyframeSelector::reason(const mapping::FramePose& pose
       std::abs(pose.pitch_deg - last_->pitch_deg) > cfg_.max_turn_deg)
     return kTurn;
   if (camera_ && !last_footprint_.empty()) {
-    const auto fp = groundFootprint(*camera_, mapping::cameraPoseOf(pose), cfg_.ground_z, cfg_.max_range_m);
+    const auto fp = groundFootprint(*camera_, mapping::cameraPoseOf(pose), cfg_.ground_z, cfg_.max_range_m, terrain_.get());
     if (footprintOverlap(fp, last_footprint_) < cfg_.min_overlap) return kOverlap;
   }
   return kReasons;
@@ -141,7 +133,7 @@ void KeyframeSelector::accept(int index, const mapping::FramePose& pose) {
   used_.push_back(index);
   last_ = pose;
   last_footprint_.clear();
-  if (camera_ && pose.p_W) last_footprint_ = groundFootprint(*camera_, mapping::cameraPoseOf(pose), cfg_.ground_z, cfg_.max_range_m);
+  if (camera_ && pose.p_W) last_footprint_ = groundFootprint(*camera_, mapping::cameraPoseOf(pose), cfg_.ground_z, cfg_.max_range_m, terrain_.get());
 }
 
 nlohmann::json KeyframeSelector::toJson() const {

@@ -226,6 +226,7 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
   key_cfg.ground_z = cfg.lift.ground_z;
   const bool camera_given = !cfg.camera.empty() || !in.camera.empty() || cfg.hfov_deg.has_value();
   KeyframeSelector keys(key_cfg, !cfg.fixed_pose);
+  keys.setTerrain(poses.terrain);
   KeyframeEta eta;
   // Is frame i decoded (a keyframe, or a frame without a pose, skipped with the reason) or passed
   // over, in keyframe state k?

@@ -166,6 +166,44 @@ TEST(KeyframeSelector, LowNadirFlightIsCutByTheFootprintOverlap) {
   }
 }
 
+// Ground 4 m above the take-off height everywhere, as a terrain that is not flat (a DEM's kind).
+class RaisedGround final : public mapping::Terrain {
+ public:
+  std::optional<double> heightAt(double, double) const override { return 4.0; }
+  double minHeight() const override { return 4.0; }
+  double maxHeight() const override { return 4.0; }
+  mapping::TerrainInfo info() const override { return {}; }
+};
+
+TEST(GroundFootprint, OverADemTheCornersMeetItsGround) {
+  const CameraIntrinsics K = camera640();
+  const RaisedGround dem;
+  const auto fp = groundFootprint(K, cameraPose(Vec3(10, 20, 30), 0.0, -90.0, 0.0), 0.0, 300.0, &dem);
+  ASSERT_EQ(fp.size(), 4u);
+  // 26 m above that ground, not 30 m above the take-off plane.
+  const double half_w = 26.0 * std::tan(36.0 * M_PI / 180.0), half_h = 26.0 * K.cy / K.fy;
+  for (const auto& c : fp) {
+    EXPECT_NEAR(std::abs(c.x() - 10.0), half_w, 0.01);
+    EXPECT_NEAR(std::abs(c.y() - 20.0), half_h, 0.01);
+  }
+}
+
+TEST(KeyframeSelector, OverRaisedGroundTheOverlapRuleTakesMoreFrames) {
+  // The low nadir flight above, 6 m over take-off but only 2 m over the DEM: its footprint is a
+  // third as long, so overlap drops below O three times as fast.
+  KeyframeConfig cfg;
+  cfg.max_distance_m = 50.0;
+  std::vector<mapping::FramePose> poses;
+  for (int i = 0; i < 40; ++i) poses.push_back(poseAt(Vec3(0, 0.25 * i, 6), 90.0, -90.0));
+  KeyframeSelector flat(cfg), over_dem(cfg);
+  flat.setCamera(camera640());
+  over_dem.setCamera(camera640());
+  over_dem.setTerrain(std::make_shared<RaisedGround>());
+  const auto on_flat = select(flat, poses), on_dem = select(over_dem, poses);
+  EXPECT_GE(on_dem.size(), 2 * on_flat.size());
+  EXPECT_EQ(over_dem.toJson()["reasons"]["overlap"], static_cast<int>(on_dem.size()) - 1);
+}
+
 TEST(KeyframeSelector, AnUnusableKeyframeLeavesTheReferenceWhereItWas) {
   std::vector<mapping::FramePose> poses;
   for (int i = 0; i < 20; ++i) poses.push_back(poseAt(Vec3(0, i / 3.0, 30), 0.0));

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,18 @@ struct PathCoverage {
   bool start_observed = false, goal_observed = false;
   double observed_area_m2 = 0.0;
 };
+
+// Where a ray from a camera at p_W along d_W (any length) ends on the ground, as a horizontal
+// offset from p_W: on `dem` when one is given and not flat, else on the plane z = ground_z (met
+// only from above it). The offset is cut at max_range_m horizontal metres; a ray that misses the
+// ground (above the horizon, beyond the range, off the DEM) ends at max_range_m along its
+// horizontal direction. nullopt for a ray with no horizontal direction that meets no ground.
+struct GroundReach {
+  Eigen::Vector2d offset_W;
+  bool meets_ground = false;
+};
+std::optional<GroundReach> groundReach(const Vec3& p_W, const Vec3& d_W, double ground_z, const mapping::Terrain* dem,
+                                       double max_range_m);
 
 class GroundCoverage {
  public:

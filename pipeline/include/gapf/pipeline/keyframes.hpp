@@ -10,10 +10,12 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/camera.hpp"
 #include "gapf/mapping/telemetry.hpp"
+#include "gapf/mapping/terrain.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,11 +42,12 @@ struct KeyframeConfig {
 KeyframeConfig parseKeyframes(const std::string& text);
 std::string keyframeRuleName(const KeyframeConfig& cfg);  // "auto", "all" or "step:K"
 
-// The four image corners' rays cut with the plane z = ground_z (a convex polygon in W's x, y).
-// A corner whose ray rises or meets the ground further than max_range_m away is put at
-// max_range_m along the ray's horizontal direction.
+// Where the four image corners' rays meet the ground (a polygon in W's x, y): the DEM when `dem`
+// is given and not flat, else the plane z = ground_z (groundReach in coverage.hpp, the rule the
+// coverage verdict uses). A corner whose ray misses the ground or meets it further than
+// max_range_m away is put at max_range_m along the ray's horizontal direction.
 std::vector<Eigen::Vector2d> groundFootprint(const CameraIntrinsics& K, const Transform& T_W_C, double ground_z,
-                                             double max_range_m);
+                                             double max_range_m, const mapping::Terrain* dem = nullptr);
 // Intersection over union of two convex footprints (0 when either is degenerate).
 double footprintOverlap(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b);
 
@@ -56,6 +59,8 @@ class KeyframeSelector {
 
   // Needed by the overlap rule; until it is set (before the first keyframe) overlap is not used.
   void setCamera(const CameraIntrinsics& K) { camera_ = K; }
+  // The overlap rule's footprints meet this ground (a DEM) instead of the plane z = ground_z.
+  void setTerrain(std::shared_ptr<const mapping::Terrain> terrain) { terrain_ = std::move(terrain); }
 
   // By index alone: can frame `index` be a keyframe at all (step:K, or everything)?
   bool candidate(int index) const;
@@ -76,6 +81,7 @@ class KeyframeSelector {
   KeyframeConfig cfg_;
   bool motion_known_;
   std::optional<CameraIntrinsics> camera_;
+  std::shared_ptr<const mapping::Terrain> terrain_;
   std::optional<mapping::FramePose> last_;
   std::vector<Eigen::Vector2d> last_footprint_;
   std::vector<int> used_;
