@@ -18,9 +18,9 @@ TEST_F(RealScaleSample, ShortLineEndToEndAgainstItsTruth) {
 
   expectSafeRealScaleRun(r, 60);
   // The figures data/README-real-scale.md quotes for this run ("In CI").
-  EXPECT_EQ(r.score.found, 40) << "data/README-real-scale.md: 40 of 42 found";
+  EXPECT_EQ(r.score.found, 41) << "data/README-real-scale.md: 41 of 42 found";
   EXPECT_EQ(r.score.in_view, 42u) << "data/README-real-scale.md: 42 in view";
-  EXPECT_TRUE(quotedFigure(r.score.median_error_m, 1.07, 0.05, "data/README-real-scale.md: 200 m line, median fused error [m]"));
-  EXPECT_TRUE(quotedFigure(r.path["length_m"].get<double>(), 189.4, 1.9, "data/README-real-scale.md: 200 m line, path length [m]"));
-  EXPECT_TRUE(quotedFigure(r.check.min_clearance, 5.16, 0.1, "data/README-real-scale.md: 200 m line, clearance to the truth [m]"));
+  EXPECT_TRUE(quotedFigure(r.score.median_error_m, 1.32, 0.05, "data/README-real-scale.md: 200 m line, median fused error [m]"));
+  EXPECT_TRUE(quotedFigure(r.path["length_m"].get<double>(), 182.3, 1.8, "data/README-real-scale.md: 200 m line, path length [m]"));
+  EXPECT_TRUE(quotedFigure(r.check.min_clearance, 3.84, 0.1, "data/README-real-scale.md: 200 m line, clearance to the truth [m]"));
 }

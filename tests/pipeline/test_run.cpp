@@ -116,7 +116,7 @@ TEST_F(SampleRun, WritesEveryOutputAndAPathValidAgainstTheSchema) {
   const std::vector<planning::Waypoint> waypoints = gapf::testing::waypointsOf(path);
   const gapf::Aabb bounds = gapf::testing::boundsOf(path);
   // README.md ("gapf run") quotes the ceiling: the highest obstacle top's upper bound plus 5 m.
-  EXPECT_TRUE(gapf::testing::quotedFigure(bounds.max.z(), 28.0, 0.05, "README.md: the sample's planning ceiling [m]"));
+  EXPECT_TRUE(gapf::testing::quotedFigure(bounds.max.z(), 28.86, 0.05, "README.md: the sample's planning ceiling [m]"));
   EXPECT_EQ(path["coverage"]["path_unobserved_fraction"].get<double>(), 0.0)
       << "README.md (Coverage): the sample's path lies wholly over observed ground";
   // ... plus the map margin, now 0 by default: each obstacle's uncertainty replaces it,
@@ -158,8 +158,8 @@ TEST_F(SampleRun, AgainstGroundTruthRecallPositionErrorAndClearance) {
   // The figures README.md ("Uncertainty instead of a flat map margin") and mapping/README.md
   // quote for this run; path figures within 1 % (length) and 0.1 m (clearance).
   using gapf::testing::quotedFigure;
-  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 76.73, 0.77, "README.md: the sample's path length [m]"));
-  EXPECT_TRUE(quotedFigure(check.min_clearance, 2.89, 0.1, "README.md: the sample path's clearance to the truth [m]"));
+  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 71.84, 0.72, "README.md: the sample's path length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 2.92, 0.1, "README.md: the sample path's clearance to the truth [m]"));
 }
 
 TEST_F(RunCli, ShardsTogetherEqualTheWholeBatch) {

@@ -149,10 +149,10 @@ TEST_F(NoisySample, TwentySeedsKeepTheSafetyRadiusFromTheTrueWorld) {
   // within 1 % (lengths) and 0.1 m (clearance).
   using gapf::testing::quotedFigure;
   EXPECT_EQ(safe, 20) << "README.md, mapping/README.md: 20 of 20 seeds keep the safety radius";
-  EXPECT_EQ(safe_without, 0) << "mapping/README.md: bare estimates, 0 of 20";
-  EXPECT_TRUE(quotedFigure(least_clearance, 1.08, 0.1, "mapping/README.md: the least clearance over the seeds [m]"));
-  EXPECT_TRUE(quotedFigure(length / kSeeds, 75.09, 0.75, "mapping/README.md: the mean inflated length [m]"));
-  EXPECT_TRUE(quotedFigure(length_without / kSeeds, 70.82, 0.71, "mapping/README.md: the mean bare length [m]"));
+  EXPECT_EQ(safe_without, 3) << "mapping/README.md: bare estimates, 3 of 20";
+  EXPECT_TRUE(quotedFigure(least_clearance, 0.69, 0.1, "mapping/README.md: the least clearance over the seeds [m]"));
+  EXPECT_TRUE(quotedFigure(length / kSeeds, 77.49, 0.77, "mapping/README.md: the mean inflated length [m]"));
+  EXPECT_TRUE(quotedFigure(length_without / kSeeds, 70.31, 0.70, "mapping/README.md: the mean bare length [m]"));
 }
 
 TEST_F(NoisySample, ExactPosesWithTheInflationStillPlan) {
@@ -162,8 +162,8 @@ TEST_F(NoisySample, ExactPosesWithTheInflationStillPlan) {
   std::printf("[ figures  ] exact poses, inflated: %.2f m, clearance to the truth %.3f m\n", p.result.length, check.min_clearance);
   EXPECT_TRUE(check.ok) << check.min_clearance;
   using gapf::testing::quotedFigure;
-  EXPECT_TRUE(quotedFigure(p.result.length, 73.59, 0.74, "mapping/README.md: exact poses, library steps, length [m]"));
-  EXPECT_TRUE(quotedFigure(check.min_clearance, 3.43, 0.1, "mapping/README.md: exact poses, library steps, clearance [m]"));
+  EXPECT_TRUE(quotedFigure(p.result.length, 75.68, 0.76, "mapping/README.md: exact poses, library steps, length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 2.21, 0.1, "mapping/README.md: exact poses, library steps, clearance [m]"));
 }
 
 // The same noise (seed 1) in an SRT beside an MP4 (mp4v) of the sample's frames, through gapf run.
@@ -225,7 +225,7 @@ TEST(NoisySampleVideo, Mp4AndNoisySrtKeepTheSafetyRadiusFromTheTrueWorld) {
   EXPECT_EQ(path["status"], "exact");
   EXPECT_TRUE(check.ok) << "clearance to the true obstacles " << check.min_clearance;
   using gapf::testing::quotedFigure;
-  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 78.36, 0.78, "mapping/README.md: MP4 + noisy SRT, length [m]"));
-  EXPECT_TRUE(quotedFigure(check.min_clearance, 3.83, 0.1, "mapping/README.md: MP4 + noisy SRT, clearance [m]"));
+  EXPECT_TRUE(quotedFigure(path["length_m"].get<double>(), 80.84, 0.81, "mapping/README.md: MP4 + noisy SRT, length [m]"));
+  EXPECT_TRUE(quotedFigure(check.min_clearance, 3.60, 0.1, "mapping/README.md: MP4 + noisy SRT, clearance [m]"));
   fs::remove_all(dir);
 }

@@ -30,13 +30,15 @@ namespace {
 // building area covered by same-class boxes, on two sets: the two report photos, which no model
 // was trained on (DJI_0010 nadir, DJI_0022 pitch -77; models/REAL-EVAL.md "Held out"), and all
 // four (models/photo_crops.py trains on DJI_0012 and DJI_0019 only, so a model trained with them
-// is partly remembering there). Measured on the bundled model, see models/REAL-EVAL.md.
+// is partly remembering there). Measured on the bundled model (models/REPORT.md "Stage 5"):
+// report photos tree 4 of 15, building 1 of 12, no pole or sign, area 0.4035; all four tree 5 of
+// 46, building 4 of 47, area 0.3389 (models/REAL-EVAL.md "After").
 struct Floors {
   std::array<double, 4> recall;  // tree, pole, sign, building
   double tree_building_area_cover;
 };
-constexpr Floors kHeldOutFloors{{0.26, 0.0, 0.08, 0.0}, 0.013};
-constexpr Floors kAllFourFloors{{0.08, 0.0, 0.06, 0.0}, 0.008};
+constexpr Floors kHeldOutFloors{{0.26, 0.0, 0.0, 0.08}, 0.40};
+constexpr Floors kAllFourFloors{{0.10, 0.0, 0.0, 0.08}, 0.33};
 // ---------------------------------------------------------------------------------------------
 
 const char* const kPhotos[] = {"DJI_0010", "DJI_0012", "DJI_0019", "DJI_0022"};
