@@ -1,5 +1,6 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/detect/detector.hpp"
+#include "gapf/detect/params.hpp"
 
 #include "gapf/common/log.hpp"
 #include "gapf/detect/class_names.hpp"
@@ -133,12 +134,7 @@ Detector::Detector(const std::filesystem::path& model_path, ClassMap class_map, 
   Impl& d = *impl_;
   d.class_map = std::move(class_map);
   d.config = config;
-  if (!(config.conf_threshold >= 0.f && config.conf_threshold < 1.f)) {
-    throw InputError("detector: conf threshold must be in [0, 1)");
-  }
-  if (!(config.iou_threshold > 0.f && config.iou_threshold <= 1.f)) {
-    throw InputError("detector: IoU threshold must be in (0, 1]");
-  }
+  checkParams(config, "detector");  // the declared ranges (params.cpp): an InputError naming the key
   GraphRewrites rewrites;
   rewrites.fuse_silu = config.fuse_silu;
   if (rewrites.fuse_silu) internal::registerSiluLayer();

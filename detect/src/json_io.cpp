@@ -1,6 +1,7 @@
 // The JSON adapter of gapf::detect (class maps in, detection records out).
 #include "gapf/common/input_error.hpp"
 #include "gapf/detect/json_io.hpp"
+#include "gapf/detect/params.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 
@@ -12,6 +13,12 @@
 namespace gapf::detect {
 
 using nlohmann::json;
+
+void readDetectorConfig(const json& j, const std::string& source, const std::string& path, DetectorConfig& config) {
+  readParams(j, source, path, config);  // the declarations of params.cpp
+}
+
+json detectorConfigJson(const DetectorConfig& config) { return writeParams(config); }
 
 ClassMap parseClassMapJson(std::string_view text, std::string_view source) {
   const std::string src(source);

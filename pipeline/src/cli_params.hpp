@@ -45,7 +45,7 @@ inline std::string optionNameOf(const std::string& key) {
 inline CLI::Validator rangeValidator(const Range& r, bool integer) {
   const std::string req = r.requirement();
   const std::string bound = req.empty() ? std::string() : " " + req.substr(8);  // " in [0, 1000]", " > 0"
-  const std::string what = std::string("finite ") + (integer ? "integer" : "number") + bound;
+  const std::string what = std::string(r.infinite_ok ? "" : "finite ") + (integer ? "integer" : "number") + bound;
   return CLI::Validator(
       [r, integer, what](std::string& text) -> std::string {
         double v = 0.0;
@@ -64,7 +64,7 @@ inline CLI::Validator rangeValidator(const Range& r, bool integer) {
             return not_one;
           }
         }
-        if (!std::isfinite(v) || !r.contains(v)) return "must be a " + what + ", got '" + text + "'";
+        if (!r.admits(v)) return "must be a " + what + ", got '" + text + "'";
         return {};
       },
       req.empty() ? std::string() : req.substr(8));  // the help's "NUMBER:in [0, 1000]"
@@ -74,10 +74,12 @@ inline CLI::Validator rangeValidator(const Range& r, bool integer) {
 class DeclaredOptions {
  public:
   // Adds an option to `sub` for each declared field of `defaults` whose dotted key is in `keys`
-  // (every key must name a declared number, integer, count, choice or optional number).
+  // (every key must name a declared number, integer, count, choice, optional number or a flag
+  // whose default is false). With `default_from` ("the scenario's") the options override values
+  // an input file gives: the help says "(default: <default_from>)" instead of a default value.
   template <class C>
-  void add(CLI::App& sub, C defaults, const std::vector<std::string>& keys) {
-    Adder a(*this, sub, std::set<std::string>(keys.begin(), keys.end()));
+  void add(CLI::App& sub, C defaults, const std::vector<std::string>& keys, const char* default_from = nullptr) {
+    Adder a(*this, sub, std::set<std::string>(keys.begin(), keys.end()), default_from);
     visitParams(a, defaults);
     for (const std::string& k : keys)
       if (!entries_.count(k)) throw std::logic_error("no declared setting '" + k + "' to make an option of");
@@ -99,6 +101,7 @@ class DeclaredOptions {
  private:
   struct Entry {
     std::string text;
+    bool on = false;  // a flag's
     CLI::Option* option = nullptr;
   };
 
@@ -122,43 +125,62 @@ class DeclaredOptions {
 
   class Adder final : public Walker {
    public:
-    Adder(DeclaredOptions& o, CLI::App& sub, std::set<std::string> keys) : o_(o), sub_(sub), keys_(std::move(keys)) {}
+    Adder(DeclaredOptions& o, CLI::App& sub, std::set<std::string> keys, const char* default_from)
+        : o_(o), sub_(sub), keys_(std::move(keys)), default_from_(default_from) {}
     void number(const char* key, double& value, const Range& range, const char* doc) override {
-      if (Entry* e = add(key, doc)) e->option->type_name("NUMBER")->default_str(formatParamNumber(value))->check(rangeValidator(range, false));
+      if (Entry* e = add(key, doc)) defaultIs(e->option->type_name("NUMBER"), formatParamNumber(value))->check(rangeValidator(range, false));
     }
     void integer(const char* key, int& value, const Range& range, const char* doc) override {
-      if (Entry* e = add(key, doc)) e->option->type_name("INT")->default_str(std::to_string(value))->check(rangeValidator(range, true));
+      if (Entry* e = add(key, doc)) defaultIs(e->option->type_name("INT"), std::to_string(value))->check(rangeValidator(range, true));
     }
     void count(const char* key, std::uint64_t& value, const Range&, const char* doc) override {
       if (Entry* e = add(key, doc)) {
         CLI::Validator digits = seedValidator();
-        e->option->type_name("UINT")->default_str(std::to_string(value))->check(digits.description(""));
+        defaultIs(e->option->type_name("UINT"), std::to_string(value))->check(digits.description(""));
       }
     }
     void choice(const char* key, std::string& value, const std::vector<std::string>& options, const char* doc) override {
-      if (Entry* e = add(key, doc)) e->option->type_name("NAME")->default_str(value)->check(CLI::IsMember(options));
+      if (Entry* e = add(key, doc)) defaultIs(e->option->type_name("NAME"), value)->check(CLI::IsMember(options));
     }
     void optionalNumber(const char* key, std::optional<double>& value, const Range& range, const char* doc) override {
       if (Entry* e = add(key, doc)) {
-        if (value) e->option->default_str(formatParamNumber(*value));
+        if (value) defaultIs(e->option, formatParamNumber(*value));
         e->option->type_name("NUMBER")->check(rangeValidator(range, false));
       }
     }
+    // A flag only turns a setting on: one whose default is on would need a --no- form.
+    void flag(const char* key, bool& value, const char* doc) override {
+      const std::string k = full(key);
+      if (!keys_.count(k)) return;
+      if (value) throw std::logic_error("declared flag '" + k + "' is on by default: no option can turn it off");
+      auto e = std::make_shared<Entry>();
+      e->option = sub_.add_flag(optionNameOf(k), e->on, helpOf(doc));
+      o_.entries_[k] = e;
+    }
 
    private:
+    static std::string helpOf(const char* doc) {
+      std::string help = doc;  // option help starts with a capital, as the hand-written ones do
+      if (!help.empty() && help[0] >= 'a' && help[0] <= 'z') help[0] = static_cast<char>(help[0] - 'a' + 'A');
+      return help;
+    }
     Entry* add(const char* key, const char* doc) {
       const std::string k = full(key);
       if (!keys_.count(k)) return nullptr;
       auto e = std::make_shared<Entry>();
-      std::string help = doc;  // option help starts with a capital, as the hand-written ones do
-      if (!help.empty() && help[0] >= 'a' && help[0] <= 'z') help[0] = static_cast<char>(help[0] - 'a' + 'A');
+      std::string help = helpOf(doc);
+      if (default_from_) help += std::string(" (default: ") + default_from_ + ")";
       e->option = sub_.add_option(optionNameOf(k), e->text, help);
       o_.entries_[k] = e;
       return e.get();
     }
+    CLI::Option* defaultIs(CLI::Option* option, const std::string& value) const {
+      return default_from_ ? option : option->default_str(value);
+    }
     DeclaredOptions& o_;
     CLI::App& sub_;
     std::set<std::string> keys_;
+    const char* default_from_;
   };
 
   class Applier final : public Walker {
@@ -178,6 +200,9 @@ class DeclaredOptions {
     }
     void optionalNumber(const char* key, std::optional<double>& value, const Range&, const char*) override {
       if (const Entry* e = given(key)) value = std::stod(e->text);
+    }
+    void flag(const char* key, bool& value, const char*) override {
+      if (const Entry* e = given(key)) value = e->on;
     }
 
    private:

@@ -6,6 +6,7 @@
 #include "gapf/detect/detector.hpp"
 #include "gapf/detect/json_io.hpp"
 #include "gapf/pipeline/batch_safety.hpp"
+#include "gapf/pipeline/run_params.hpp"
 #include "speed_options.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "cli_checks.hpp"
@@ -38,14 +39,14 @@ struct DetectOptions {
   std::string class_map;
   std::string names;
   std::string out;
+  std::string config;  // --config: its "detect" section
   bool annotate = false;
-  bool keep_discarded = false;
   bool quiet = false;  // --quiet: no summary line, no info logs
-  float conf = 0.25f;
-  float iou = 0.45f;
+  // The detector's declared settings (detect/src/params.cpp): --keep-discarded, --conf, --iou,
+  // --rect, applied over --config's.
+  DeclaredOptions detector;
   int imgsz = 0;
   std::string tiles = "off";
-  bool rect = false;
   int threads = 0;
 };
 
@@ -269,12 +270,14 @@ int runDetect(const DetectOptions& opt) {
   detect::ClassMap map;
   if (!opt.class_map.empty()) map = detect::loadClassMap(opt.class_map);
   detect::DetectorConfig cfg;
-  cfg.conf_threshold = opt.conf;
-  cfg.iou_threshold = opt.iou;
-  cfg.keep_discarded = opt.keep_discarded;
+  if (!opt.config.empty()) {
+    if (fs::is_directory(opt.config, ec)) throw InputError("--config: " + opt.config + " is a directory, expected a file");
+    cfg = loadConfigFile(opt.config).detector;
+  }
+  opt.detector.apply(cfg);
   if (!opt.names.empty()) cfg.names_file = opt.names;
   if (opt.imgsz > 0) cfg.input_size = {opt.imgsz, opt.imgsz};
-  applyDetectorSpeedOptions(cfg, opt.tiles, opt.rect, opt.threads);
+  applyDetectorSpeedOptions(cfg, opt.tiles, opt.threads);
   const detect::Detector det(opt.model, map, cfg);
   if (const auto unl = map.isByName() ? std::vector<std::string>{} : map.unlisted(det.info().class_names);
       !unl.empty()) {
@@ -334,14 +337,15 @@ void addDetectCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--out", opt->out, "Output folder: <frame>.json per frame and summary.json "
                                      "(default: JSON Lines on stdout)");
   sub->add_flag("--annotate", opt->annotate, "Also write annotated images to <out>/annotated/");
-  sub->add_flag("--keep-discarded", opt->keep_discarded,
-                "Also report classes the class map discards (obstacle_class null)");
-  sub->add_option("--conf", opt->conf, "Score threshold")->capture_default_str()->check(finiteIn(0.0, 0.999));
-  sub->add_option("--iou", opt->iou, "NMS IoU threshold")->capture_default_str()->check(finiteIn(0.01, 1.0));
+  opt->detector.add(*sub, detect::DetectorConfig{}, {"keep_discarded"});
+  sub->add_option("--config", opt->config,
+                  "Configuration JSON: its \"detect\" section sets the detector (detect/README.md \"Settings\"); "
+                  "the same file as gapf run's --config");
+  opt->detector.add(*sub, detect::DetectorConfig{}, {"conf", "iou"});
   sub->add_option("--imgsz", opt->imgsz,
                   "Run the network at this square input size (multiple of 32) instead of the exported one")
       ->check(CLI::Range(32, 4096));
-  addDetectorSpeedOptions(*sub, opt->tiles, opt->rect, opt->threads);
+  addDetectorSpeedOptions(*sub, opt->detector, opt->tiles, opt->threads);
   addQuietFlag(*sub, opt->quiet);
   sub->callback([opt, &ctx] {
     applyQuiet(opt->quiet);

@@ -2,7 +2,9 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "gapf/pipeline/run_params.hpp"
 #include "cli_checks.hpp"
+#include "cli_params.hpp"
 #include "common_flags.hpp"
 
 #include <cstdio>
@@ -19,11 +21,10 @@ struct ExportOptions {
   std::string home;
   std::string out;
   std::string firmware = "px4";
-  double tolerance = 0.5;
   bool thin = true;
-  bool allow_partial = false;
-  double cruise_speed = 15.0;
-  double hover_speed = 5.0;
+  // ExportConfig's declared settings (run_params.cpp): --tolerance, --allow-partial,
+  // --cruise-speed, --hover-speed.
+  DeclaredOptions settings;
   bool quiet = false;
 };
 
@@ -36,13 +37,8 @@ int runExport(const ExportOptions& opt) {
   if (opt.firmware == "px4") cfg.firmware = Firmware::Px4;
   else if (opt.firmware == "ardupilot") cfg.firmware = Firmware::ArduPilot;
   else throw InputError("--firmware: '" + opt.firmware + "' is not one of px4, ardupilot");
-  if (!(opt.tolerance >= 0.0)) throw InputError("--tolerance must be >= 0");
-  if (!(opt.cruise_speed > 0.0) || !(opt.hover_speed > 0.0)) throw InputError("--cruise-speed and --hover-speed must be > 0");
   cfg.thin = opt.thin;
-  cfg.allow_partial = opt.allow_partial;
-  cfg.thinning.tolerance = opt.tolerance;
-  cfg.cruise_speed = opt.cruise_speed;
-  cfg.hover_speed = opt.hover_speed;
+  opt.settings.apply(cfg);  // range-checked by the options
 
   PathDocument doc = loadPathDocument(opt.path);
   if (!opt.raw_path.empty()) attachRawPath(doc, loadPathDocument(opt.raw_path));
@@ -72,14 +68,11 @@ void addExportCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--out", opt->out, "Output file (default: beside --path with the format's extension)");
   sub->add_option("--home", opt->home,
                   "Home point lat,lon,alt (degrees, degrees, metres): the ENU origin; default: the document's \"home\"");
-  sub->add_option("--tolerance", opt->tolerance, "Thinning tolerance [m] (Ramer-Douglas-Peucker, obstacle-checked)")
-      ->capture_default_str()->check(finiteIn(0.0, 1000.0));
+  opt->settings.add(*sub, ExportConfig{}, {"thinning.tolerance"});
   sub->add_flag("!--no-thin", opt->thin, "Keep every waypoint");
-  sub->add_flag("--allow-partial", opt->allow_partial,
-                "Export a path whose status is not exact (partial, too_few_frames, unobserved, ...), marked partial");
+  opt->settings.add(*sub, ExportConfig{}, {"allow_partial"});
   sub->add_option("--firmware", opt->firmware, "px4 (firmwareType 12) | ardupilot (3), for .plan")->capture_default_str();
-  sub->add_option("--cruise-speed", opt->cruise_speed, ".plan cruiseSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
-  sub->add_option("--hover-speed", opt->hover_speed, ".plan hoverSpeed [m/s]")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));
+  opt->settings.add(*sub, ExportConfig{}, {"cruise_speed", "hover_speed"});
   addQuietFlag(*sub, opt->quiet);
   sub->callback([opt, &ctx] { ctx.exit_code = runExport(*opt); });
 }

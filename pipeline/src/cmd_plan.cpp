@@ -5,11 +5,12 @@
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/planning/json_adapter.hpp"
 #include "gapf/planning/planners.hpp"
+#include "gapf/pipeline/run_params.hpp"
 #include "cli_checks.hpp"
+#include "cli_params.hpp"
 #include "common_flags.hpp"
 #include "path_document.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,9 +21,7 @@ namespace {
 
 struct PlanOptions {
   std::string scenario;
-  std::string planner;
-  std::optional<std::uint64_t> seed;
-  std::optional<double> time_limit;
+  DeclaredOptions settings;  // PlanConfig (run_params.cpp): --planner, --seed, --time-limit
   std::string out = "path.json";
   bool tree = false;
   bool timings = true;
@@ -34,13 +33,12 @@ int runPlan(const PlanOptions& opt) {
   refuseOutputOverInput(opt.out, {opt.scenario});
   std::FILE* const so = summaryStream(opt.out);
   planning::Scenario scenario = planning::loadScenario(opt.scenario);
-  if (!opt.planner.empty()) scenario.planner = opt.planner;
-  if (planning::findPlanner(scenario.planner) == nullptr) {
-    throw InputError(planning::unknownPlannerMessage(scenario.planner),
-                     {opt.planner.empty() ? opt.scenario : std::string("--planner"), 0, opt.planner.empty() ? "planner" : ""});
-  }
-  if (opt.seed) scenario.seed = *opt.seed;
-  if (opt.time_limit) scenario.stop.time_limit_s = *opt.time_limit;
+  // The options given override the scenario's values (an unknown --planner is refused by CLI11).
+  PlanConfig settings = planConfigOf(scenario);
+  opt.settings.apply(settings);
+  applyPlanConfig(settings, scenario);
+  if (planning::findPlanner(scenario.planner) == nullptr)
+    throw InputError(planning::unknownPlannerMessage(scenario.planner), {opt.scenario, 0, "planner"});
   const auto world = planning::makeWorld(scenario);
   auto planner = planning::makePlanner(scenario.planner, scenario.planners);
   const planning::PlanResult result = planner->solve(scenario.problem(*world), scenario.stop.make());
@@ -81,18 +79,6 @@ int runPlan(const PlanOptions& opt) {
   return result.status == planning::PlanStatus::Exact ? 0 : 1;
 }
 
-// --time-limit: a finite or infinite number of seconds > 0, as the scenario's stop.time_limit_s.
-const CLI::Validator kTimeLimitValidator(
-    [](std::string& text) -> std::string {
-      double v = 0.0;
-      const char* end = text.data() + text.size();
-      const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-      if (ec != std::errc() || ptr != end || !(v > 0.0))
-        return "'" + text + "' must be a number of seconds > 0 (inf for no limit)";
-      return "";
-    },
-    "SECONDS > 0");
-
 }  // namespace
 
 void addPlanCommand(CLI::App& app, CommandContext& ctx) {
@@ -100,12 +86,7 @@ void addPlanCommand(CLI::App& app, CommandContext& ctx) {
   auto* sub = app.add_subcommand("plan", "Plan a path through a scenario world and write path.json");
   sub->add_option("--scenario", opt->scenario, "Scenario JSON (gapf.scenario v1), e.g. data/scenarios/paper-complex.json")
       ->required();
-  std::string names;
-  for (const auto& n : planning::plannerNames()) names += (names.empty() ? "" : "|") + n;
-  sub->add_option("--planner", opt->planner, "Planner: " + names + " (default: the scenario's, else gapf)");
-  sub->add_option("--seed", opt->seed, "Random seed (default: the scenario's)")->check(seedValidator());
-  sub->add_option("--time-limit", opt->time_limit, "Planning time budget in seconds (default: the scenario's)")
-      ->check(kTimeLimitValidator);
+  opt->settings.add(*sub, planConfigOf(planning::Scenario{}), {"planner", "seed", "time_limit_s"}, "the scenario's");
   sub->add_option("--out", opt->out, "Output path JSON")->capture_default_str();
   sub->add_flag("--tree", opt->tree, "Also write the RRT tree into path.json (for plots)");
   addNoTimingsFlag(*sub, opt->timings, "path.json");

@@ -119,24 +119,23 @@ void loadMission(const std::string& file, Endpoint& start, Endpoint& goal, std::
 struct RunOptions {
   std::string exports;
   std::string input, model, out = "out", class_map, telemetry, camera, mission, start, goal, start_geo, goal_geo, pose, home, shard;
-  std::optional<double> hfov, conf;
   std::string keyframes;
   // The options generated from the declarations (run_params.cpp, mapping/src/params.cpp):
   // applied onto the configuration after --config, so that a given option wins over the file.
-  DeclaredOptions run_settings;   // RunConfig: --planner, --seed, --time-limit, --safety-radius, ...
+  DeclaredOptions run_settings;   // RunConfig: --hfov, --planner, --seed, --time-limit, --safety-radius, ...
   DeclaredOptions pose_noise;     // mapping::PoseNoise: --gps-sigma, --heading-sigma
   DeclaredOptions srt;            // mapping::SrtConfig: --altitude (as gapf telemetry's)
+  DeclaredOptions detector;       // detect::DetectorConfig: --conf, --rect (as gapf detect's)
   bool quiet = false, force = false, timings = true;
   bool allow_unobserved = false;
-  std::string config;                                // --config: a mapping configuration
+  std::string config;                                // --config: mapping's and the detector's settings
   std::string dem;                                   // --dem: the ground's heights (GDAL raster)
   std::string tiles = "off";                         // detector speed options (speed_options.hpp)
-  bool rect = false;
   int threads = 0;
 };
 
 // --config F: mapping's settings (mapping/include/gapf/mapping/config.hpp, read by its JSON
-// adapter). The command line's options, where given, win over it.
+// adapter; the detector's go to cfg.detector). The command line's options, where given, win over it.
 void applyMappingConfig(const mapping::MappingConfig& m, RunConfig& cfg) {
   cfg.lift = m.lift;
   cfg.fusion = m.fusion;
@@ -150,17 +149,20 @@ int runCommand(const RunOptions& o) {
   applyQuiet(o.quiet);  // no progress, no summary and no info logs (warnings and errors stay)
   RunConfig cfg;
   checkFileOption(o.config, "--config");
-  if (!o.config.empty()) applyMappingConfig(mapping::loadMappingConfig(o.config), cfg);
+  if (!o.config.empty()) {
+    const ConfigFile file = loadConfigFile(o.config);
+    applyMappingConfig(file.mapping, cfg);
+    cfg.detector = file.detector;
+  }
   cfg.model = resolveModel(o.model);  // no --model: the bundled one (gapf/pipeline/resources.hpp)
   cfg.class_map = o.class_map;
   cfg.telemetry = o.telemetry;
   cfg.camera = o.camera;
-  cfg.hfov_deg = o.hfov;
   for (const auto& [path, option] : {std::pair{o.telemetry, "--telemetry"}, {o.camera, "--camera"}, {o.mission, "--mission"},
                                      {o.class_map, "--class-map"}, {o.model, "--model"}})
     checkFileOption(path, option);
-  if (o.conf) cfg.detector.conf_threshold = static_cast<float>(*o.conf);
-  applyDetectorSpeedOptions(cfg.detector, o.tiles, o.rect, o.threads);
+  o.detector.apply(cfg.detector);
+  applyDetectorSpeedOptions(cfg.detector, o.tiles, o.threads);
   o.run_settings.apply(cfg);
   o.pose_noise.apply(cfg.fusion.uncertainty.pose);
   mapping::SrtConfig given_srt;
@@ -263,8 +265,7 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--pose", o->pose, "One fixed pose for every frame: ALT[,PITCH[,HEADING[,ROLL]]] (m, deg, deg, deg); with --telemetry: the angles it lacks");
   o->srt.add(*sub, mapping::SrtConfig{}, {"altitude_m"});
   sub->add_option("--camera", o->camera, "Camera intrinsics JSON (default: camera.json beside the frames)");
-  sub->add_option("--hfov", o->hfov, "Horizontal field of view [deg], when there is no camera file")
-      ->check(finiteIn(0.0, 179.0, true));
+  o->run_settings.add(*sub, RunConfig{}, {"hfov_deg"});
   sub->add_option("--home", o->home, "Home point LAT,LON[,GROUND_ALT]: origin of the local ENU frame");
   sub->add_option("--start", o->start, "Start E,N,U [m] in the local frame");
   sub->add_option("--goal", o->goal, "Goal E,N,U [m] in the local frame");
@@ -274,10 +275,11 @@ void addRunCommand(CLI::App& app, CommandContext& ctx) {
   o->run_settings.add(*sub, RunConfig{}, {"planner", "seed", "time_limit_s", "safety_radius", "map_margin_m", "k_sigma"});
   sub->add_option("--dem", o->dem, "Digital elevation model (GeoTIFF or any raster GDAL reads): the ground's heights (default: flat at the take-off height)");
   sub->add_option("--config", o->config,
-                  "Mapping configuration JSON (lift, fusion, srt, attitude, resolve, octomap; mapping/README.md \"Settings\")");
+                  "Configuration JSON (lift, fusion, srt, attitude, resolve, octomap: mapping/README.md \"Settings\"; "
+                  "detect: detect/README.md \"Settings\")");
   o->pose_noise.add(*sub, mapping::PoseNoise{}, {"gps_sigma_m", "heading_sigma_deg"});
-  sub->add_option("--conf", o->conf, "Detection score threshold (default 0.25)")->check(finiteIn(0.0, 0.999));
-  addDetectorSpeedOptions(*sub, o->tiles, o->rect, o->threads);
+  o->detector.add(*sub, detect::DetectorConfig{}, {"conf"});
+  addDetectorSpeedOptions(*sub, o->detector, o->tiles, o->threads);
   o->run_settings.add(*sub, RunConfig{}, {"frame_step", "read_ahead"});
   sub->add_option("--keyframes", o->keyframes,
                   "Frames to detect: auto (by motion: moved > B m, turned > T deg, footprint overlap < O; auto:B,T,O sets them), all, "

@@ -7,6 +7,7 @@
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/log.hpp"
 #include "gapf/detect/json_io.hpp"
+#include "gapf/detect/params.hpp"
 #include "gapf/mapping/camera_file.hpp"
 #include "gapf/mapping/json_adapter.hpp"
 #include "gapf/mapping/obstacle_map.hpp"
@@ -373,6 +374,7 @@ std::vector<SequenceReport> runBatch(const fs::path& input, const fs::path& out,
                                      const BatchOptions& batch, int& failures) {
   // A library caller's RunConfig meets the same declared ranges as the command line's.
   checkParams(cfg, "gapf run");
+  checkParams(cfg.detector, "detector");
   planning::makePlanner(cfg.planner, cfg.planners);
   if (batch.shard_count < 1 || batch.shard_index < 0 || batch.shard_index >= batch.shard_count)
     throw InputError("--shard must be k/n with 1 <= k <= n");

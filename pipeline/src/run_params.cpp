@@ -2,13 +2,67 @@
 // the options' help texts (cli_params.hpp).
 #include "gapf/pipeline/run_params.hpp"
 
+#include "gapf/common/atomic_file.hpp"
+#include "gapf/detect/json_io.hpp"
 #include "gapf/mapping/params.hpp"
 #include "gapf/planning/planners.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <limits>
 #include <sstream>
 
 namespace gapf::pipeline {
+
+void visitParams(ParamVisitor& v, ThinningConfig& c) {
+  v("tolerance", c.tolerance, Range{0.0, 1000.0}, "Thinning tolerance [m] (Ramer-Douglas-Peucker, obstacle-checked)");
+  v("keep_clearance", c.keep_clearance,
+    "a replacing segment keeps the replaced waypoints' clearance within the tolerance (never below the safety radius)");
+}
+
+void visitParams(ParamVisitor& v, ExportConfig& c) {
+  v("thin", c.thin, "thin the waypoints (--no-thin keeps every one)");
+  v("thinning", c.thinning, "the thinning (pipeline/README-export.md)");
+  v("cruise_speed", c.cruise_speed, Range{0.0, 1000.0, true}, ".plan cruiseSpeed [m/s]");
+  v("hover_speed", c.hover_speed, Range{0.0, 1000.0, true}, ".plan hoverSpeed [m/s]");
+  v("allow_partial", c.allow_partial,
+    "Export a path whose status is not exact (partial, too_few_frames, unobserved, ...), marked partial");
+}
+
+void visitParams(ParamVisitor& v, PlanConfig& c) {
+  v.choice("planner", c.planner, planning::plannerNames(), "Planner");
+  v("seed", c.seed, kAnyNumber, "Random seed");
+  v("time_limit_s", c.time_limit_s, Range{0.0, std::numeric_limits<double>::infinity(), true, "inf: no limit", true},
+    "Planning time budget in seconds");
+}
+
+PlanConfig planConfigOf(const planning::Scenario& s) { return {s.planner, s.seed, s.stop.time_limit_s}; }
+
+void applyPlanConfig(const PlanConfig& p, planning::Scenario& s) {
+  s.planner = p.planner;
+  s.seed = p.seed;
+  s.stop.time_limit_s = p.time_limit_s;
+}
+
+ConfigFile loadConfigFile(const std::filesystem::path& path) {
+  std::string text;
+  try {
+    text = readFile(path);
+  } catch (const InputError& e) {
+    throw InputError(std::string("config: ") + e.what());
+  }
+  const std::string source = path.string();
+  ConfigFile c;
+  // The detector's section is the detector's to read; the rest, and any JSON error, mapping's.
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_object() && j.contains("detect")) {
+    detect::readDetectorConfig(j["detect"], source, "detect", c.detector);
+    j.erase("detect");
+    text = j.dump();
+  }
+  c.mapping = mapping::parseMappingConfig(text, source);
+  return c;
+}
 
 void visitParams(ParamVisitor& v, CoverageConfig& c) {
   v("cell_m", c.cell_m, kPositive, "[m] raster cell of the observed-ground union");
@@ -26,6 +80,7 @@ void visitParams(ParamVisitor& v, RunConfig& c) {
   v("map_margin_m", c.map_margin_m, Range{0.0, 1000.0},
     "Extra distance [m] the path keeps from mapped obstacles, on top of their uncertainty");
   visitParams(v, c.inflation);
+  v("hfov_deg", c.hfov_deg, Range{0.0, 179.0, true}, "Horizontal field of view [deg], when there is no camera file");
   v("frame_step", c.frame_step, Range{1.0, 1e6}, "Use every k-th frame (the same as --keyframes step:K)");
   v("read_ahead", c.read_ahead, Range{0.0, 64.0},
     "Decoded frames read ahead by a reader thread while the detector runs (0: none; same outputs)");

@@ -132,5 +132,6 @@ TEST_F(PlanCli, NoPathWithinTheStopConditionWritesThePartialPath) {
 TEST_F(PlanCli, UnknownPlannerIsAUsageError) {
   const CliRun r = runGapf("plan --scenario " + kComplex + " --planner astar --out " + (dir_ / "p.json").string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("unknown planner 'astar'"), std::string::npos) << r.output;
+  // The option's check comes from its declaration (PlanConfig, run_params.cpp), as gapf run's.
+  EXPECT_NE(r.output.find("--planner: astar not in"), std::string::npos) << r.output;
 }

@@ -5,11 +5,15 @@
 // seconds) with one help text.
 #include "cli_params.hpp"
 #include "gapf/common/input_error.hpp"
+#include "gapf/detect/json_io.hpp"
+#include "gapf/detect/params.hpp"
 #include "gapf/mapping/params.hpp"
 #include "gapf/pipeline/run_params.hpp"
 #include "gapf_cli.hpp"
+#include "param_perturb.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -149,6 +153,93 @@ TEST(RunParams, OutOfRangeValuesExitTwoNamingTheKey) {
                               (d / "t.csv").string() + " --altitude -1");
   EXPECT_EQ(t.exit_code, 2) << t.output;
   EXPECT_NE(t.output.find("--altitude"), std::string::npos) << t.output;
+}
+
+fs::path firstSampleFrame() {
+  fs::path first;
+  for (const auto& e : fs::directory_iterator(kSource / "data/sample/flight-01/frames"))
+    if (first.empty() || e.path() < first) first = e.path();
+  return first;
+}
+
+// The detector's settings (detect/src/params.cpp): an out-of-range value in a --config file's
+// "detect" section or on the command line exits 2 naming the key or the option, for gapf detect
+// and gapf run alike, before any output.
+TEST(DetectorSettings, OutOfRangeValuesExitTwoNamingTheKey) {
+  const fs::path d = scratch("detector-ranges");
+  const std::string detect = "detect --input " + firstSampleFrame().string() + " --out " + (d / "det").string();
+  const std::string run = runArgs(d / "out");
+  for (const auto& [args, named] : std::vector<std::pair<std::string, std::string>>{
+           {detect + " --iou 0", "--iou: must be a finite number in [0.01, 1], got '0'"},
+           {detect + " --conf 1", "--conf: must be a finite number in [0, 0.999], got '1'"},
+           {run + " --conf -0.1", "--conf: must be a finite number in [0, 0.999], got '-0.1'"}}) {
+    const CliResult r = runGapf(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << args << "\n" << r.output;
+  }
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {R"({"detect": {"conf": 1.2}})", "detect.conf: must be in [0, 0.999]"},
+      {R"({"detect": {"iou": 0}})", "detect.iou: must be in [0.01, 1]"},
+      {R"({"detect": {"tiling": {"overlap": 0.95}}})", "detect.tiling.overlap: must be in [0, 0.9]"},
+      {R"({"detect": {"confidence": 0.3}})", "detect.confidence: is not a known field"},
+  };
+  int i = 0;
+  for (const auto& [text, named] : files) {
+    const fs::path file = d / ("c" + std::to_string(i++) + ".json");
+    std::ofstream(file) << text;
+    for (const std::string& command : {detect, run}) {
+      const CliResult r = runGapf(command + " --config " + file.string());
+      EXPECT_EQ(r.exit_code, 2) << command << "\n" << text << "\n" << r.output;
+      EXPECT_NE(r.output.find(file.string() + ": " + named), std::string::npos) << command << "\n" << text << "\n" << r.output;
+    }
+  }
+  EXPECT_FALSE(fs::exists(d / "det"));
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+// A --config file with every declared setting moved off its default, mapping's sections and the
+// detector's, reads back as written: a loader that ignores the "detect" section (or a reader that
+// ignores a key) fails here.
+TEST(DetectorSettings, ConfigFileCarriesEveryNonDefaultValue) {
+  const fs::path d = scratch("config-trip");
+  const gapf::mapping::MappingConfig mapping = gapf::testing::perturbed(gapf::mapping::MappingConfig{});
+  const gapf::detect::DetectorConfig detector = gapf::testing::perturbed(gapf::detect::DetectorConfig{});
+  nlohmann::json file = gapf::writeParams(mapping);
+  file["detect"] = gapf::detect::detectorConfigJson(detector);
+  const nlohmann::json defaults = gapf::detect::detectorConfigJson(gapf::detect::DetectorConfig{});
+  for (const auto& [key, value] : file["detect"].items())
+    if (!value.is_object()) EXPECT_NE(value, defaults[key]) << key;
+  std::ofstream(d / "all.json") << file.dump(2);
+  const ConfigFile back = loadConfigFile(d / "all.json");
+  EXPECT_EQ(gapf::detect::detectorConfigJson(back.detector), file["detect"]);
+  file.erase("detect");
+  EXPECT_EQ(gapf::writeParams(back.mapping), file);
+  EXPECT_EQ(back.detector.conf_threshold, detector.conf_threshold);
+  EXPECT_NE(back.detector.conf_threshold, gapf::detect::DetectorConfig{}.conf_threshold);
+}
+
+// The file's "detect" values reach the detector; an option given on the command line wins.
+TEST(DetectorSettings, TheFileSetsTheDetectorAndAGivenOptionWins) {
+  const fs::path d = scratch("detector-file");
+  std::ofstream(d / "c.json") << R"({"detect": {"conf": 0.6, "iou": 0.3}, "fusion": {"gps_sigma_m": 2}})";
+  const CliResult r = runGapf("detect --input " + firstSampleFrame().string() + " --out " + (d / "det").string() + " --config " +
+                              (d / "c.json").string() + " --conf 0.5 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto summary = nlohmann::json::parse(gapf::testing::slurp(d / "det/summary.json"));
+  EXPECT_EQ(summary["thresholds"]["conf"], 0.5) << summary["thresholds"];  // the option
+  EXPECT_EQ(summary["thresholds"]["iou"], 0.3) << summary["thresholds"];   // the file
+}
+
+// gapf plan's --planner, --seed and --time-limit are PlanConfig's declarations over the
+// scenario's values: no default value in the help, the range from the declaration.
+TEST(PlanSettings, HelpShowsTheDeclaredRangesAndTheScenarioDefault) {
+  const CliResult r = runGapf("plan --help");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const std::string& expected :
+       {std::string("--planner NAME:{"), std::string("--seed UINT"), std::string("--time-limit NUMBER:> 0 (inf: no limit)"),
+        std::string("Planning time budget in seconds (default: the scenario's)"), std::string("Random seed (default: the scenario's)")})
+    EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  EXPECT_EQ(r.output.find("--time-limit NUMBER:> 0 (inf: no limit)="), std::string::npos) << r.output;
 }
 
 // The library entry checks a RunConfig as the command line does: an InputError naming the key,

@@ -19,6 +19,22 @@ std::string formatParamNumber(double x) {
   return buf;
 }
 
+double floatAsDecimal(float x) {
+  if (!std::isfinite(x)) return x;
+  char buf[32];
+  for (int digits = 6; digits < 9; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, static_cast<double>(x));
+    if (std::strtof(buf, nullptr) == x) return std::strtod(buf, nullptr);
+  }
+  return x;  // 9 significant digits always read back
+}
+
+void ParamVisitor::floatNumber(const char* key, float& value, const Range& range, const char* doc) {
+  double d = floatAsDecimal(value);
+  number(key, d, range, doc);
+  value = static_cast<float>(d);
+}
+
 std::string Range::requirement() const {
   std::string s;
   const bool has_min = min > -std::numeric_limits<double>::infinity();
@@ -63,7 +79,7 @@ void ParamValidator::fail(const std::string& key, const std::string& why) const 
 }
 
 void ParamValidator::number(const char* key, double& value, const Range& range, const char*) {
-  if (!std::isfinite(value)) fail(key, "must be a finite number");
+  if (std::isnan(value) || (std::isinf(value) && !range.infinite_ok)) fail(key, "must be a finite number");
   if (range.bounded() && !range.contains(value)) fail(key, range.requirement());
 }
 void ParamValidator::integer(const char* key, int& value, const Range& range, const char*) {

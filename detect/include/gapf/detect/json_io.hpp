@@ -4,6 +4,8 @@
 #include "gapf/detect/class_map.hpp"
 #include "gapf/detect/detector.hpp"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -17,6 +19,13 @@ namespace gapf::detect {
 // Throws InputError naming the source and the offending key / JSON position.
 ClassMap parseClassMapJson(std::string_view text, std::string_view source);
 ClassMap loadClassMap(const std::filesystem::path& path);
+
+// The detector's settings in a configuration file (the "detect" object of gapf run's and gapf
+// detect's --config; keys, ranges: params.hpp): reads the keys present over `config` and rejects
+// unknown ones. Errors are InputError(problem, {source, 0, "<path>.<key>"}).
+void readDetectorConfig(const nlohmann::json& j, const std::string& source, const std::string& path, DetectorConfig& config);
+// Every declared setting of `config` as such an object.
+nlohmann::json detectorConfigJson(const DetectorConfig& config);
 
 struct FrameRecord {
   int index = 0;            // frame number in the run (0-based)

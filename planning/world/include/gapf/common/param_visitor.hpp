@@ -7,13 +7,14 @@
 //   - the markdown tables of the READMEs (ParamTableWriter, each checked by a test),
 //   - the command-line options (pipeline/src/cli_params.hpp: name, default, range and help).
 // planning/src/params.cpp declares the planners' parameters, mapping/src/params.cpp the mapping
-// settings (lift, fusion, attitude, srt, resolve, octomap, inflation), pipeline/src/run_params.cpp
-// gapf run's.
+// settings (lift, fusion, attitude, srt, resolve, octomap, inflation), detect/src/params.cpp the
+// detector's, pipeline/src/run_params.cpp gapf run's and gapf plan's.
 #include "gapf/common/obstacle_class.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
@@ -27,14 +28,19 @@
 namespace gapf {
 
 // The values a numeric parameter may take: [min, max], or (min, max] with min_open. `note` is
-// appended to the requirement in messages ("must be >= 0 (0: off)"). Numbers are always finite.
+// appended to the requirement in messages ("must be >= 0 (0: off)"). Numbers are finite unless
+// infinite_ok (then +inf too, where max is inf: a time limit of inf is no limit; JSON has no inf,
+// so only a command line can give it).
 struct Range {
   double min = -std::numeric_limits<double>::infinity();
   double max = std::numeric_limits<double>::infinity();
   bool min_open = false;
   const char* note = nullptr;
+  bool infinite_ok = false;
 
   bool contains(double x) const { return (min_open ? x > min : x >= min) && x <= max; }
+  // A value the range admits: not NaN, finite unless infinite_ok, inside [min, max].
+  bool admits(double x) const { return !std::isnan(x) && (infinite_ok || std::isfinite(x)) && contains(x); }
   bool bounded() const { return min > -std::numeric_limits<double>::infinity() || max < std::numeric_limits<double>::infinity(); }
   // "must be > 0", "must be >= 1", "must be in [0, 1]" (empty when unbounded).
   std::string requirement() const;
@@ -53,6 +59,10 @@ class ParamVisitor {
  public:
   virtual ~ParamVisitor() = default;
   virtual void number(const char* key, double& value, const Range& range, const char* doc) = 0;
+  // A float field (the detector's thresholds): by default visited as number() with the float's
+  // shortest decimal (0.45f as 0.45, so tables, JSON and help show what was written), and the
+  // result rounded back to float. Its range must lie inside float's.
+  virtual void floatNumber(const char* key, float& value, const Range& range, const char* doc);
   // JSON: a non-negative integer, then `range`.
   virtual void integer(const char* key, int& value, const Range& range, const char* doc) = 0;
   virtual void count(const char* key, std::uint64_t& value, const Range& range, const char* doc) = 0;
@@ -70,6 +80,7 @@ class ParamVisitor {
 
   // The declaration syntax: v("step", c.step, kPositive, "doc").
   void operator()(const char* k, double& v, const Range& r, const char* doc) { number(k, v, r, doc); }
+  void operator()(const char* k, float& v, const Range& r, const char* doc) { floatNumber(k, v, r, doc); }
   void operator()(const char* k, int& v, const Range& r, const char* doc) { integer(k, v, r, doc); }
   void operator()(const char* k, std::uint64_t& v, const Range& r, const char* doc) { count(k, v, r, doc); }
   void operator()(const char* k, std::optional<double>& v, const Range& r, const char* doc) { optionalNumber(k, v, r, doc); }
@@ -85,6 +96,8 @@ class ParamVisitor {
 
 // "%.10g", "inf", "-inf".
 std::string formatParamNumber(double x);
+// The double of a float's shortest decimal that reads back as the same float (0.45f -> 0.45).
+double floatAsDecimal(float x);
 // "must satisfy 0 < min <= max".
 std::string intervalRequirement(const Range& r);
 
