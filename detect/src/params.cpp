@@ -21,7 +21,7 @@ void visitParams(ParamVisitor& v, TilingConfig& c) {
 }
 
 void visitParams(ParamVisitor& v, DetectorConfig& c) {
-  v("conf", c.conf_threshold, Range{0.0, 0.999}, "Score threshold");
+  v("conf", c.conf_threshold, Range{0.0, 0.999}, "Detection score threshold");
   v("iou", c.iou_threshold, Range{0.01, 1.0}, "NMS IoU threshold");
   v("max_detections", c.max_detections, Range{0.0, 1e6, false, "0: no limit"}, "detections kept per frame, after NMS");
   v("keep_discarded", c.keep_discarded, "Also report classes the class map discards (obstacle_class null)");
