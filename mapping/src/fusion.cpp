@@ -32,10 +32,37 @@ bool ObstacleFuser::nearNadir(const LiftedObservation& o) const {
   return o.camera.width > 0 && -o.T_W_C.linear().col(2).z() >= std::cos(cfg_.parallax.max_off_nadir_deg * M_PI / 180.0);
 }
 
+namespace {
+
+// Per observation of a frame: the largest other building box of the frame holding at least
+// `share` of its image box's area (a facade or a roof section the detector boxed besides the
+// whole building), else -1.
+std::vector<int> containingBuildingBox(const std::vector<LiftedObservation>& frame, double share) {
+  std::vector<int> out(frame.size(), -1);
+  if (!(share > 0.0)) return out;
+  auto area = [](const std::array<double, 4>& b) { return std::max(0.0, b[2] - b[0]) * std::max(0.0, b[3] - b[1]); };
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    const auto& a = frame[i].box_px;
+    if (frame[i].cls != ObstacleClass::Building || !(area(a) > 0.0)) continue;
+    double best = 0.0;
+    for (std::size_t j = 0; j < frame.size(); ++j) {
+      const auto& b = frame[j].box_px;
+      if (j == i || frame[j].cls != ObstacleClass::Building || !(area(b) > area(a))) continue;
+      const double inter = std::max(0.0, std::min(a[2], b[2]) - std::max(a[0], b[0])) * std::max(0.0, std::min(a[3], b[3]) - std::max(a[1], b[1]));
+      if (inter >= share * area(a) && area(b) > best) best = area(b), out[i] = static_cast<int>(j);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
   // Candidate pairs inside the gate, matched greedily nearest first, one observation per track
-  // and frame (two detections in one frame are two objects).
-  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;  // distance, obs, track
+  // and frame (two detections in one frame are two objects). A building box inside a larger one
+  // of the frame comes after all others: it must not take the track of the building it is part of.
+  const std::vector<int> container = containingBuildingBox(frame, cfg_.part_box_share);
+  std::vector<std::tuple<bool, double, std::size_t, std::size_t>> pairs;  // inside another, distance, obs, track
   for (std::size_t i = 0; i < frame.size(); ++i) {
     const auto& o = frame[i];
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
@@ -48,13 +75,13 @@ void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
       // every view's ground box, so an overlap with the track's intersection of them joins it.
       const bool ground_overlap = cfg_.parallax.enabled && nearNadir(o) && !tr.ground_box.isEmpty() && !o.ground_box.isEmpty() &&
                                   !tr.ground_box.intersection(o.ground_box).isEmpty();
-      if (dist < gate || ground_overlap) pairs.emplace_back(dist, i, t);
+      if (dist < gate || ground_overlap) pairs.emplace_back(container[i] >= 0, dist, i, t);
     }
   }
   std::sort(pairs.begin(), pairs.end());
   std::vector<int> assigned(frame.size(), -1);
   std::vector<bool> used(tracks_.size(), false);
-  for (const auto& [dist, i, t] : pairs) {
+  for (const auto& [inside, dist, i, t] : pairs) {
     if (assigned[i] >= 0 || used[t]) continue;
     assigned[i] = static_cast<int>(t);
     used[t] = true;
@@ -98,8 +125,13 @@ void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
     tr.confidences.push_back(o.confidence);
     tr.members.push_back(o);
     tr.weights.push_back(w);
+    tr.part_of.push_back(-1);
     tr.last_frame = o.frame_index;
   }
+  // Each track took at most one observation of this frame, its last member.
+  for (std::size_t i = 0; i < frame.size(); ++i)
+    if (container[i] >= 0 && assigned[static_cast<std::size_t>(container[i])] != assigned[i])
+      tracks_[static_cast<std::size_t>(assigned[i])].part_of.back() = assigned[static_cast<std::size_t>(container[i])];
 }
 
 ObstacleUncertainty ObstacleFuser::uncertaintyOf(const Track& tr, const std::vector<bool>& keep,
@@ -170,7 +202,10 @@ struct ParallaxBox {
   Vec3 centre_W;  // of the footprint, at its bottom
   double hx, hy, h;  // h: the top (a gable's ridge) above the bottom
   double roof;       // a gable's rise from the eaves to the ridge (0: a flat roof)
-  double sigma_h, rms_px;
+  double sigma_h;
+  double rms_px;         // over the inlier edges
+  double outlier_share;  // edges off by more than 3 robust scales / all edges
+  double cost;           // the robust cost the fit minimised
   int views;
 };
 
@@ -209,9 +244,13 @@ std::optional<PixelBox> buildingBox(const Vec3& c, double bottom, double hx, dou
 // The building (x, y, hx, hy, eave height, gable rise) whose projected image boxes best match the
 // views' (uncut edges only), by Levenberg-Marquardt with a numerical Jacobian, standing on
 // `ground_z` (or on the terrain). A gable's image box reaches the ridge only along the ridge and
-// the eaves across it, so a flat box of one height fits it between the two, low. The height's
-// sigma comes from the residuals' variance and (J^T J)^-1. std::nullopt when the views do not
-// determine it.
+// the eaves across it, so a flat box of one height fits it between the two, low. The residuals
+// go through a Cauchy loss rho(r) = c^2 log(1 + (r / c)^2) (c = robust_scale_px), minimised as
+// iteratively reweighted least squares (weights 1 / (1 + (r / c)^2) in the normal equations, a
+// step kept when the robust cost falls): a detector's box edge that took in the building's cast
+// shadow or a neighbour lies tens of pixels out, in every view from one side, and would pull a
+// least-squares fit into a wrong footprint and height. The height's sigma comes from the inlier
+// edges' residual variance and their (J^T J)^-1. std::nullopt when the views do not determine it.
 std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start,
                                            double ground_z, double h_start, double roof_start, const ParallaxConfig& cfg,
                                            const Terrain* terrain) {
@@ -244,7 +283,10 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
   clampParams(t);
   Eigen::VectorXd r;
   if (!residuals(t, r) || r.size() < kP + 2) return std::nullopt;
-  double cost = r.squaredNorm(), lambda = 1e-3;
+  const double c2 = cfg.robust_scale_px * cfg.robust_scale_px;
+  auto robustCost = [&](const Eigen::VectorXd& res) { return c2 * (res.array().square() / c2).log1p().sum(); };
+  auto weights = [&](const Eigen::VectorXd& res) -> Eigen::VectorXd { return (1.0 + res.array().square() / c2).inverse().matrix(); };
+  double cost = robustCost(r), lambda = 1e-3;
   Eigen::MatrixXd J(r.size(), kP);
   auto jacobian = [&]() {
     for (int j = 0; j < kP; ++j) {
@@ -259,8 +301,9 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
   };
   for (int it = 0; it < cfg.iterations; ++it) {
     if (!jacobian()) return std::nullopt;
-    const M A = J.transpose() * J;
-    const V g = J.transpose() * r;
+    const Eigen::VectorXd w = weights(r);
+    const M A = J.transpose() * w.asDiagonal() * J;
+    const V g = J.transpose() * w.cwiseProduct(r);
     bool improved = false;
     for (int tries = 0; tries < 10 && !improved; ++tries) {
       M Ad = A;
@@ -268,9 +311,9 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
       V next = t - Ad.ldlt().solve(g);
       clampParams(next);
       Eigen::VectorXd rn;
-      if (next.allFinite() && residuals(next, rn) && rn.size() == r.size() && rn.squaredNorm() < cost) {
-        const double gain = cost - rn.squaredNorm();
-        t = next, r = rn, cost = rn.squaredNorm();
+      if (next.allFinite() && residuals(next, rn) && rn.size() == r.size() && robustCost(rn) < cost) {
+        const double gain = cost - robustCost(rn);
+        t = next, r = rn, cost = robustCost(rn);
         lambda = std::max(1e-9, lambda * 0.3);
         improved = true;
         if (gain < 1e-10 * (1.0 + cost)) it = cfg.iterations;
@@ -284,12 +327,22 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
   // squeezed a side that no view showed whole (a piece of a larger building's views).
   if (t[2] < 1.5 || t[3] < 1.5) return std::nullopt;
   if (!jacobian()) return std::nullopt;  // at the solution, for the covariance
-  const Eigen::Index n = r.size();
+  // The inliers (within 3 scales, where the Cauchy weight exceeds 0.1) are a least-squares fit:
+  // their variance and Jacobian give the covariance.
+  std::vector<Eigen::Index> inliers;
+  for (Eigen::Index i = 0; i < r.size(); ++i)
+    if (std::abs(r[i]) <= 3.0 * cfg.robust_scale_px) inliers.push_back(i);
+  const auto n = static_cast<Eigen::Index>(inliers.size());
   // A flat roof (no rise) leaves the rise's column empty: the covariance is that of the flat box.
   const int np = t[5] > 1e-3 ? kP : kP - 1;
   if (n <= np) return std::nullopt;
-  const double var = cost / static_cast<double>(n - np);
-  const Eigen::MatrixXd Jp = J.leftCols(np);
+  Eigen::MatrixXd Jp(n, np);
+  double ss = 0.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Jp.row(k) = J.row(inliers[static_cast<std::size_t>(k)]).leftCols(np);
+    ss += r[inliers[static_cast<std::size_t>(k)]] * r[inliers[static_cast<std::size_t>(k)]];
+  }
+  const double var = ss / static_cast<double>(n - np);
   const Eigen::MatrixXd JtJ = Jp.transpose() * Jp;
   // A side of the footprint that no view showed (its edges cut in every view) leaves a direction
   // of (centre, half-width) undetermined: the height still is when that direction does not move
@@ -319,69 +372,44 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
   out.centre_W = Vec3(t[0], t[1], boxBottom(terrain, ground_z, t[0], t[1], t[2], t[3]));
   out.hx = t[2], out.hy = t[3], out.h = t[4] + t[5], out.roof = t[5];
   out.sigma_h = std::sqrt(var_h);
-  out.rms_px = std::sqrt(cost / static_cast<double>(n));
+  out.rms_px = std::sqrt(ss / static_cast<double>(n));
+  out.outlier_share = 1.0 - static_cast<double>(n) / static_cast<double>(r.size());
+  out.cost = cost;
   out.views = static_cast<int>(views.size());
   return out;
 }
 
-// Per view, the RMS of its uncut edges' residuals under the fitted building.
-std::vector<double> viewResiduals(const std::vector<const LiftedObservation*>& views, const ParallaxBox& p, double border_px) {
-  std::vector<double> out;
+// Per view (debug log): the frame, its box and each edge's residual under the fit ('-': left out).
+void logViewResiduals(const std::vector<const LiftedObservation*>& views, const ParallaxBox& p, double border_px) {
   for (const LiftedObservation* v : views) {
     const auto b = buildingBox(p.centre_W, p.centre_W.z(), p.hx, p.hy, p.h - p.roof, p.roof, v->camera, v->T_W_C);
-    double ss = 0;
-    int n = 0;
-    const double pred[4] = {b ? b->x1 : 0, b ? b->y1 : 0, b ? b->x2 : 0, b ? b->y2 : 0};
+    if (!b) continue;
+    const double pred[4] = {b->x1, b->y1, b->x2, b->y2};
+    std::string res;
     for (int e = 0; e < 4; ++e)
-      if (edgeUsable(*v, e, border_px)) ss += std::pow(pred[e] - v->box_px[static_cast<std::size_t>(e)], 2), ++n;
-    out.push_back(b && n > 0 ? std::sqrt(ss / n) : 1e9);
+      res += edgeUsable(*v, e, border_px) ? fmt::format(" {:+.1f}", pred[e] - v->box_px[static_cast<std::size_t>(e)]) : std::string(" -");
+    log::debug("  frame {}: box ({:.0f}, {:.0f}, {:.0f}, {:.0f}), predicted - box:{}", v->frame_index, v->box_px[0], v->box_px[1],
+               v->box_px[2], v->box_px[3], res);
   }
-  return out;
 }
 
-// The fit from several starting heights (the box's height and size trade off in each view, so
-// the cost has more than one valley), then once more without the views that disagree with it
-// (an observation of a neighbour associated to the track).
-std::optional<ParallaxBox> robustBoxFit(std::vector<const LiftedObservation*> views, const gapf::Obstacle& start, double ground_z,
+// The fit from several starting heights and roof shapes (the box's height and size trade off in
+// each view, so the cost has more than one valley): the one of least robust cost. A view of a
+// neighbour associated to the track is four outlier edges to the robust loss.
+std::optional<ParallaxBox> robustBoxFit(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start, double ground_z,
                                         double h_views, const ParallaxConfig& cfg, const Terrain* terrain) {
-  auto best = [&](const std::vector<const LiftedObservation*>& vs) {
-    std::optional<ParallaxBox> b;
-    for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0})
-      for (double roof_share : {0.0, 0.25}) {  // a flat roof and a gable
-        const auto p = fitBoxOverViews(vs, start, ground_z, h0, roof_share * h0, cfg, terrain);
-        if (p && (!b || p->rms_px < b->rms_px)) b = p;
-      }
-    return b;
-  };
-  auto refined = [&](const std::vector<const LiftedObservation*>& vs) {
-    auto p = best(vs);
-    if (!p) return p;
-    const auto res = viewResiduals(vs, *p, cfg.border_px);
-    std::vector<double> sorted = res;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-    const double limit = std::max(3.0 * sorted[sorted.size() / 2], cfg.max_rms_px);
-    std::vector<const LiftedObservation*> kept;
-    for (std::size_t i = 0; i < vs.size(); ++i)
-      if (res[i] <= limit) kept.push_back(vs[i]);
-    if (kept.size() == vs.size() || static_cast<int>(kept.size()) < cfg.min_views) return p;
-    return best(kept);
-  };
-  auto acceptable = [&](const std::optional<ParallaxBox>& b) {
-    return b && b->rms_px <= cfg.max_rms_px && b->sigma_h <= cfg.max_relative_sigma * b->h;
-  };
-  auto p = refined(views);
-  if (acceptable(p) || static_cast<int>(views.size()) <= cfg.min_views) return p;
-  // One bad view (a neighbour's box associated to the track, a box the detector cut short) can
-  // spoil every fit or push its residual over the gate, and then the residual filter above never
-  // runs or keeps it: leave each view out once and keep the best fit that passes the gates.
-  std::optional<ParallaxBox> loo;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    std::vector<const LiftedObservation*> vs = views;
-    vs.erase(vs.begin() + static_cast<std::ptrdiff_t>(i));
-    const auto q = refined(vs);
-    if (acceptable(q) && (!loo || q->rms_px < loo->rms_px)) loo = q;
-  }
-  return loo ? loo : p;
+  std::optional<ParallaxBox> b;
+  for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0})
+    for (double roof_share : {0.0, 0.25}) {  // a flat roof and a gable
+      const auto p = fitBoxOverViews(views, start, ground_z, h0, roof_share * h0, cfg, terrain);
+      if (p && (!b || p->cost < b->cost)) b = p;
+    }
+  return b;
+}
+
+// The gates a fit must pass to set the building's box.
+bool acceptable(const ParallaxBox& p, const ParallaxConfig& cfg) {
+  return p.rms_px <= cfg.max_rms_px && p.sigma_h <= cfg.max_relative_sigma * p.h && p.outlier_share <= cfg.max_outlier_share;
 }
 
 }  // namespace
@@ -389,9 +417,17 @@ std::optional<ParallaxBox> robustBoxFit(std::vector<const LiftedObservation*> vi
 std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
   std::vector<FusedObstacle> out;
   int next_id = 1;
+  auto kept = [&](const Track& tr) { return static_cast<int>(tr.confidences.size()) >= cfg_.min_observations; };
   for (const Track& tr : tracks_) {
     const int n = static_cast<int>(tr.confidences.size());
-    if (n < cfg_.min_observations) continue;
+    if (!kept(tr)) continue;
+    // A track whose every box lay inside a larger building box of a kept track in the same frame
+    // is a part of that building (its facade, a roof section): no view showed it apart.
+    if (tr.cls == ObstacleClass::Building &&
+        std::all_of(tr.part_of.begin(), tr.part_of.end(), [&](int u) { return u >= 0 && kept(tracks_[static_cast<std::size_t>(u)]); })) {
+      log::debug("fusion: a track of {} building boxes left out: each lay inside a larger building box of its frame", n);
+      continue;
+    }
     // Fused confidence: the mean of the k highest. One lucky frame does not make an object
     // certain, and a few poor frames (motion blur, edge of the image) do not make it doubtful.
     std::vector<double> c = tr.confidences;
@@ -484,12 +520,15 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
       if (near_nadir && static_cast<int>(views.size()) >= cfg_.parallax.min_views && above > 0.0 &&
           baseline >= cfg_.parallax.min_baseline_ratio * above) {
         const auto p = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax, terrain_.get());
-        if (p)
-          log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}; gable rise {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px",
-                     f.obstacle.id, p->views, p->h, p->sigma_h, p->roof, 2 * p->hx, 2 * p->hy, p->rms_px);
-        else
+        if (p) {
+          log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}; gable rise {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px, "
+                     "outliers {:.0f} %{}",
+                     f.obstacle.id, p->views, p->h, p->sigma_h, p->roof, 2 * p->hx, 2 * p->hy, p->rms_px, 100.0 * p->outlier_share,
+                     acceptable(*p, cfg_.parallax) ? "" : " (refused)");
+          if (log::level() <= log::Level::Debug) logViewResiduals(views, *p, cfg_.parallax.border_px);
+        } else
           log::debug("parallax fit of {}: {} views, no solution", f.obstacle.id, views.size());
-        if (p && p->rms_px <= cfg_.parallax.max_rms_px && p->sigma_h <= cfg_.parallax.max_relative_sigma * p->h) {
+        if (p && acceptable(*p, cfg_.parallax)) {
           f.obstacle.shape = gapf::Shape::Box;
           f.obstacle.p_W = Vec3(p->centre_W.x(), p->centre_W.y(), p->centre_W.z() + 0.5 * p->h);
           f.obstacle.half_extents = Vec3(p->hx, p->hy, 0.5 * p->h);

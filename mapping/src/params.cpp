@@ -78,6 +78,8 @@ void visitParams(ParamVisitor& v, ParallaxConfig& c) {
   v("border_px", c.border_px, kNonNegative, "[px] box edges this close to the image border are left out");
   v("max_relative_sigma", c.max_relative_sigma, kPositive, "sigma of the fitted height / the height, at most");
   v("iterations", c.iterations, kNonNegative, "Levenberg-Marquardt iterations of the fit");
+  v("robust_scale_px", c.robust_scale_px, kPositive, "[px] scale of the fit's Cauchy loss; an edge more than 3 scales off is an outlier");
+  v("max_outlier_share", c.max_outlier_share, Range{0.0, 1.0}, "share of the fit's edges that may be outliers, at most");
 }
 
 void visitParams(ParamVisitor& v, FusionConfig& c) {
@@ -91,6 +93,8 @@ void visitParams(ParamVisitor& v, FusionConfig& c) {
   v("id_prefix", c.id_prefix, "obstacle ids: prefix + 4 digits, in order of first sighting");
   v("outlier_mads", c.outlier_mads, kPositive, "feet further than max(outlier_mads x MAD, outlier_floor_m) from the median are left out");
   v("outlier_floor_m", c.outlier_floor_m, kNonNegative, "[m] see outlier_mads");
+  v("part_box_share", c.part_box_share, Range{0.0, 1.0, false, "0: off"},
+    "a building box with this share of its area inside a larger one of the frame is a part of it; a track of only such boxes is left out (0: off)");
   visitThreat(v, c.threat);
   visitParams(v, c.uncertainty);
   v("parallax", c.parallax, "heights from parallax (README \"Fusion\")");

@@ -198,6 +198,34 @@ TEST(Fusion, TwoDetectionsInOneFrameAreTwoObjects) {
   EXPECT_NEAR(out[1].obstacle.p_W.x(), 1.025, 1e-9);
 }
 
+// The detector boxes a building and, besides, its facade (a box inside the building's): the
+// facade's foot lies metres off, so it makes a track of its own, which is left out of the map when
+// every one of its boxes lay inside a larger building box of its frame. A building seen apart in
+// some frame stays.
+TEST(Fusion, ABuildingBoxInsideALargerOneOfEveryFrameIsPartOfIt) {
+  auto building = [](double x, int frame, std::array<double, 4> box) {
+    LiftedObservation o = obsAt(ObstacleClass::Building, x, 0, 0.9, frame, 8, 20);
+    o.box_px = box;
+    return o;
+  };
+  auto fuse = [&](const FusionConfig& cfg, bool facade_alone_once) {
+    ObstacleFuser fuser(cfg);
+    for (int k = 0; k < 4; ++k)
+      fuser.addFrame({building(10.0 + 0.1 * k, k, {300, 100 + 10.0 * k, 500, 300 + 10.0 * k}),
+                      building(0.0, k, {295, 100 + 10.0 * k, 350, 300 + 10.0 * k})});
+    if (facade_alone_once) fuser.addFrame({building(0.2, 4, {295, 100, 350, 300})});
+    return fuser.obstacles();
+  };
+  const auto out = fuse({}, false);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].obstacle.p_W.x(), 10.15, 1e-9);
+  EXPECT_EQ(out[0].observations, 4);
+  EXPECT_EQ(fuse({}, true).size(), 2u);
+  FusionConfig off;
+  off.part_box_share = 0.0;
+  EXPECT_EQ(fuse(off, false).size(), 2u);
+}
+
 TEST(Fusion, ConfidenceWeightedMeanTopKConfidenceAndMinObservations) {
   FusionConfig cfg;
   cfg.min_observations = 2;

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 using namespace gapf;
@@ -25,14 +27,33 @@ std::vector<Transform> survey() {
 
 const CameraIntrinsics kCamera = CameraIntrinsics::fromHorizontalFov(800, 600, 66.0);
 
+// `shadow` (metres on the ground per metre of height, zero: none): the detector's box of every
+// `shadow_every`-th view also takes in the building's cast shadow on the ground, as the bundled
+// detector's boxes of the rendered survey do for some buildings (mapping/README.md "Heights from
+// parallax").
 std::vector<FusedObstacle> mapBuilding(const gapf::Obstacle& truth, const std::vector<Transform>& poses, double noise_px,
-                                       const FusionConfig& fusion = {}) {
+                                       const FusionConfig& fusion = {}, const Eigen::Vector2d& shadow = Eigen::Vector2d::Zero(),
+                                       int shadow_every = 1) {
   ObstacleMapper mapper(kCamera, LiftConfig{}, fusion);
   std::mt19937 rng(11);
   std::normal_distribution<double> n(0.0, noise_px);
   for (std::size_t i = 0; i < poses.size(); ++i) {
     auto d = test::boxOf(truth, kCamera, poses[i]);
     if (!d) continue;
+    if (shadow.squaredNorm() > 0.0 && i % static_cast<std::size_t>(shadow_every) == 0) {
+      // The shadow: the roof's outline moved along the sun's direction onto the ground.
+      const double h = 2.0 * truth.half_extents.z();
+      const Transform T_C_W = poses[i].inverse();
+      for (int c = 0; c < 4; ++c) {
+        const Vec3 p(truth.p_W.x() + ((c & 1) ? 1 : -1) * truth.half_extents.x() + h * shadow.x(),
+                     truth.p_W.y() + ((c & 2) ? 1 : -1) * truth.half_extents.y() + h * shadow.y(), 0.0);
+        const auto px = kCamera.project(T_C_W * p);
+        if (!px) continue;
+        d->x1 = std::min(d->x1, px->x()), d->x2 = std::max(d->x2, px->x());
+        d->y1 = std::min(d->y1, px->y()), d->y2 = std::max(d->y2, px->y());
+      }
+      if (d->x2 <= 0 || d->y2 <= 0 || d->x1 >= kCamera.width || d->y1 >= kCamera.height) continue;
+    }
     // The detector sees the part inside the image only.
     d->x1 = std::max(0.0, d->x1 + n(rng));
     d->y1 = std::max(0.0, d->y1 + n(rng));
@@ -80,6 +101,35 @@ TEST(Parallax, NoisyBoxesStayWithinFifteenPercent) {
     EXPECT_LE(fused[0].uncertainty.height_lower_m, h);
     EXPECT_GE(fused[0].uncertainty.height_upper_m, h);
   }
+}
+
+// Boxes that take in the building's cast shadow (sun 50 deg high in the south-east: 0.84 m of
+// shadow per metre of height, to the north-west), in one view of three, move edges on the
+// shadow's side outwards by up to tens of pixels. The robust loss leaves those edges out; least
+// squares (a loss scale far above every residual) fits no box that passes the gates. (With the
+// shadow in every view the fit takes it for a larger, low footprint: not handled.)
+TEST(Parallax, BoxesWithTheCastShadowKeepTheHeightWithinFifteenPercent) {
+  const Eigen::Vector2d shadow = Eigen::Vector2d(-1.0, 1.0).normalized() / std::tan(50.0 * M_PI / 180.0);
+  const int every = 3;
+  FusionConfig least_squares;
+  least_squares.parallax.robust_scale_px = 1e6;
+  int least_squares_within = 0;
+  for (const double h : {8.0, 20.0, 35.0}) {
+    SCOPED_TRACE(h);
+    const gapf::Obstacle truth = test::building(Vec3(-10, 0, 0.5 * h), Vec3(7, 9, 0.5 * h), 0.9);
+    const auto fused = mapBuilding(truth, survey(), 1.0, {}, shadow, every);
+    ASSERT_EQ(fused.size(), 1u);
+    EXPECT_EQ(fused[0].height_source, "parallax");
+    EXPECT_NEAR(2.0 * fused[0].obstacle.half_extents.z(), h, 0.15 * h);
+    EXPECT_LT((fused[0].obstacle.p_W.head<2>() - truth.p_W.head<2>()).norm(), 2.0);
+    const auto ls = mapBuilding(truth, survey(), 1.0, least_squares, shadow, every);
+    if (ls.size() == 1u && ls[0].height_source == "parallax" && std::abs(2.0 * ls[0].obstacle.half_extents.z() - h) <= 0.15 * h)
+      ++least_squares_within;
+    std::printf("figures: shadowed %.0f m building: robust %.1f m (%s), least squares %s %.1f m\n", h,
+                2.0 * fused[0].obstacle.half_extents.z(), fused[0].height_source.c_str(),
+                ls.empty() ? "-" : ls[0].height_source.c_str(), ls.empty() ? 0.0 : 2.0 * ls[0].obstacle.half_extents.z());
+  }
+  EXPECT_LT(least_squares_within, 3) << "the shadow should spoil a least-squares fit: the test would not see the robust loss";
 }
 
 TEST(Parallax, OnlyForNearNadirViewsAndWhenEnabled) {

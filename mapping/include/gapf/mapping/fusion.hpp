@@ -50,10 +50,16 @@ struct ParallaxConfig {
   double max_off_nadir_deg = 15.0;  // every view's optical axis within this of straight down
   int min_views = 2;
   double min_baseline_ratio = 0.1;  // largest horizontal distance between the views / their height above the object
-  double max_rms_px = 6.0;          // a worse fit keeps the views' own estimate
+  double max_rms_px = 6.0;          // RMS of the inlier edges; a worse fit keeps the views' own estimate
   double border_px = 6.0;           // box edges this close to the image border are left out
   double max_relative_sigma = 0.25; // sigma of the fitted height / the height
   int iterations = 40;
+  // Cauchy loss over the edges' residuals (its scale): a detector's box that takes in the cast
+  // shadow or a neighbour moves single edges by tens of pixels; such an edge (residual over 3
+  // scales) is an outlier, and a fit with more than `max_outlier_share` of its edges outliers is
+  // refused.
+  double robust_scale_px = 3.0;
+  double max_outlier_share = 0.35;
 };
 
 struct FusionConfig {
@@ -77,6 +83,10 @@ struct FusionConfig {
   // now and then must not drag a well-seen object). Needs at least 4 observations.
   double outlier_mads = 3.0;
   double outlier_floor_m = 0.5;
+  // A building box with at least this share of its area inside a larger building box of the same
+  // frame may be a part of that building (a facade, a roof section the detector boxed again): a
+  // track made only of such boxes is left out of the map. 0: off.
+  double part_box_share = 0.8;
   UncertaintyModel uncertainty;
   ParallaxConfig parallax;
 };
@@ -127,6 +137,7 @@ class ObstacleFuser {
     std::vector<double> confidences;
     std::vector<LiftedObservation> members;  // for the final robust estimate
     std::vector<double> weights;
+    std::vector<int> part_of;  // per member: the track of the larger building box it lay inside (-1: none)
     int first_frame = -1, last_frame = -1;
     double canopy_aspect = 1.0;
     // Buildings seen near nadir: the intersection of the views' ground boxes (the base lies in it).
