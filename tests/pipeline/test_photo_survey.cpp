@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -118,27 +119,33 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
     EXPECT_GE(least, a["safety_radius_m"].get<double>());
   }
 
-  // The buildings' heights against the truth (printed, with their source: the 15 %
-  // target is not met for every building yet, mapping/README.md "Heights from parallax").
+  // The buildings against the truth: one mapped building per true one (its centre inside the
+  // true footprint), within 2 m, its height from parallax; heights within 15 % for all but the flat
+  // roof under roof units (mapping/README.md "Heights from parallax").
   const json world = json::parse(slurp(dir_ / "truth" / "world.json"));
-  int parallax_within_15 = 0;
-  for (const auto& o : a["obstacles"]) {
-    if (o["class"] != "building") continue;
-    const auto c = horizontalCentre(o);
-    const json* best = nullptr;
-    double best_d = 1e9;
-    for (const auto& t : world["buildings"]) {
-      const double d = std::hypot(t["centre"][0].get<double>() - c[0], t["centre"][1].get<double>() - c[1]);
-      if (d < best_d) best_d = d, best = &t;
+  int within_15 = 0;
+  for (const auto& t : world["buildings"]) {
+    const double tx = t["centre"][0].get<double>(), ty = t["centre"][1].get<double>(), truth_h = t["height"].get<double>();
+    std::vector<const json*> inside;
+    for (const auto& o : a["obstacles"]) {
+      if (o["class"] != "building") continue;
+      const auto c = horizontalCentre(o);
+      if (std::abs(c[0] - tx) <= 0.5 * t["size_x"].get<double>() && std::abs(c[1] - ty) <= 0.5 * t["size_y"].get<double>())
+        inside.push_back(&o);
     }
-    std::printf("figures: %s height %.1f m (%s), nearest true building %s %.1f m high, %.1f m away\n", o["id"].get<std::string>().c_str(),
-                2.0 * o["center"][2].get<double>(), o["height_source"].get<std::string>().c_str(),
-                (*best)["id"].get<std::string>().c_str(), (*best)["height"].get<double>(), best_d);
-    const double truth_h = (*best)["height"].get<double>();
-    if (o["height_source"] == "parallax" && best_d < 2.0 && std::abs(2.0 * o["center"][2].get<double>() - truth_h) <= 0.15 * truth_h)
-      ++parallax_within_15;
+    const std::string id = t["id"].get<std::string>();
+    ASSERT_EQ(inside.size(), 1u) << id << ": mapped buildings with their centre on its footprint";
+    const json& o = *inside[0];
+    const auto c = horizontalCentre(o);
+    const double d = std::hypot(c[0] - tx, c[1] - ty);
+    const double h = o["center"][2].get<double>() + 0.5 * o["size"][2].get<double>();
+    std::printf("figures: %s %s %.1f m high: %s %.1f m (%+.0f %%, %s), %.2f m away\n", id.c_str(), t["roof"].get<std::string>().c_str(),
+                truth_h, o["id"].get<std::string>().c_str(), h, 100.0 * (h / truth_h - 1.0), o["height_source"].get<std::string>().c_str(), d);
+    EXPECT_LE(d, 2.0) << id;
+    EXPECT_EQ(o["height_source"], "parallax") << id;
+    if (std::abs(h - truth_h) <= 0.15 * truth_h) ++within_15;
   }
-  // mapping/README.md: 5 of the 7 buildings within 15 % from parallax (B0 since the fit leaves a
-  // bad view out; B3 under its roof units and B4 not). A regression floor, re-measured with the model.
-  EXPECT_GE(parallax_within_15, 5);
+  // mapping/README.md: 6 of the 7 within 15 % (B3, 6.1 m, comes out at its roof, 4.4 m: the roof
+  // units no box edge shows). Re-measured with the model.
+  EXPECT_GE(within_15, 6);
 }
