@@ -36,18 +36,21 @@ namespace {
 
 // Per observation of a frame: the largest other building box of the frame holding at least
 // `share` of its image box's area (a facade or a roof section the detector boxed besides the
-// whole building), else -1.
-std::vector<int> containingBuildingBox(const std::vector<LiftedObservation>& frame, double share) {
+// whole building), else -1. Near nadir only (`near_nadir`): there a box inside another's is a
+// footprint inside the other's, which that building's box covers; in an oblique view it may be a
+// building in front of a taller one.
+std::vector<int> containingBuildingBox(const std::vector<LiftedObservation>& frame, double share,
+                                       const std::function<bool(const LiftedObservation&)>& near_nadir) {
   std::vector<int> out(frame.size(), -1);
   if (!(share > 0.0)) return out;
   auto area = [](const std::array<double, 4>& b) { return std::max(0.0, b[2] - b[0]) * std::max(0.0, b[3] - b[1]); };
   for (std::size_t i = 0; i < frame.size(); ++i) {
     const auto& a = frame[i].box_px;
-    if (frame[i].cls != ObstacleClass::Building || !(area(a) > 0.0)) continue;
+    if (frame[i].cls != ObstacleClass::Building || !(area(a) > 0.0) || !near_nadir(frame[i])) continue;
     double best = 0.0;
     for (std::size_t j = 0; j < frame.size(); ++j) {
       const auto& b = frame[j].box_px;
-      if (j == i || frame[j].cls != ObstacleClass::Building || !(area(b) > area(a))) continue;
+      if (j == i || frame[j].cls != ObstacleClass::Building || !(area(b) > area(a)) || !near_nadir(frame[j])) continue;
       const double inter = std::max(0.0, std::min(a[2], b[2]) - std::max(a[0], b[0])) * std::max(0.0, std::min(a[3], b[3]) - std::max(a[1], b[1]));
       if (inter >= share * area(a) && area(b) > best) best = area(b), out[i] = static_cast<int>(j);
     }
@@ -61,7 +64,8 @@ void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
   // Candidate pairs inside the gate, matched greedily nearest first, one observation per track
   // and frame (two detections in one frame are two objects). A building box inside a larger one
   // of the frame comes after all others: it must not take the track of the building it is part of.
-  const std::vector<int> container = containingBuildingBox(frame, cfg_.part_box_share);
+  const std::vector<int> container =
+      containingBuildingBox(frame, cfg_.part_box_share, [this](const LiftedObservation& o) { return nearNadir(o); });
   std::vector<std::tuple<bool, double, std::size_t, std::size_t>> pairs;  // inside another, distance, obs, track
   for (std::size_t i = 0; i < frame.size(); ++i) {
     const auto& o = frame[i];

@@ -198,14 +198,18 @@ TEST(Fusion, TwoDetectionsInOneFrameAreTwoObjects) {
   EXPECT_NEAR(out[1].obstacle.p_W.x(), 1.025, 1e-9);
 }
 
-// The detector boxes a building and, besides, its facade (a box inside the building's): the
-// facade's foot lies metres off, so it makes a track of its own, which is left out of the map when
-// every one of its boxes lay inside a larger building box of its frame. A building seen apart in
-// some frame stays.
+// The detector boxes a building and, besides, its facade (a box inside the building's), seen
+// straight down: the facade's foot lies metres off, so it makes a track of its own, which is left
+// out of the map when every one of its boxes lay inside a larger building box of its frame. A
+// building seen apart in some frame stays; oblique views (a building in front of a taller one)
+// keep both.
 TEST(Fusion, ABuildingBoxInsideALargerOneOfEveryFrameIsPartOfIt) {
-  auto building = [](double x, int frame, std::array<double, 4> box) {
+  double pitch = -90.0;
+  auto building = [&](double x, int frame, std::array<double, 4> box) {
     LiftedObservation o = obsAt(ObstacleClass::Building, x, 0, 0.9, frame, 8, 20);
     o.box_px = box;
+    o.camera = CameraIntrinsics::fromHorizontalFov(800, 600, 66);
+    o.T_W_C = cameraPose(Vec3(5, -10 + 5.0 * frame, 100), 0, pitch, 0);
     return o;
   };
   auto fuse = [&](const FusionConfig& cfg, bool facade_alone_once) {
@@ -224,6 +228,8 @@ TEST(Fusion, ABuildingBoxInsideALargerOneOfEveryFrameIsPartOfIt) {
   FusionConfig off;
   off.part_box_share = 0.0;
   EXPECT_EQ(fuse(off, false).size(), 2u);
+  pitch = -60.0;
+  EXPECT_EQ(fuse({}, false).size(), 2u);
 }
 
 TEST(Fusion, ConfidenceWeightedMeanTopKConfidenceAndMinObservations) {
