@@ -72,6 +72,16 @@ void ObstacleFuser::addFrame(const std::vector<LiftedObservation>& frame) {
     for (std::size_t t = 0; t < tracks_.size(); ++t) {
       const Track& tr = tracks_[t];
       if (tr.cls != o.cls) continue;
+      // A track of part boxes only (a facade) takes no box of the whole building (a ground box
+      // holding the track's and larger), even when that view's poor nadir foot lies nearer: it
+      // belongs to the building's own track, or starts one. A box like the parts' may join.
+      if (container[i] < 0 && std::all_of(tr.part_of.begin(), tr.part_of.end(), [](int u) { return u >= 0; }) && !tr.ground_box.isEmpty() &&
+          !o.ground_box.isEmpty()) {
+        const auto both = tr.ground_box.intersection(o.ground_box);
+        if (!both.isEmpty() && both.volume() >= cfg_.part_box_share * tr.ground_box.volume() &&
+            cfg_.part_box_share * o.ground_box.volume() > tr.ground_box.volume())
+          continue;
+      }
       const double dist = (tr.mean() - o.foot_W.head<2>()).norm();
       const double gate = cfg_.gate_base_m + cfg_.gate_size_factor * (tr.radius() + o.radius) +
                           cfg_.gate_range_factor * o.range_m;

@@ -205,9 +205,13 @@ TEST(Fusion, TwoDetectionsInOneFrameAreTwoObjects) {
 // keep both.
 TEST(Fusion, ABuildingBoxInsideALargerOneOfEveryFrameIsPartOfIt) {
   double pitch = -90.0;
+  // Ground boxes: the building's 16 m across, its facade's a 4 m strip along its west side.
   auto building = [&](double x, int frame, std::array<double, 4> box) {
     LiftedObservation o = obsAt(ObstacleClass::Building, x, 0, 0.9, frame, 8, 20);
     o.box_px = box;
+    const bool facade = box[2] - box[0] < 100;
+    o.ground_box = facade ? Eigen::AlignedBox2d(Eigen::Vector2d(-2, -8), Eigen::Vector2d(2, 8))
+                          : Eigen::AlignedBox2d(Eigen::Vector2d(-2, -8), Eigen::Vector2d(14, 8));
     o.camera = CameraIntrinsics::fromHorizontalFov(800, 600, 66);
     o.T_W_C = cameraPose(Vec3(5, -10 + 5.0 * frame, 100), 0, pitch, 0);
     return o;
@@ -228,6 +232,17 @@ TEST(Fusion, ABuildingBoxInsideALargerOneOfEveryFrameIsPartOfIt) {
   FusionConfig off;
   off.part_box_share = 0.0;
   EXPECT_EQ(fuse(off, false).size(), 2u);
+  // Seen first with its facade, then alone with feet nearer the facade's (a nadir view's foot is
+  // poor): the whole boxes join the building's track, not the facade's.
+  pitch = -90.0;
+  {
+    ObstacleFuser fuser;
+    fuser.addFrame({building(10.0, 0, {300, 100, 500, 300}), building(0.0, 0, {295, 100, 350, 300})});
+    for (int k = 1; k < 4; ++k) fuser.addFrame({building(2.0, k, {300, 100 + 10.0 * k, 500, 300 + 10.0 * k})});
+    const auto one = fuser.obstacles();
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_EQ(one[0].observations, 4);
+  }
   pitch = -60.0;
   EXPECT_EQ(fuse({}, false).size(), 2u);
 }
