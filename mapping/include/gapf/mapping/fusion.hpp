@@ -83,9 +83,10 @@ struct FusionConfig {
   // now and then must not drag a well-seen object). Needs at least 4 observations.
   double outlier_mads = 3.0;
   double outlier_floor_m = 0.5;
-  // A building box with at least this share of its area inside a larger building box of the same
-  // frame may be a part of that building (a facade, a roof section the detector boxed again): a
-  // track made only of such boxes is left out of the map. 0: off.
+  // Near nadir, a building box with at least this share of its area inside a larger building box
+  // of the same frame may be a part of that building (a facade, a roof section the detector boxed
+  // again): a track made only of such boxes takes no box of the whole building and is left out of
+  // the map (README "Fusion"). 0: off.
   double part_box_share = 0.8;
   UncertaintyModel uncertainty;
   ParallaxConfig parallax;
