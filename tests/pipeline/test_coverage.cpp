@@ -1,5 +1,6 @@
 // Ground coverage (pipeline/coverage.hpp): footprints against closed-form geometry, and the
 // verdict's thresholds.
+#include "analytic_terrain.hpp"
 #include "gapf/common/camera.hpp"
 #include "gapf/pipeline/coverage.hpp"
 
@@ -35,18 +36,9 @@ TEST(Coverage, NadirFootprintIsTheClosedFormSquare) {
   EXPECT_DOUBLE_EQ(c.length_m, 20.0);
 }
 
-// Ground 8 m above the take-off height everywhere, as a terrain that is not flat (a DEM's kind).
-class RaisedGround final : public mapping::Terrain {
- public:
-  std::optional<double> heightAt(double, double) const override { return 8.0; }
-  double minHeight() const override { return 8.0; }
-  double maxHeight() const override { return 8.0; }
-  mapping::TerrainInfo info() const override { return {}; }
-};
-
 TEST(Coverage, OverADemTheFootprintMeetsItsGround) {
   GroundCoverage g(0.0, 150.0);
-  g.setTerrain(std::make_shared<RaisedGround>());
+  g.setTerrain(gapf::testing::raisedGround(8.0));  // a DEM's kind of terrain, 8 m up everywhere
   const CameraIntrinsics k = CameraIntrinsics::fromHorizontalFov(800, 800, 90.0);
   g.addFrame(k, cameraPose(Vec3(0, 0, 20), 0.0, -90.0, 0.0));
   ASSERT_EQ(g.footprints().size(), 1u);

@@ -9,6 +9,7 @@
 #include "gapf/common/input_error.hpp"
 #include <algorithm>
 
+#include "analytic_terrain.hpp"
 #include "gapf_cli.hpp"
 #include "sample_run.hpp"
 
@@ -166,19 +167,10 @@ TEST(KeyframeSelector, LowNadirFlightIsCutByTheFootprintOverlap) {
   }
 }
 
-// Ground 4 m above the take-off height everywhere, as a terrain that is not flat (a DEM's kind).
-class RaisedGround final : public mapping::Terrain {
- public:
-  std::optional<double> heightAt(double, double) const override { return 4.0; }
-  double minHeight() const override { return 4.0; }
-  double maxHeight() const override { return 4.0; }
-  mapping::TerrainInfo info() const override { return {}; }
-};
-
 TEST(GroundFootprint, OverADemTheCornersMeetItsGround) {
   const CameraIntrinsics K = camera640();
-  const RaisedGround dem;
-  const auto fp = groundFootprint(K, cameraPose(Vec3(10, 20, 30), 0.0, -90.0, 0.0), 0.0, 300.0, &dem);
+  const auto dem = gapf::testing::raisedGround(4.0);  // a DEM's kind of terrain, 4 m up everywhere
+  const auto fp = groundFootprint(K, cameraPose(Vec3(10, 20, 30), 0.0, -90.0, 0.0), 0.0, 300.0, dem.get());
   ASSERT_EQ(fp.size(), 4u);
   // 26 m above that ground, not 30 m above the take-off plane.
   const double half_w = 26.0 * std::tan(36.0 * M_PI / 180.0), half_h = 26.0 * K.cy / K.fy;
@@ -198,7 +190,7 @@ TEST(KeyframeSelector, OverRaisedGroundTheOverlapRuleTakesMoreFrames) {
   KeyframeSelector flat(cfg), over_dem(cfg);
   flat.setCamera(camera640());
   over_dem.setCamera(camera640());
-  over_dem.setTerrain(std::make_shared<RaisedGround>());
+  over_dem.setTerrain(gapf::testing::raisedGround(4.0));
   const auto on_flat = select(flat, poses), on_dem = select(over_dem, poses);
   EXPECT_GE(on_dem.size(), 2 * on_flat.size());
   EXPECT_EQ(over_dem.toJson()["reasons"]["overlap"], static_cast<int>(on_dem.size()) - 1);

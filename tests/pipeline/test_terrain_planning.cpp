@@ -1,6 +1,7 @@
 // A DEM's ground as planning obstacles (mapping/terrain_obstacles.hpp, as gapf run plans over a
 // DEM): the boxes hold every ground sample, and a path planned with them keeps the safety radius
 // above a ridge that a path planned against the volume's floor alone cuts through.
+#include "analytic_terrain.hpp"
 #include "gapf/mapping/terrain_obstacles.hpp"
 #include "gapf/planning/planners.hpp"
 #include "gapf/world/primitive_world.hpp"
@@ -16,16 +17,14 @@ using namespace gapf;
 namespace {
 
 // A ridge along y: 12 m at x = 0, falling off over about 10 m either side; no data beyond 60 m.
-class RidgeTerrain final : public mapping::Terrain {
- public:
-  std::optional<double> heightAt(double x, double y) const override {
-    if (std::abs(x) > 60 || std::abs(y) > 60) return std::nullopt;
-    return 12.0 * std::exp(-(x / 10.0) * (x / 10.0));
-  }
-  double minHeight() const override { return 0.0; }
-  double maxHeight() const override { return 12.0; }
-  mapping::TerrainInfo info() const override { return {}; }
-};
+std::shared_ptr<gapf::testing::AnalyticTerrain> ridgeTerrain() {
+  return std::make_shared<gapf::testing::AnalyticTerrain>(
+      [](double x, double y) -> std::optional<double> {
+        if (std::abs(x) > 60 || std::abs(y) > 60) return std::nullopt;
+        return 12.0 * std::exp(-(x / 10.0) * (x / 10.0));
+      },
+      0.0, 12.0);
+}
 
 const Aabb kBounds{Vec3(-40, -20, 0), Vec3(40, 20, 20)};
 
@@ -52,7 +51,8 @@ planning::PlanResult plan(const std::vector<Obstacle>& obstacles, std::uint64_t 
 }  // namespace
 
 TEST(TerrainObstacles, BoxesHoldEveryGroundSampleAndStandOnTheFloor) {
-  const RidgeTerrain ridge;
+  const auto ridge_terrain = ridgeTerrain();
+  const mapping::Terrain& ridge = *ridge_terrain;
   const auto boxes = mapping::terrainObstacles(ridge, kBounds);
   ASSERT_FALSE(boxes.empty());
   EXPECT_LE(boxes.size(), mapping::TerrainObstacleConfig{}.max_cells);
@@ -78,7 +78,8 @@ TEST(TerrainObstacles, BoxesHoldEveryGroundSampleAndStandOnTheFloor) {
 }
 
 TEST(TerrainObstacles, CellsWidenToKeepWithinTheLimit) {
-  const RidgeTerrain ridge;
+  const auto ridge_terrain = ridgeTerrain();
+  const mapping::Terrain& ridge = *ridge_terrain;
   mapping::TerrainObstacleConfig cfg;
   cfg.max_cells = 100;
   const auto boxes = mapping::terrainObstacles(ridge, kBounds, cfg);
@@ -87,7 +88,8 @@ TEST(TerrainObstacles, CellsWidenToKeepWithinTheLimit) {
 }
 
 TEST(TerrainObstacles, APathKeepsTheSafetyRadiusOverARidgeThatTheFloorAloneLetsItCut) {
-  const RidgeTerrain ridge;
+  const auto ridge_terrain = ridgeTerrain();
+  const mapping::Terrain& ridge = *ridge_terrain;
   const auto ground = mapping::terrainObstacles(ridge, kBounds);
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     const planning::PlanResult with = plan(ground, seed);
