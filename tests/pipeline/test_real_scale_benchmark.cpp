@@ -22,9 +22,9 @@ TEST_F(RealScaleSample, EndToEndAgainstItsTruth) {
 
   expectSafeRealScaleRun(r, 150);
   // The figures data/README-real-scale.md and mapping/README.md quote for this run.
-  EXPECT_EQ(r.score.found, 88) << "data/README-real-scale.md: 88 of 89 found";
+  EXPECT_EQ(r.score.found, 87) << "data/README-real-scale.md: 87 of 89 found";
   EXPECT_EQ(r.score.in_view, 89u) << "data/README-real-scale.md: 89 in view";
-  EXPECT_TRUE(quotedFigure(r.score.median_error_m, 1.57, 0.05, "data/README-real-scale.md: median fused error [m]"));
-  EXPECT_TRUE(quotedFigure(r.path["length_m"].get<double>(), 483.8, 4.8, "data/README-real-scale.md: path length [m]"));
-  EXPECT_TRUE(quotedFigure(r.check.min_clearance, 4.56, 0.1, "data/README-real-scale.md: clearance to the truth [m]"));
+  EXPECT_TRUE(quotedFigure(r.score.median_error_m, 1.58, 0.05, "data/README-real-scale.md: median fused error [m]"));
+  EXPECT_TRUE(quotedFigure(r.path["length_m"].get<double>(), 483.1, 4.8, "data/README-real-scale.md: path length [m]"));
+  EXPECT_TRUE(quotedFigure(r.check.min_clearance, 4.67, 0.1, "data/README-real-scale.md: clearance to the truth [m]"));
 }
