@@ -72,12 +72,7 @@ ClassMap parseClassMapJson(std::string_view text, std::string_view source) {
 }
 
 ClassMap loadClassMap(const std::filesystem::path& path) {
-  std::string text;
-  try {
-    text = readFile(path);
-  } catch (const InputError& e) {
-    throw InputError(std::string("cannot read class map: ") + e.what());
-  }
+  const std::string text = readFile(path, "cannot read class map");
   return parseClassMapJson(text, path.string());
 }
 

@@ -172,12 +172,7 @@ CameraIntrinsics parseCameraJson(std::string_view text, std::string_view source)
 }
 
 CameraIntrinsics loadCameraFile(const std::filesystem::path& path) {
-  std::string text;
-  try {
-    text = readFile(path);
-  } catch (const InputError& e) {
-    throw InputError(std::string("camera file: ") + e.what());
-  }
+  const std::string text = readFile(path, "camera file");
   return parseCameraJson(text, path.string());
 }
 
@@ -235,12 +230,7 @@ MappingConfig parseMappingConfig(std::string_view text, std::string_view source)
 }
 
 MappingConfig loadMappingConfig(const std::filesystem::path& path) {
-  std::string text;
-  try {
-    text = readFile(path);
-  } catch (const InputError& e) {
-    throw InputError(std::string("mapping config: ") + e.what());
-  }
+  const std::string text = readFile(path, "mapping config");
   return parseMappingConfig(text, path.string());
 }
 

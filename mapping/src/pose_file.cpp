@@ -212,12 +212,7 @@ TelemetryTrack parsePoseFile(std::string_view text, std::string_view source_view
 }
 
 TelemetryTrack loadPoseFile(const std::filesystem::path& path, const AttitudeDefaults& defaults) {
-  std::string text;
-  try {
-    text = readFile(path);
-  } catch (const InputError& e) {
-    throw InputError(std::string("pose file: ") + e.what());
-  }
+  const std::string text = readFile(path, "pose file");
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   bool csv = ext == ".csv";

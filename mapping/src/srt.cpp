@@ -657,12 +657,7 @@ TelemetryTrack parseSrt(std::string_view text, std::string_view source_view, con
 }
 
 TelemetryTrack loadSrt(const std::filesystem::path& path, const SrtConfig& cfg) {
-  std::string text;
-  try {
-    text = readFile(path);
-  } catch (const InputError& e) {
-    throw InputError(std::string("SRT file: ") + e.what());
-  }
+  const std::string text = readFile(path, "SRT file");
   return parseSrt(text, path.string(), cfg);
 }
 

@@ -45,12 +45,7 @@ void applyPlanConfig(const PlanConfig& p, planning::Scenario& s) {
 }
 
 ConfigFile loadConfigFile(const std::filesystem::path& path) {
-  std::string text;
-  try {
-    text = readFile(path);
-  } catch (const InputError& e) {
-    throw InputError(std::string("config: ") + e.what());
-  }
+  std::string text = readFile(path, "config");
   const std::string source = path.string();
   ConfigFile c;
   // The detector's section is the detector's to read; the rest, and any JSON error, mapping's.

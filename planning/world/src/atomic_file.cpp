@@ -248,4 +248,12 @@ std::string readFile(const fs::path& path) {
   return ss.str();
 }
 
+std::string readFile(const fs::path& path, const std::string& what) {
+  try {
+    return readFile(path);
+  } catch (const InputError& e) {
+    throw InputError(what + ": " + e.what());
+  }
+}
+
 }  // namespace gapf

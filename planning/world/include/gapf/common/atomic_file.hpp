@@ -81,5 +81,7 @@ void createDirectories(const std::filesystem::path& dir);
 
 // Reads a whole file; throws gapf::InputError naming the path if it cannot.
 std::string readFile(const std::filesystem::path& path);
+// The same, the error's text prefixed with what the file is ("camera file: cannot open ...").
+std::string readFile(const std::filesystem::path& path, const std::string& what);
 
 }  // namespace gapf
