@@ -2,9 +2,9 @@
 // Command-line options generated from the settings declarations (gapf/common/param_visitor.hpp):
 // the option's name, default, range check and help all come from the one declaration of the
 // field. An option is named after its key: the last dotted part, without a unit suffix (_m, _s,
-// _deg), '_' -> '-' ("safety_radius" -> --safety-radius, "gps_sigma_m" -> --gps-sigma,
-// "time_limit_s" -> --time-limit). An out-of-range value is a CLI11 ValidationError naming the
-// option (exit 2), before any work.
+// _deg, _px), '_' -> '-' ("safety_radius" -> --safety-radius, "gps_sigma_m" -> --gps-sigma,
+// "time_limit_s" -> --time-limit); a flag that is on by default gets the form --no-<name>. An
+// out-of-range value is a CLI11 ValidationError naming the option (exit 2), before any work.
 //
 // The values are applied after parsing, onto the configuration the command builds (apply), so
 // that an option given on the command line wins over a --config file and an option not given
@@ -28,7 +28,7 @@ namespace gapf::pipeline {
 // "--safety-radius" for "safety_radius", "--gps-sigma" for "fusion.gps_sigma_m".
 inline std::string optionNameOf(const std::string& key) {
   std::string name = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
-  for (const char* unit : {"_deg", "_m", "_s"}) {
+  for (const char* unit : {"_deg", "_px", "_m", "_s"}) {
     const std::string u = unit;
     if (name.size() > u.size() && name.compare(name.size() - u.size(), u.size(), u) == 0) {
       name.resize(name.size() - u.size());
@@ -74,8 +74,7 @@ inline CLI::Validator rangeValidator(const Range& r, bool integer) {
 class DeclaredOptions {
  public:
   // Adds an option to `sub` for each declared field of `defaults` whose dotted key is in `keys`
-  // (every key must name a declared number, integer, count, choice, optional number or a flag
-  // whose default is false). With `default_from` ("the scenario's") the options override values
+  // (every key must name a declared number, integer, count, choice, optional number or flag). With `default_from` ("the scenario's") the options override values
   // an input file gives: the help says "(default: <default_from>)" instead of a default value.
   template <class C>
   void add(CLI::App& sub, C defaults, const std::vector<std::string>& keys, const char* default_from = nullptr) {
@@ -148,13 +147,15 @@ class DeclaredOptions {
         e->option->type_name("NUMBER")->check(rangeValidator(range, false));
       }
     }
-    // A flag only turns a setting on: one whose default is on would need a --no- form.
+    // A flag whose default is off is --<name>; one whose default is on is --no-<name>, which turns it off.
     void flag(const char* key, bool& value, const char* doc) override {
       const std::string k = full(key);
       if (!keys_.count(k)) return;
-      if (value) throw std::logic_error("declared flag '" + k + "' is on by default: no option can turn it off");
       auto e = std::make_shared<Entry>();
-      e->option = sub_.add_flag(optionNameOf(k), e->on, helpOf(doc));
+      e->on = value;
+      const std::string name = optionNameOf(k);
+      e->option = value ? sub_.add_flag("!--no-" + name.substr(2), e->on, std::string("Turn off (on by default): ") + doc)
+                        : sub_.add_flag(name, e->on, helpOf(doc));
       o_.entries_[k] = e;
     }
 

@@ -21,8 +21,7 @@ struct ExportOptions {
   std::string home;
   std::string out;
   std::string firmware = "px4";
-  bool thin = true;
-  // ExportConfig's declared settings (run_params.cpp): --tolerance, --allow-partial,
+  // ExportConfig's declared settings (run_params.cpp): --tolerance, --no-thin, --allow-partial,
   // --cruise-speed, --hover-speed.
   DeclaredOptions settings;
   bool quiet = false;
@@ -37,7 +36,6 @@ int runExport(const ExportOptions& opt) {
   if (opt.firmware == "px4") cfg.firmware = Firmware::Px4;
   else if (opt.firmware == "ardupilot") cfg.firmware = Firmware::ArduPilot;
   else throw InputError("--firmware: '" + opt.firmware + "' is not one of px4, ardupilot");
-  cfg.thin = opt.thin;
   opt.settings.apply(cfg);  // range-checked by the options
 
   PathDocument doc = loadPathDocument(opt.path);
@@ -69,7 +67,7 @@ void addExportCommand(CLI::App& app, CommandContext& ctx) {
   sub->add_option("--home", opt->home,
                   "Home point lat,lon,alt (degrees, degrees, metres): the ENU origin; default: the document's \"home\"");
   opt->settings.add(*sub, ExportConfig{}, {"thinning.tolerance"});
-  sub->add_flag("!--no-thin", opt->thin, "Keep every waypoint");
+  opt->settings.add(*sub, ExportConfig{}, {"thin"});
   opt->settings.add(*sub, ExportConfig{}, {"allow_partial"});
   sub->add_option("--firmware", opt->firmware, "px4 (firmwareType 12) | ardupilot (3), for .plan")->capture_default_str();
   opt->settings.add(*sub, ExportConfig{}, {"cruise_speed", "hover_speed"});

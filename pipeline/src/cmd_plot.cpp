@@ -3,7 +3,9 @@
 #include "gapf/common/input_error.hpp"
 #include "gapf/pipeline/commands.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "gapf/pipeline/run_params.hpp"
 #include "cli_checks.hpp"
+#include "cli_params.hpp"
 #include "common_flags.hpp"
 
 #include <cstdio>
@@ -17,9 +19,7 @@ struct PlotOptions {
   std::string raw_path;
   std::string out = ".";
   std::string stem;
-  int size = 1000;
-  bool tree = true;
-  bool threat = true;
+  DeclaredOptions settings;  // PlotConfig (run_params.cpp): --size, --no-tree, --no-threat
   std::string detect_summary;
   std::string video;
   double fps = 5.0;
@@ -34,9 +34,7 @@ int runPlot(const PlotOptions& opt) {
     PathDocument doc = loadPathDocument(opt.path);
     if (!opt.raw_path.empty()) attachRawPath(doc, loadPathDocument(opt.raw_path));
     PlotConfig cfg;
-    cfg.size_px = opt.size;
-    cfg.draw_tree = opt.tree;
-    cfg.draw_threat_zones = opt.threat;
+    opt.settings.apply(cfg);
     const PlotFiles files = plotPath(doc, opt.out, cfg, opt.stem);
     if (!opt.quiet) std::printf("written    %s\nwritten    %s\n", files.top.string().c_str(), files.side.string().c_str());
   }
@@ -59,9 +57,7 @@ void addPlotCommand(CLI::App& app, CommandContext& ctx) {
                   "The same scenario planned with post-processing off: drawn with its sub-goal escapes");
   sub->add_option("--out", opt->out, "Output folder for <name>-top.png and <name>-side.png")->capture_default_str();
   sub->add_option("--stem", opt->stem, "File name stem (default: the scenario/sequence name)");
-  sub->add_option("--size", opt->size, "Longer side of the plot area [px]")->capture_default_str()->check(CLI::Range(100, 8000));
-  sub->add_flag("!--no-tree", opt->tree, "Leave the RRT tree out");
-  sub->add_flag("!--no-threat", opt->threat, "Leave the threat zones out");
+  opt->settings.add(*sub, PlotConfig{}, {"size_px", "tree", "threat"});
   sub->add_option("--detect-summary", opt->detect_summary, "summary.json of a `gapf detect --annotate` run");
   sub->add_option("--video", opt->video, "Overlay video to write (MJPG .avi)");
   sub->add_option("--fps", opt->fps, "Overlay video frame rate")->capture_default_str()->check(finiteIn(0.0, 1000.0, true));

@@ -6,6 +6,7 @@
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/pipeline/coverage.hpp"
 #include "gapf/pipeline/export.hpp"
+#include "gapf/pipeline/run_params.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -513,7 +514,7 @@ void writePng(const std::filesystem::path& file, const cv::Mat& img) {
 
 PlotFiles plotPath(const PathDocument& doc, const std::filesystem::path& out_dir, const PlotConfig& config,
                    const std::string& stem) {
-  if (config.size_px < 100 || config.size_px > 8000) throw InputError("plot size must be in [100, 8000] pixels");
+  checkParams(config, "plot");
   std::string base = stem.empty() ? doc.name : stem;
   if (base.empty()) base = "path";
   PlotFiles files{out_dir / (base + "-top.png"), out_dir / (base + "-side.png")};

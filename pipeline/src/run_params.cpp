@@ -21,12 +21,18 @@ void visitParams(ParamVisitor& v, ThinningConfig& c) {
 }
 
 void visitParams(ParamVisitor& v, ExportConfig& c) {
-  v("thin", c.thin, "thin the waypoints (--no-thin keeps every one)");
+  v("thin", c.thin, "thin the waypoints (pipeline/README-export.md \"Waypoint thinning\")");
   v("thinning", c.thinning, "the thinning (pipeline/README-export.md)");
   v("cruise_speed", c.cruise_speed, Range{0.0, 1000.0, true}, ".plan cruiseSpeed [m/s]");
   v("hover_speed", c.hover_speed, Range{0.0, 1000.0, true}, ".plan hoverSpeed [m/s]");
   v("allow_partial", c.allow_partial,
     "Export a path whose status is not exact (partial, too_few_frames, unobserved, ...), marked partial");
+}
+
+void visitParams(ParamVisitor& v, PlotConfig& c) {
+  v("size_px", c.size_px, Range{100.0, 8000.0}, "[px] longer side of the plot area");
+  v("tree", c.draw_tree, "draw the RRT tree (a document planned with --tree holds it)");
+  v("threat", c.draw_threat_zones, "draw the threat zones");
 }
 
 void visitParams(ParamVisitor& v, PlanConfig& c) {

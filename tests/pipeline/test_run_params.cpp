@@ -61,6 +61,34 @@ TEST(RunParams, OptionNamesComeFromTheKeys) {
   EXPECT_EQ(optionNameOf("heading_sigma_deg"), "--heading-sigma");
   EXPECT_EQ(optionNameOf("time_limit_s"), "--time-limit");
   EXPECT_EQ(optionNameOf("fusion.parallax.min_views"), "--min-views");
+  EXPECT_EQ(optionNameOf("size_px"), "--size");
+}
+
+// A flag that is on by default becomes --no-<name>, which turns it off; not given, the value
+// stays. gapf plot's size comes from its declaration, in the library and on the command line.
+TEST(RunParams, FlagsOnByDefaultGetANoFormAndPlotSizeIsDeclaredOnce) {
+  for (const bool given : {false, true}) {
+    CLI::App app;
+    DeclaredOptions plot;
+    plot.add(app, PlotConfig{}, {"size_px", "tree", "threat"});
+    std::vector<std::string> args = {"--size", "640"};
+    if (given) args.push_back("--no-tree");
+    std::reverse(args.begin(), args.end());
+    app.parse(args);
+    PlotConfig cfg;
+    plot.apply(cfg);
+    EXPECT_EQ(cfg.size_px, 640);
+    EXPECT_EQ(cfg.draw_tree, !given);
+    EXPECT_TRUE(cfg.draw_threat_zones);
+  }
+  PlotConfig tiny;
+  tiny.size_px = 50;
+  EXPECT_THROW(gapf::checkParams(tiny, "plot"), gapf::InputError);
+  const CliResult r = runGapf("plot --path " + (kSource / "data/scenarios/paper-simple.json").string() + " --size 50");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--size"), std::string::npos) << r.output;
+  const CliResult help = runGapf("export --help");
+  EXPECT_NE(help.output.find("--no-thin"), std::string::npos) << help.output;
 }
 
 // Given options are written over the configuration; options not given leave it (so that a

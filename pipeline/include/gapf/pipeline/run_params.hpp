@@ -26,6 +26,8 @@ void visitParams(ParamVisitor& v, RunConfig& c);  // the inflation (mapping's In
 // firmware and the home point are no numbers and stay written in cmd_export.cpp.
 void visitParams(ParamVisitor& v, ThinningConfig& c);
 void visitParams(ParamVisitor& v, ExportConfig& c);  // "thinning" nested
+// gapf plot's settings (--size, --no-tree, --no-threat).
+void visitParams(ParamVisitor& v, PlotConfig& c);
 
 // The settings of a scenario that gapf plan's options override. Its values come from a
 // scenario (planConfigOf), so that the defaults are planning::Scenario's, written once there.
