@@ -62,7 +62,17 @@ bool hasImages(const fs::path& dir) {
   return false;
 }
 
-// Telemetry and camera files beside a sequence's frames.
+// The stems of the videos in `dir`, lower case: their SRTs are theirs, not the images'.
+std::set<std::string> videoStems(const fs::path& dir) {
+  std::set<std::string> stems;
+  for (const auto& e : sortedEntries(dir))
+    if (isFile(e) && isVideo(e)) stems.insert(text::lower(e.stem().string()));
+  return stems;
+}
+
+// Telemetry and camera files beside a sequence's frames. An image folder takes an .srt only when
+// no video beside it has that stem: a DJI card's folder holds photos and videos together, each
+// video with its own <stem>.SRT.
 void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceInput& s) {
   std::vector<fs::path> candidates;
   if (!video_stem.empty()) candidates = {dir / (video_stem + ".srt"), dir / (video_stem + ".SRT")};
@@ -72,31 +82,43 @@ void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceIn
       s.telemetry = c;
       break;
     }
-  if (s.telemetry.empty() && video_stem.empty())
+  if (s.telemetry.empty() && video_stem.empty()) {
+    const std::set<std::string> videos = videoStems(dir);
     for (const auto& e : sortedEntries(dir))
-      if (isFile(e) && isSrt(e)) {
+      if (isFile(e) && isSrt(e) && !videos.count(text::lower(e.stem().string()))) {
         s.telemetry = e;
+        s.telemetry_is_orphan_srt = true;
         break;
       }
+  }
   if (isFile(dir / "camera.json")) s.camera = dir / "camera.json";
 }
 
-std::optional<SequenceInput> sequenceIn(const fs::path& path) {
+SequenceInput videoSequence(const fs::path& path) {
   SequenceInput s;
-  if (isFile(path) && isVideo(path)) {
-    s.name = path.stem().string();
-    s.video = path;
-    findSidecars(path.parent_path(), path.stem().string(), s);
-    return s;
-  }
-  if (!isDir(path)) return std::nullopt;
+  s.name = path.stem().string();
+  s.video = path;
+  findSidecars(path.parent_path(), path.stem().string(), s);
+  return s;
+}
+
+// The sequences `path` is on its own: a video; or a folder of images (or with a frames/ folder),
+// plus one sequence per video beside those images (a DJI card's DCIM/100MEDIA holds both).
+std::vector<SequenceInput> sequencesIn(const fs::path& path) {
+  if (isFile(path) && isVideo(path)) return {videoSequence(path)};
+  if (!isDir(path)) return {};
+  SequenceInput s;
   if (hasImages(path / "frames")) s.frames_dir = path / "frames";
   else if (hasImages(path)) s.frames_dir = path;
-  else return std::nullopt;
+  else return {};
   s.name = fs::absolute(path).lexically_normal().filename().string();
   if (s.name.empty()) s.name = fs::absolute(path).lexically_normal().parent_path().filename().string();
   findSidecars(path, "", s);
-  return s;
+  std::vector<SequenceInput> out{s};
+  if (s.frames_dir == path)
+    for (const auto& e : sortedEntries(path))
+      if (isFile(e) && isVideo(e)) out.push_back(videoSequence(e));
+  return out;
 }
 
 }  // namespace
@@ -105,12 +127,12 @@ std::vector<SequenceInput> discoverSequences(const fs::path& input) {
   std::error_code ec;
   if (!fs::exists(input, ec))
     throw InputError(quoteUserBytes(input.string(), 200) + (ec ? ": " + ec.message() : std::string(": no such file or folder")));
-  if (auto one = sequenceIn(input)) return {*one};
+  if (auto own = sequencesIn(input); !own.empty()) return own;
   if (!isDir(input))
     throw InputError(input.string() + ": not a folder of images, a folder of sequences or a video file");
   std::vector<SequenceInput> out;
   for (const auto& e : sortedEntries(input))
-    if (auto s = sequenceIn(e)) out.push_back(*s);
+    for (auto& s : sequencesIn(e)) out.push_back(std::move(s));
   if (out.empty())
     throw InputError(input.string() + ": no images, frames/ folders or videos found (images: .jpg .png .bmp .tif; videos: .mp4 .mov .avi .mkv)");
   return out;

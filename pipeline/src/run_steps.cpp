@@ -117,6 +117,13 @@ SequencePoses loadSequencePoses(const SequenceInput& in, const RunConfig& cfg) {
     return s;
   }
   s.source = !cfg.telemetry.empty() ? cfg.telemetry : in.telemetry;
+  // An .srt that no video claims, beside photos that carry their own GPS (a DJI card whose video
+  // was deleted): DJI writes SRTs for videos only, so the photos' own metadata is theirs.
+  if (cfg.telemetry.empty() && in.telemetry_is_orphan_srt && mapping::folderHasPhotoGps(in.frames_dir)) {
+    log::warn("sequence '{}': {} is left aside: the photos carry their own GPS and no video beside them has its name "
+              "(give --telemetry {} to use it)", in.name, in.telemetry.filename().string(), in.telemetry.string());
+    s.source = in.frames_dir;
+  }
   // No pose file or SRT: photos carrying their own GPS and attitude are their own telemetry.
   if (s.source.empty() && !in.frames_dir.empty() && mapping::folderHasPhotoGps(in.frames_dir)) s.source = in.frames_dir;
   if (s.source.empty())

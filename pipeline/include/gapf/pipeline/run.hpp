@@ -28,13 +28,15 @@ struct SequenceInput {
   std::filesystem::path frames_dir;  // a folder of images (sorted by file name), or
   std::filesystem::path video;       // a video file
   std::filesystem::path telemetry;   // pose file or SRT found beside the frames ("" = none)
+  bool telemetry_is_orphan_srt = false;  // an image folder's .srt that no video beside it claims
   std::filesystem::path camera;      // camera.json found beside the frames ("" = none)
 };
 
 // --input is a video file (one sequence), a folder of images or with a frames/ folder (one
-// sequence), or a folder of such folders and videos (a batch, sorted by name). Beside the frames
-// it looks for poses.jsonl, poses.csv, then *.srt / *.SRT (a video's own <stem>.srt first), and
-// camera.json. Throws InputError when nothing usable is found.
+// sequence, plus one per video beside the images: a DJI card's folder), or a folder of such
+// folders and videos (a batch, sorted by name). Beside the frames it looks for poses.jsonl,
+// poses.csv, then *.srt / *.SRT (a video's own <stem>.srt; an image folder's only one no video
+// claims), and camera.json. Throws InputError when nothing usable is found.
 std::vector<SequenceInput> discoverSequences(const std::filesystem::path& input);
 
 // A start or goal point: ENU in W, or WGS84 (altitude relative to home).

@@ -1,0 +1,134 @@
+// A folder as a DJI drone writes it to its card (DCIM/100MEDIA): photos and videos side by side,
+// each video with its own <stem>.SRT. The photos are one sequence with their own metadata, each
+// video one more with its SRT; no video's SRT becomes the photos' telemetry, and an SRT whose
+// video is gone is left aside when the photos carry their own GPS.
+#include "dji_photo_writer.hpp"
+#include "gapf/pipeline/run.hpp"
+#include "gapf_cli.hpp"
+#include "sample_run.hpp"
+#include "temp_dir_test.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <fstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using gapf::testing::DjiPhotoSpec;
+using gapf::testing::kModel;
+using gapf::testing::runGapf;
+using gapf::testing::slurp;
+using gapf::testing::writeDjiPhoto;
+
+namespace {
+
+const fs::path kSrt = fs::path(GAPF_TEST_DATA_DIR) / "dji-srt" / "mavic_air2.srt";
+
+class DjiCard : public gapf::testing::TempDirTest {
+ protected:
+  DjiCard() : TempDirTest("gapf-dji-card-") {}
+
+  // Two nadir photos 5 s apart, 40 m above take-off.
+  void writePhotos(const fs::path& dir) {
+    fs::create_directories(dir);
+    for (int i = 0; i < 2; ++i) {
+      DjiPhotoSpec s;
+      s.width = 320;
+      s.height = 240;
+      s.lat = 53.9 + 0.00005 * i;
+      s.lon = 27.5;
+      s.gps_alt = 140;
+      s.datetime = "2020:01:01 10:00:0" + std::to_string(5 * i);
+      s.focal_mm = 4.73;
+      s.focal_35mm = 26;
+      s.xmp = {{"RelativeAltitude", "+40.0"}, {"AbsoluteAltitude", "+140.0"}, {"GimbalYawDegree", "+0.0"},
+               {"GimbalPitchDegree", "-90.0"}, {"GimbalRollDegree", "+0.0"}};
+      writeDjiPhoto(dir / ("DJI_000" + std::to_string(i + 1) + ".JPG"), s);
+    }
+  }
+
+  // A short grey video, as a drone's MP4 would stand beside its SRT.
+  static void writeVideo(const fs::path& file) {
+    cv::VideoWriter w(file.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30.0, cv::Size(320, 180));
+    ASSERT_TRUE(w.isOpened()) << "OpenCV cannot write " << file;
+    for (int i = 0; i < 10; ++i) w.write(cv::Mat(180, 320, CV_8UC3, cv::Scalar(90, 110, 100)));
+  }
+};
+
+}  // namespace
+
+TEST_F(DjiCard, PhotosAndEachVideoAreSequencesOfTheirOwn) {
+  const fs::path card = dir_ / "DCIM" / "100MEDIA";
+  writePhotos(card);
+  writeVideo(card / "DJI_0003.MP4");
+  fs::copy_file(kSrt, card / "DJI_0003.SRT");
+
+  const auto seqs = gapf::pipeline::discoverSequences(card);
+  ASSERT_EQ(seqs.size(), 2u);
+  EXPECT_EQ(seqs[0].name, "100MEDIA");
+  EXPECT_EQ(seqs[0].frames_dir, card);
+  EXPECT_TRUE(seqs[0].telemetry.empty()) << "the video's SRT is not the photos' telemetry: " << seqs[0].telemetry;
+  EXPECT_EQ(seqs[1].name, "DJI_0003");
+  EXPECT_EQ(seqs[1].video, card / "DJI_0003.MP4");
+  EXPECT_EQ(seqs[1].telemetry, card / "DJI_0003.SRT");
+
+  // The card's DCIM folder is a batch of its media folders.
+  const fs::path second = dir_ / "DCIM" / "101MEDIA";
+  writePhotos(second);
+  const auto batch = gapf::pipeline::discoverSequences(dir_ / "DCIM");
+  ASSERT_EQ(batch.size(), 3u);
+  EXPECT_EQ(batch[2].name, "101MEDIA");
+
+  // gapf run on the media folder: the photos get their own metadata as telemetry.
+  const auto r = runGapf("run --input " + card.string() + " --model " + kModel.string() +
+                         " --keyframes all --start 0,0,10 --goal 3,3,10 --out " + (dir_ / "out").string() + " --no-timings");
+  EXPECT_NE(r.output.find("DJI_0003"), std::string::npos) << "the video is a sequence of the run:\n" << r.output;
+  const json doc = json::parse(slurp(dir_ / "out" / "100MEDIA" / "path.json"));
+  EXPECT_EQ(doc["telemetry"]["format"], "photo metadata") << doc["telemetry"];
+  EXPECT_EQ(doc["telemetry"]["source"], card.string());
+}
+
+TEST_F(DjiCard, AnSrtWithoutItsVideoIsLeftAsideBesidePhotosWithGps) {
+  const fs::path card = dir_ / "100MEDIA";
+  writePhotos(card);
+  fs::copy_file(kSrt, card / "DJI_0003.SRT");  // its video deleted
+  const auto seqs = gapf::pipeline::discoverSequences(card);
+  ASSERT_EQ(seqs.size(), 1u);
+  EXPECT_EQ(seqs[0].telemetry, card / "DJI_0003.SRT");
+  EXPECT_TRUE(seqs[0].telemetry_is_orphan_srt);
+
+  const std::string common = " --model " + kModel.string() + " --keyframes all --start 0,0,10 --goal 3,3,10 --no-timings";
+  const auto r = runGapf("run --input " + card.string() + " --out " + (dir_ / "out").string() + common);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  EXPECT_NE(r.output.find("DJI_0003.SRT is left aside"), std::string::npos) << r.output;
+  const json doc = json::parse(slurp(dir_ / "out" / "100MEDIA" / "path.json"));
+  EXPECT_EQ(doc["telemetry"]["format"], "photo metadata") << doc["telemetry"];
+
+  // --telemetry names it: then it is used (and its 25 blocks are matched to the photos by number).
+  const auto forced = runGapf("run --input " + card.string() + " --telemetry " + (card / "DJI_0003.SRT").string() + " --altitude 40 --hfov 60 --out " +
+                              (dir_ / "forced").string() + common);
+  ASSERT_TRUE(forced.exit_code == 0 || forced.exit_code == 1) << forced.output;
+  EXPECT_EQ(forced.output.find("left aside"), std::string::npos) << forced.output;
+  const json doc2 = json::parse(slurp(dir_ / "forced" / "100MEDIA" / "path.json"));
+  EXPECT_EQ(doc2["telemetry"]["source"], (card / "DJI_0003.SRT").string()) << doc2["telemetry"];
+}
+
+TEST_F(DjiCard, FramesWithoutGpsStillTakeTheSrtBesideThem) {
+  // Frames extracted from a video (no EXIF) with the flight's SRT copied beside them.
+  const fs::path frames = dir_ / "frames-of-a-flight";
+  fs::create_directories(frames);
+  for (int i = 0; i < 3; ++i) cv::imwrite((frames / ("f" + std::to_string(i) + ".jpg")).string(), cv::Mat(180, 320, CV_8UC3, cv::Scalar(90, 110, 100)));
+  fs::copy_file(kSrt, frames / "flight.srt");
+  const auto seqs = gapf::pipeline::discoverSequences(frames);
+  ASSERT_EQ(seqs.size(), 1u);
+  EXPECT_EQ(seqs[0].telemetry, frames / "flight.srt");
+  const auto r = runGapf("run --input " + frames.string() + " --model " + kModel.string() +
+                         " --hfov 60 --keyframes all --start 0,0,10 --goal 3,3,10 --out " +
+                         (dir_ / "out").string() + " --no-timings");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  EXPECT_EQ(r.output.find("left aside"), std::string::npos) << r.output;
+  const json doc = json::parse(slurp(dir_ / "out" / "frames-of-a-flight" / "path.json"));
+  EXPECT_EQ(doc["telemetry"]["source"], (frames / "flight.srt").string()) << doc["telemetry"];
+}
