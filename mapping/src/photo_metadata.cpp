@@ -451,9 +451,23 @@ TelemetryTrack loadPhotoTrack(const std::vector<fs::path>& photos, const std::st
   };
   std::vector<Photo> usable;
   TelemetryInfo info;
+  // A drone set to JPEG + RAW writes each shot twice (DJI_0001.JPG, DJI_0001.DNG): the JPEG is
+  // the frame gapf decodes, so the RAW twin is not a photo of its own.
+  std::map<std::string, std::string> jpeg_of_stem;
+  for (const auto& f : photos)
+    if (lowerCopy(f.extension().string()) != ".dng") jpeg_of_stem.emplace(lowerCopy((f.parent_path() / f.stem()).string()), f.filename().string());
+  std::size_t raw_twins = 0;
   for (const auto& f : photos) {
-    PhotoMetadata m = readPhotoMetadata(f);
     const std::string name = f.filename().string();
+    if (lowerCopy(f.extension().string()) == ".dng") {
+      const auto twin = jpeg_of_stem.find(lowerCopy((f.parent_path() / f.stem()).string()));
+      if (twin != jpeg_of_stem.end()) {
+        info.files_skipped.emplace_back(name, "the RAW twin of " + twin->second + " (the same shot; the JPEG is used)");
+        ++raw_twins;
+        continue;
+      }
+    }
+    PhotoMetadata m = readPhotoMetadata(f);
     if (!m.lat_deg) {
       info.files_skipped.emplace_back(name, "no GPS position (Exif.GPSInfo.GPSLatitude / GPSLongitude missing)");
       continue;
@@ -464,9 +478,12 @@ TelemetryTrack loadPhotoTrack(const std::vector<fs::path>& photos, const std::st
     }
     usable.push_back({std::move(m), name});
   }
-  if (!info.files_skipped.empty())
-    log::warn("{}: {} of {} photos have no GPS position and are left out (first: {}: {})", source, info.files_skipped.size(),
-              photos.size(), info.files_skipped.front().first, info.files_skipped.front().second);
+  if (info.files_skipped.size() > raw_twins) {
+    const auto first = std::find_if(info.files_skipped.begin(), info.files_skipped.end(),
+                                    [](const auto& s) { return s.second.rfind("the RAW twin", 0) != 0; });
+    log::warn("{}: {} of {} photos have no GPS position and are left out (first: {}: {})", source, info.files_skipped.size() - raw_twins,
+              photos.size() - raw_twins, first->first, first->second);
+  }
   if (usable.empty())
     throw InputError("no photo has a GPS position (Exif.GPSInfo.GPSLatitude / GPSLongitude): give the poses in a pose file "
                      "(poses.jsonl beside the photos, or --telemetry) or one pose for every photo with --pose ALT,PITCH,HEADING",

@@ -3,6 +3,7 @@
 // video one more with its SRT; no video's SRT becomes the photos' telemetry, and an SRT whose
 // video is gone is left aside when the photos carry their own GPS.
 #include "dji_photo_writer.hpp"
+#include "gapf/mapping/photo_metadata.hpp"
 #include "gapf/pipeline/run.hpp"
 #include "gapf_cli.hpp"
 #include "sample_run.hpp"
@@ -131,4 +132,23 @@ TEST_F(DjiCard, FramesWithoutGpsStillTakeTheSrtBesideThem) {
   EXPECT_EQ(r.output.find("left aside"), std::string::npos) << r.output;
   const json doc = json::parse(slurp(dir_ / "out" / "frames-of-a-flight" / "path.json"));
   EXPECT_EQ(doc["telemetry"]["source"], (frames / "flight.srt").string()) << doc["telemetry"];
+}
+
+TEST_F(DjiCard, ARawTwinIsTheSameShotNotAPhotoOfItsOwn) {
+  const fs::path card = dir_ / "100MEDIA";
+  writePhotos(card);
+  // JPEG + RAW mode: DJI_0001.DNG beside DJI_0001.JPG (here a copy: the twin is recognised by its
+  // name before it is read). A RAW without a JPEG stays a photo.
+  fs::copy_file(card / "DJI_0001.JPG", card / "DJI_0001.DNG");
+  const auto track = gapf::mapping::loadPhotoFolder(card, {});
+  ASSERT_EQ(track.poses().size(), 2u);
+  EXPECT_EQ(track.poses()[0].frame, "DJI_0001.JPG");
+  EXPECT_EQ(track.poses()[1].frame, "DJI_0002.JPG");
+  ASSERT_EQ(track.info.files_skipped.size(), 1u);
+  EXPECT_EQ(track.info.files_skipped[0].first, "DJI_0001.DNG");
+  EXPECT_NE(track.info.files_skipped[0].second.find("RAW twin of DJI_0001.JPG"), std::string::npos);
+  fs::rename(card / "DJI_0002.JPG", card / "DJI_0002.DNG");
+  const auto lone = gapf::mapping::loadPhotoFolder(card, {});
+  ASSERT_EQ(lone.poses().size(), 2u);
+  EXPECT_EQ(lone.poses()[1].frame, "DJI_0002.DNG");
 }
