@@ -189,6 +189,17 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// The camera a photo's metadata gives (EXIF/XMP), for frames whose pose is not the photos' own;
+// none for an image without it. A photo whose metadata exiv2 cannot read gives none either: the
+// frame then needs --camera or --hfov like any image, and the error says so.
+std::optional<mapping::PhotoCamera> cameraOfPhoto(const fs::path& file) {
+  try {
+    return mapping::photoCamera(mapping::readPhotoMetadata(file));
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
+}
+
 CameraIntrinsics loadCamera(const SequenceInput& in, const RunConfig& cfg, const cv::Size& frame_size) {
   const fs::path file = !cfg.camera.empty() ? cfg.camera : in.camera;
   CameraIntrinsics k;
@@ -293,17 +304,23 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
     }
     // The camera: --camera, camera.json or --hfov for every frame; else each photo's own metadata
     // (photo_metadata.hpp), scaled to the decoded size, so photos of several cameras keep theirs.
+    // The photo's camera holds when its pose comes from elsewhere too (a PPK pose file, --pose).
     CameraIntrinsics k_frame;
     std::string k_source;
-    if (!camera_given && pose->camera) {
+    std::optional<mapping::PhotoCamera> own_camera;
+    if (!camera_given) {
+      if (pose->camera) own_camera = mapping::PhotoCamera{*pose->camera, pose->camera_source};
+      else if (!frames.isVideo()) own_camera = cameraOfPhoto(in.frames_dir / name);
+    }
+    if (own_camera) {
       try {
-        k_frame = mapping::scaledCamera(*pose->camera, bgr.cols, bgr.rows, name);
+        k_frame = mapping::scaledCamera(own_camera->k, bgr.cols, bgr.rows, name);
       } catch (const InputError& e) {
         report.detect_s += since(t0);
         skip(name, e.what());
         continue;
       }
-      k_source = pose->camera_source;
+      k_source = own_camera->source;
       if (!camera) {
         camera = k_frame;
         mapper.emplace(k_frame, cfg.lift, fusion, poses.terrain);

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <cmath>
 #include <fstream>
 
 namespace fs = std::filesystem;
@@ -108,7 +109,7 @@ TEST_F(DjiCard, AnSrtWithoutItsVideoIsLeftAsideBesidePhotosWithGps) {
   EXPECT_EQ(doc["telemetry"]["format"], "photo metadata") << doc["telemetry"];
 
   // --telemetry names it: then it is used (and its 25 blocks are matched to the photos by number).
-  const auto forced = runGapf("run --input " + card.string() + " --telemetry " + (card / "DJI_0003.SRT").string() + " --altitude 40 --hfov 60 --out " +
+  const auto forced = runGapf("run --input " + card.string() + " --telemetry " + (card / "DJI_0003.SRT").string() + " --altitude 40 --out " +
                               (dir_ / "forced").string() + common);
   ASSERT_TRUE(forced.exit_code == 0 || forced.exit_code == 1) << forced.output;
   EXPECT_EQ(forced.output.find("left aside"), std::string::npos) << forced.output;
@@ -151,4 +152,25 @@ TEST_F(DjiCard, ARawTwinIsTheSameShotNotAPhotoOfItsOwn) {
   const auto lone = gapf::mapping::loadPhotoFolder(card, {});
   ASSERT_EQ(lone.poses().size(), 2u);
   EXPECT_EQ(lone.poses()[1].frame, "DJI_0002.DNG");
+}
+
+TEST_F(DjiCard, PhotosPosedFromElsewhereKeepTheirOwnCamera) {
+  // Poses from a fixed --pose (as from a PPK pose file): the camera is still the photos' own.
+  const fs::path card = dir_ / "100MEDIA";
+  writePhotos(card);
+  const auto r = runGapf("run --input " + card.string() + " --model " + kModel.string() + " --pose 40,-90,0 --keyframes all" +
+                         " --start 0,0,10 --goal 3,3,10 --out " + (dir_ / "out").string() + " --quiet --no-timings");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  const json doc = json::parse(slurp(dir_ / "out" / "100MEDIA" / "path.json"));
+  EXPECT_EQ(doc["telemetry"]["source"], "fixed pose");
+  EXPECT_NEAR(doc["camera"]["fx"].get<double>(), 26.0 * 400.0 / std::hypot(36.0, 24.0), 1e-6);  // FC220, 320x240, 26 mm eq.
+  EXPECT_NE(doc["cameras"][0]["source"].get<std::string>().find("FocalLengthIn35mmFilm"), std::string::npos) << doc["cameras"];
+  // An image without metadata still needs --camera or --hfov.
+  const fs::path plain = dir_ / "plain";
+  fs::create_directories(plain);
+  cv::imwrite((plain / "f0.jpg").string(), cv::Mat(180, 320, CV_8UC3, cv::Scalar(90, 110, 100)));
+  const auto r2 = runGapf("run --input " + plain.string() + " --model " + kModel.string() + " --pose 40,-90,0" +
+                          " --start 0,0,10 --goal 3,3,10 --out " + (dir_ / "out2").string() + " --quiet");
+  EXPECT_EQ(r2.exit_code, 2) << r2.output;
+  EXPECT_NE(r2.output.find("--hfov"), std::string::npos) << r2.output;
 }
