@@ -256,6 +256,7 @@ PhotoMetadata readPhotoMetadata(const fs::path& path) {
     else if (tag == "CalibratedOpticalCenterX") m.calibrated_cx_px = number();
     else if (tag == "CalibratedOpticalCenterY") m.calibrated_cy_px = number();
     else if (tag == "DewarpData") m.dewarp_data = text;
+    else if (tag == "ImageSource") m.image_source = text;
   }
   if (m.calibrated_focal_px && !(*m.calibrated_focal_px > 0.0))
     fieldError(file, "Xmp.drone-dji.CalibratedFocalLength", "must be a positive number of pixels");
@@ -456,7 +457,7 @@ TelemetryTrack loadPhotoTrack(const std::vector<fs::path>& photos, const std::st
   std::map<std::string, std::string> jpeg_of_stem;
   for (const auto& f : photos)
     if (lowerCopy(f.extension().string()) != ".dng") jpeg_of_stem.emplace(lowerCopy((f.parent_path() / f.stem()).string()), f.filename().string());
-  std::size_t raw_twins = 0;
+  std::size_t raw_twins = 0, not_visible = 0;  // left out, but not for want of GPS
   for (const auto& f : photos) {
     const std::string name = f.filename().string();
     if (lowerCopy(f.extension().string()) == ".dng") {
@@ -468,6 +469,12 @@ TelemetryTrack loadPhotoTrack(const std::vector<fs::path>& photos, const std::st
       }
     }
     PhotoMetadata m = readPhotoMetadata(f);
+    if (m.image_source == "InfraredCamera") {
+      info.files_skipped.emplace_back(name, "a thermal image (Xmp.drone-dji.ImageSource InfraredCamera): the detector "
+                                            "sees visible light; the same shot's visible image is used");
+      ++not_visible;
+      continue;
+    }
     if (!m.lat_deg) {
       info.files_skipped.emplace_back(name, "no GPS position (Exif.GPSInfo.GPSLatitude / GPSLongitude missing)");
       continue;
@@ -478,12 +485,17 @@ TelemetryTrack loadPhotoTrack(const std::vector<fs::path>& photos, const std::st
     }
     usable.push_back({std::move(m), name});
   }
-  if (info.files_skipped.size() > raw_twins) {
+  if (not_visible > 0) log::warn("{}: {} thermal photos left out (drone-dji:ImageSource InfraredCamera)", source, not_visible);
+  if (info.files_skipped.size() > raw_twins + not_visible) {
     const auto first = std::find_if(info.files_skipped.begin(), info.files_skipped.end(),
-                                    [](const auto& s) { return s.second.rfind("the RAW twin", 0) != 0; });
-    log::warn("{}: {} of {} photos have no GPS position and are left out (first: {}: {})", source, info.files_skipped.size() - raw_twins,
-              photos.size() - raw_twins, first->first, first->second);
+                                    [](const auto& s) { return s.second.rfind("no GPS", 0) == 0; });
+    log::warn("{}: {} of {} photos have no GPS position and are left out (first: {}: {})", source,
+              info.files_skipped.size() - raw_twins - not_visible, photos.size() - raw_twins - not_visible, first->first, first->second);
   }
+  if (usable.empty() && not_visible > 0 && not_visible + raw_twins == photos.size())
+    throw InputError("every photo is a thermal image (Xmp.drone-dji.ImageSource InfraredCamera): gapf's detector sees visible "
+                     "light; give the visible images (the _W / _V / _Z files of the same shots)",
+                     {source, 0, "Xmp.drone-dji.ImageSource"});
   if (usable.empty())
     throw InputError("no photo has a GPS position (Exif.GPSInfo.GPSLatitude / GPSLongitude): give the poses in a pose file "
                      "(poses.jsonl beside the photos, or --telemetry) or one pose for every photo with --pose ALT,PITCH,HEADING",

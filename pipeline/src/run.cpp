@@ -299,7 +299,12 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
     }
     if (!pose || !pose->p_W) {
       report.detect_s += since(t0);
-      skip(name, "no telemetry for this frame in " + (telemetry_source.empty() ? std::string("the fixed pose") : telemetry_source.string()));
+      // A photo the photo track left out says why (no GPS, a thermal image).
+      const auto& left_out = track.info.files_skipped;
+      const auto why = std::find_if(left_out.begin(), left_out.end(), [&](const auto& f) { return f.first == name; });
+      skip(name, why != left_out.end() ? why->second
+                                       : "no telemetry for this frame in " +
+                                             (telemetry_source.empty() ? std::string("the fixed pose") : telemetry_source.string()));
       continue;
     }
     // The camera: --camera, camera.json or --hfov for every frame; else each photo's own metadata

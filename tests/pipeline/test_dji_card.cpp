@@ -174,3 +174,40 @@ TEST_F(DjiCard, PhotosPosedFromElsewhereKeepTheirOwnCamera) {
   EXPECT_EQ(r2.exit_code, 2) << r2.output;
   EXPECT_NE(r2.output.find("--hfov"), std::string::npos) << r2.output;
 }
+
+TEST_F(DjiCard, ThermalImagesOfADualCameraAreLeftOutWithTheReason) {
+  // An H20T / Mavic 3T shot: DJI_0001_W.JPG (wide, visible) and DJI_0001_T.JPG (thermal).
+  const fs::path card = dir_ / "100MEDIA";
+  writePhotos(card);
+  for (const char* stem : {"DJI_0001", "DJI_0002"}) fs::rename(card / (std::string(stem) + ".JPG"), card / (std::string(stem) + "_W.JPG"));
+  DjiPhotoSpec thermal;
+  thermal.width = 320;
+  thermal.height = 256;  // 640x512 sensors' aspect
+  thermal.lat = 53.9;
+  thermal.lon = 27.5;
+  thermal.gps_alt = 140;
+  thermal.datetime = "2020:01:01 10:00:00";
+  thermal.focal_35mm = 40;
+  thermal.xmp = {{"RelativeAltitude", "+40.0"}, {"GimbalYawDegree", "+0.0"}, {"GimbalPitchDegree", "-90.0"}, {"ImageSource", "InfraredCamera"}};
+  writeDjiPhoto(card / "DJI_0001_T.JPG", thermal);
+
+  const auto track = gapf::mapping::loadPhotoFolder(card, {});
+  ASSERT_EQ(track.poses().size(), 2u);
+  ASSERT_EQ(track.info.files_skipped.size(), 1u);
+  EXPECT_EQ(track.info.files_skipped[0].first, "DJI_0001_T.JPG");
+  const auto r = runGapf("run --input " + card.string() + " --model " + kModel.string() + " --keyframes all --start 0,0,10 --goal 3,3,10" +
+                         " --out " + (dir_ / "out").string() + " --quiet --no-timings");
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  const json doc = json::parse(slurp(dir_ / "out" / "100MEDIA" / "path.json"));
+  EXPECT_EQ(doc["sequence"]["frames_used"], 2);
+  ASSERT_EQ(doc["sequence"]["frames_skipped"], 1);
+  EXPECT_NE(doc.dump().find("a thermal image"), std::string::npos) << doc["sequence"];
+
+  // A folder of thermal images only: exit 2 naming the field.
+  const fs::path only = dir_ / "thermal";
+  fs::create_directories(only);
+  writeDjiPhoto(only / "DJI_0001_T.JPG", thermal);
+  const auto t = runGapf("telemetry --input " + only.string() + " --out " + (dir_ / "t.csv").string());
+  EXPECT_EQ(t.exit_code, 2) << t.output;
+  EXPECT_NE(t.output.find("Xmp.drone-dji.ImageSource"), std::string::npos) << t.output;
+}

@@ -33,6 +33,9 @@ struct PhotoMetadata {
   // drone-dji:DewarpData "date;fx,fy,cx,cy,k1,k2,p1,p2,k3" (cx, cy: offsets from the image centre).
   std::optional<double> calibrated_focal_px, calibrated_cx_px, calibrated_cy_px;
   std::optional<std::string> dewarp_data;
+  // drone-dji:ImageSource of multi-camera payloads (H20T, Mavic 3T): "WideCamera", "ZoomCamera",
+  // "InfraredCamera", ...; empty when absent. Thermal images are left out of a photo track.
+  std::string image_source;
   // EXIF lens: FocalLength [mm], FocalLengthIn35mmFilm [mm], FocalPlaneX/YResolution [px per unit].
   std::optional<double> focal_mm, focal_35mm, focal_plane_x_res, focal_plane_y_res;
   std::optional<double> focal_plane_unit_mm;  // FocalPlaneResolutionUnit in mm (inch 25.4, cm 10, mm 1, um 0.001)
