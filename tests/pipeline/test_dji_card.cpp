@@ -18,17 +18,13 @@
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using gapf::testing::DjiPhotoSpec;
-using gapf::testing::kModel;
-using gapf::testing::runGapf;
-using gapf::testing::slurp;
-using gapf::testing::writeDjiPhoto;
+using namespace gapf::testing;  // DjiPhotoSpec, writeDjiPhoto, kModel, runGapf, slurp
 
 namespace {
 
 const fs::path kSrt = fs::path(GAPF_TEST_DATA_DIR) / "dji-srt" / "mavic_air2.srt";
 
-class DjiCard : public gapf::testing::TempDirTest {
+class DjiCard : public TempDirTest {
  protected:
   DjiCard() : TempDirTest("gapf-dji-card-") {}
 
