@@ -56,6 +56,17 @@ def cut_at(m, output_name: str):
     return cut
 
 
+def cut_for_opencv(m):
+    """The graph detect/ loads into OpenCV 4.6: cut_at the output of the last Concat that feeds a
+    Split (the head's input; OpenCV cannot load the decode after it)."""
+    producer = {o: n for n in m.graph.node for o in n.output}
+    outs = [n.input[0] for n in m.graph.node
+            if n.op_type == "Split" and n.input[0] in producer and producer[n.input[0]].op_type == "Concat"]
+    if not outs:
+        raise ValueError("no Concat -> Split in the graph: not the YOLOv8 detect layout")
+    return cut_at(m, outs[-1])
+
+
 def check(path: str, use_cv2: bool) -> dict:
     m = onnx.load(path)
     g = m.graph

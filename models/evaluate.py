@@ -170,15 +170,9 @@ def evaluate_onnx(path: str, dataset: YoloDataset, conf: float = 0.001, iou: flo
     m = onnx.load(path)
     names = ast.literal_eval({p.key: p.value for p in m.metadata_props}["names"])
     nc = len(names)
-    cut_out = None
-    producer = {o: n for n in m.graph.node for o in n.output}
-    for n in m.graph.node:
-        if n.op_type == "Split" and producer.get(n.input[0]) is not None \
-                and producer[n.input[0]].op_type == "Concat":
-            cut_out = n.input[0]
-    from check_onnx import cut_at
+    from check_onnx import cut_for_opencv
 
-    cut = cut_at(m, cut_out)
+    cut = cut_for_opencv(m)
     fd, tmp = tempfile.mkstemp(suffix=".onnx")
     os.close(fd)
     onnx.save(cut, tmp)

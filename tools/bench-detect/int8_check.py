@@ -23,7 +23,7 @@ import onnx
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "models"))
-from check_onnx import cut_at  # noqa: E402
+from check_onnx import cut_for_opencv  # noqa: E402
 from data import YoloDataset  # noqa: E402
 from evaluate import _image_stats, compute_map, decode_cut, nms  # noqa: E402
 
@@ -31,14 +31,9 @@ from evaluate import _image_stats, compute_map, decode_cut, nms  # noqa: E402
 def cut_net(path: str):
     m = onnx.load(path)
     names = ast.literal_eval({p.key: p.value for p in m.metadata_props}["names"])
-    producer = {o: n for n in m.graph.node for o in n.output}
-    out = None
-    for n in m.graph.node:
-        if n.op_type == "Split" and n.input[0] in producer and producer[n.input[0]].op_type == "Concat":
-            out = n.input[0]
     fd, tmp = tempfile.mkstemp(suffix=".onnx")
     os.close(fd)
-    onnx.save(cut_at(m, out), tmp)
+    onnx.save(cut_for_opencv(m), tmp)
     net = cv2.dnn.readNetFromONNX(tmp)
     os.remove(tmp)
     return net, names

@@ -22,7 +22,7 @@ from onnx import helper
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "models"))
-from check_onnx import cut_at  # noqa: E402
+from check_onnx import cut_for_opencv  # noqa: E402
 
 
 def rewrite_silu(m: onnx.ModelProto) -> int:
@@ -55,10 +55,7 @@ def main() -> int:
     a = ap.parse_args()
     cv2.setNumThreads(a.threads)
     m = onnx.load(a.model)
-    producer = {o: n for n in m.graph.node for o in n.output}
-    out = [n.input[0] for n in m.graph.node
-           if n.op_type == "Split" and n.input[0] in producer and producer[n.input[0]].op_type == "Concat"][-1]
-    cut = cut_at(m, out)
+    cut = cut_for_opencv(m)
     if a.silu:
         print("SiLU pairs rewritten:", rewrite_silu(cut))
     fd, tmp = tempfile.mkstemp(suffix=".onnx")
