@@ -109,6 +109,18 @@ void finishResult(const PlanningProblem& problem, PlanResult& result) {
       result.path.empty() || !problem.report_min_clearance ? 0.0 : pathClearance(*problem.collision, result.path);
 }
 
+PlanResult solveTimed(const PlanningProblem& problem, const std::string& stage,
+                      const std::function<PlanResult(const World& world)>& search) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (auto invalid = checkProblem(problem)) return *invalid;
+  const ProblemWorld problem_world(problem);
+  PlanResult result = search(problem_world.get());
+  result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.stats.stage_times.push_back({stage, result.stats.total_seconds});
+  finishResult(problem, result);
+  return result;
+}
+
 }  // namespace detail
 
 ApfPlanner::ApfPlanner(std::string name, const ApfConfig& cfg) : name_(std::move(name)), cfg_(cfg) {
@@ -116,10 +128,10 @@ ApfPlanner::ApfPlanner(std::string name, const ApfConfig& cfg) : name_(std::move
 }
 
 PlanResult ApfPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld problem_world(problem);
-  const World& world = problem_world.get();
+  return detail::solveTimed(problem, name_, [&](const World& world) { return walk(problem, world, stop); });
+}
+
+PlanResult ApfPlanner::walk(const PlanningProblem& problem, const World& world, const StopCondition& stop) const {
   const Stage stage = cfg_.potential.goal_weighting || cfg_.direction_weighting ? Stage::Iapf : Stage::Apf;
 
   detail::ApfStepper walker(world, cfg_, problem.safety_radius, problem.start_W);
@@ -132,9 +144,6 @@ PlanResult ApfPlanner::solve(const PlanningProblem& problem, const StopCondition
   if (result.status == PlanStatus::Exact) result.path.back().stage = Stage::Goal;
   result.stats.iterations = iteration;
   result.stats.direction_corrections = walker.directionCorrections();
-  result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.stats.stage_times.push_back({name_, result.stats.total_seconds});
-  detail::finishResult(problem, result);
   return result;
 }
 

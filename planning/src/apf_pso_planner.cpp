@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -67,11 +66,11 @@ ApfPsoPlanner::ApfPsoPlanner(const ApfPsoConfig& cfg) : cfg_(cfg) {
 }
 
 PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
-  const auto t0 = std::chrono::steady_clock::now();
   history_.clear();
-  if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld problem_world(problem);
-  const World& world = problem_world.get();
+  return detail::solveTimed(problem, "apf_pso", [&](const World& world) { return search(problem, world, stop); });
+}
+
+PlanResult ApfPsoPlanner::search(const PlanningProblem& problem, const World& world, const StopCondition& stop) {
   const Stage stage = cfg_.apf.potential.goal_weighting || cfg_.apf.direction_weighting ? Stage::Iapf : Stage::Apf;
   const Vec lo{cfg_.k_att_min, cfg_.k_rep_min, cfg_.rho_scale_min};
   const Vec hi{cfg_.k_att_max, cfg_.k_rep_max, cfg_.rho_scale_max};
@@ -170,9 +169,6 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
                                                           : "no particle reached the goal (" + best.message + "); " + buf;
   result.stats.iterations = iteration;
   result.stats.direction_corrections = best.direction_corrections;
-  result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.stats.stage_times.push_back({"apf_pso", result.stats.total_seconds});
-  detail::finishResult(problem, result);
   return result;
 }
 

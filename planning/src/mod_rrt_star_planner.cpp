@@ -7,7 +7,6 @@
 #include "random.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -29,10 +28,10 @@ ModRrtStarPlanner::ModRrtStarPlanner(const ModRrtStarConfig& cfg) : cfg_(cfg) {
 }
 
 PlanResult ModRrtStarPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld problem_world(problem);
-  const World& world = problem_world.get();
+  return detail::solveTimed(problem, "mod_rrt_star", [&](const World& world) { return grow(problem, world, stop); });
+}
+
+PlanResult ModRrtStarPlanner::grow(const PlanningProblem& problem, const World& world, const StopCondition& stop) const {
   const Aabb box = detail::samplingBounds(world.bounds());
   const Vec3& goal = problem.goal_W;
   const double radius = problem.safety_radius;
@@ -205,9 +204,6 @@ PlanResult ModRrtStarPlanner::solve(const PlanningProblem& problem, const StopCo
     result.message = std::to_string(cands.size()) + " candidate paths, " + std::to_string(front.size()) + " on the Pareto front";
   }
   result.stats.iterations = iteration;
-  result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.stats.stage_times.push_back({"mod_rrt_star", result.stats.total_seconds});
-  detail::finishResult(problem, result);
   return result;
 }
 

@@ -4,7 +4,6 @@
 #include "gapf/planning/nearest_index.hpp"
 #include "random.hpp"
 
-#include <chrono>
 #include <limits>
 #include <stdexcept>
 
@@ -15,10 +14,10 @@ RrtPlanner::RrtPlanner(std::string name, const RrtConfig& cfg) : name_(std::move
 }
 
 PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld problem_world(problem);
-  const World& world = problem_world.get();
+  return detail::solveTimed(problem, name_, [&](const World& world) { return grow(problem, world, stop); });
+}
+
+PlanResult RrtPlanner::grow(const PlanningProblem& problem, const World& world, const StopCondition& stop) const {
   const Aabb box = detail::samplingBounds(world.bounds());
   const Vec3& goal = problem.goal_W;
   const double radius = problem.safety_radius;
@@ -119,9 +118,6 @@ PlanResult RrtPlanner::solve(const PlanningProblem& problem, const StopCondition
   result.path.front().stage = Stage::Start;
   if (result.status == PlanStatus::Exact) result.path.back().stage = Stage::Goal;
   result.stats.iterations = iteration;
-  result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.stats.stage_times.push_back({name_, result.stats.total_seconds});
-  detail::finishResult(problem, result);
   return result;
 }
 

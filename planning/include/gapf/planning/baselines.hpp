@@ -25,6 +25,7 @@ class ApfPsoPlanner final : public Planner {
   const std::vector<double>& fitnessHistory() const { return history_; }
 
  private:
+  PlanResult search(const PlanningProblem& problem, const World& world, const StopCondition& stop);
   ApfPsoConfig cfg_;
   std::vector<double> history_;
 };
@@ -41,6 +42,7 @@ class ModRrtStarPlanner final : public Planner {
   PlanResult solve(const PlanningProblem& problem, const StopCondition& stop) override;
 
  private:
+  PlanResult grow(const PlanningProblem& problem, const World& world, const StopCondition& stop) const;
   ModRrtStarConfig cfg_;
 };
 

@@ -3,6 +3,7 @@
 #include "gapf/planning/config.hpp"
 #include "gapf/planning/planner.hpp"
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,6 +24,7 @@ class ApfPlanner final : public Planner {
   PlanResult solve(const PlanningProblem& problem, const StopCondition& stop) override;
 
  private:
+  PlanResult walk(const PlanningProblem& problem, const World& world, const StopCondition& stop) const;
   std::string name_;
   ApfConfig cfg_;
 };
@@ -35,6 +37,7 @@ class RrtPlanner final : public Planner {
   PlanResult solve(const PlanningProblem& problem, const StopCondition& stop) override;
 
  private:
+  PlanResult grow(const PlanningProblem& problem, const World& world, const StopCondition& stop) const;
   std::string name_;
   RrtConfig cfg_;
 };
@@ -96,6 +99,11 @@ class ProblemWorld {
 
 // Fills length, and min_clearance unless the problem says not to (report_min_clearance).
 void finishResult(const PlanningProblem& problem, PlanResult& result);
+// The frame of a one-stage planner's solve(): checkProblem (its result when the problem is
+// invalid), the ProblemWorld resolved once, `search` in it, timed from the start as the one stage
+// `stage` (stats.total_seconds, stats.stage_times), then finishResult.
+PlanResult solveTimed(const PlanningProblem& problem, const std::string& stage,
+                      const std::function<PlanResult(const World& world)>& search);
 // Planners sample and place nodes only within +-kMaxCoordinate [m] on each axis: beyond ~1e154 m
 // squared distances overflow a double, so nearest-node queries would compare infinities
 // (bounds of 1e308). Start and goal beyond it are invalid. 1e150 m is far beyond any
