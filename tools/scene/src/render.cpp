@@ -396,10 +396,23 @@ void addBuilding(Scene& s, const Building& b, bool real) {
   endObj(s, o);
 }
 
+// A car's painted body and its glass cabin (half as long as cab * length), boxes along fwd.
+void addCarBoxes(Scene& s, const Car& car, const Vec3& fwd, const Vec3& side, double cab) {
+  const double body_top = 0.58 * car.height, body_bottom = 0.18 * car.height;
+  const std::uint8_t body[6] = {kCarBody, kCarBody, kCarBody, kCarBody, kCarBody, kCarBody};
+  addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + body_bottom)), fwd, side, Vec3::UnitZ(),
+         Vec3(0.5 * car.length, 0.5 * car.width, 0.5 * (body_top - body_bottom)), body);
+  s.parts.push_back(convexFromLastPlanes(s, 6));
+  const std::uint8_t cabin[6] = {kCarGlass, kCarGlass, kCarGlass, kCarGlass, kCarBody, kCarBody};
+  addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + car.height)) - fwd * 0.06 * car.length, fwd,
+         side, Vec3::UnitZ(), Vec3(cab * car.length, 0.44 * car.width, 0.5 * (car.height - body_top)), cabin);
+  s.parts.push_back(convexFromLastPlanes(s, 6));
+}
+
+// Cars, buses and people are distractors: no obstacle class (Obj::cls stays -1).
 void addCar(Scene& s, const Car& car) {
   LookRng lr(car.look);
   Obj o;
-  o.cls = -1;
   o.id = &car.id;
   const cv::Vec3f paints[] = {rgb(0.90, 0.90, 0.90), rgb(0.08, 0.08, 0.09), rgb(0.62, 0.63, 0.65),
                               rgb(0.65, 0.08, 0.07), rgb(0.10, 0.20, 0.50), rgb(0.35, 0.36, 0.38),
@@ -409,18 +422,8 @@ void addCar(Scene& s, const Car& car) {
   beginObj(s, o);
   const double h = car.heading_deg * kDegToRad;
   const Vec3 fwd(std::sin(h), std::cos(h), 0.0), side(std::cos(h), -std::sin(h), 0.0);
-  const double body_top = 0.58 * car.height, body_bottom = 0.18 * car.height;
-  const std::uint8_t body[6] = {kCarBody, kCarBody, kCarBody, kCarBody, kCarBody, kCarBody};
-  addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + body_bottom)), fwd, side, Vec3::UnitZ(),
-         Vec3(0.5 * car.length, 0.5 * car.width, 0.5 * (body_top - body_bottom)), body);
-  s.parts.push_back(convexFromLastPlanes(s, 6));
-  const std::uint8_t cabin[6] = {kCarGlass, kCarGlass, kCarGlass, kCarGlass, kCarBody, kCarBody};
-  addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + car.height)) - fwd * 0.06 * car.length, fwd,
-         side, Vec3::UnitZ(), Vec3(0.27 * car.length, 0.44 * car.width, 0.5 * (car.height - body_top)), cabin);
-  s.parts.push_back(convexFromLastPlanes(s, 6));
-  const double r = 0.5 * std::hypot(car.length, car.width);
-  o.lo = Vec3(car.centre_W.x() - r, car.centre_W.y() - r, car.centre_W.z());
-  o.hi = Vec3(car.centre_W.x() + r, car.centre_W.y() + r, car.centre_W.z() + car.height);
+  addCarBoxes(s, car, fwd, side, 0.27);
+  standingBounds(o, car.centre_W, 0.5 * std::hypot(car.length, car.width), car.centre_W.z() + car.height);
   endObj(s, o);
 }
 
@@ -557,7 +560,6 @@ void addPoleReal(Scene& s, const Pole& p) {
 void addCarReal(Scene& s, const Car& car) {
   LookRng lr(car.look);
   Obj o;
-  o.cls = -1;
   o.id = &car.id;
   o.real = true;
   const double h = car.heading_deg * kDegToRad;
@@ -570,8 +572,7 @@ void addCarReal(Scene& s, const Car& car) {
     beginObj(s, o);
     const double r = 0.5 * car.width;
     s.parts.push_back(capsule(car.centre_W + Vec3(0, 0, r), car.centre_W + Vec3(0, 0, car.height - r), r, kPerson));
-    o.lo = Vec3(car.centre_W.x() - r, car.centre_W.y() - r, car.centre_W.z());
-    o.hi = Vec3(car.centre_W.x() + r, car.centre_W.y() + r, car.centre_W.z() + car.height);
+    standingBounds(o, car.centre_W, r, car.centre_W.z() + car.height);
     endObj(s, o);
     return;
   }
@@ -601,20 +602,9 @@ void addCarReal(Scene& s, const Car& car) {
     o.p0 = car.height;
     o.p1 = car.length;
   } else {
-    const double body_top = 0.58 * car.height, body_bottom = 0.18 * car.height;
-    const std::uint8_t body[6] = {kCarBody, kCarBody, kCarBody, kCarBody, kCarBody, kCarBody};
-    addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + body_bottom)), fwd, side, Vec3::UnitZ(),
-           Vec3(0.5 * car.length, 0.5 * car.width, 0.5 * (body_top - body_bottom)), body);
-    s.parts.push_back(convexFromLastPlanes(s, 6));
-    const double cab = car.length > 4.9 ? 0.36 : lr.uni(0.24, 0.3);
-    const std::uint8_t cabin[6] = {kCarGlass, kCarGlass, kCarGlass, kCarGlass, kCarBody, kCarBody};
-    addBox(s, car.centre_W + Vec3(0, 0, 0.5 * (body_top + car.height)) - fwd * 0.06 * car.length, fwd,
-           side, Vec3::UnitZ(), Vec3(cab * car.length, 0.44 * car.width, 0.5 * (car.height - body_top)), cabin);
-    s.parts.push_back(convexFromLastPlanes(s, 6));
+    addCarBoxes(s, car, fwd, side, car.length > 4.9 ? 0.36 : lr.uni(0.24, 0.3));
   }
-  const double r = 0.5 * std::hypot(car.length, car.width);
-  o.lo = Vec3(car.centre_W.x() - r, car.centre_W.y() - r, car.centre_W.z());
-  o.hi = Vec3(car.centre_W.x() + r, car.centre_W.y() + r, car.centre_W.z() + car.height);
+  standingBounds(o, car.centre_W, 0.5 * std::hypot(car.length, car.width), car.centre_W.z() + car.height);
   endObj(s, o);
 }
 
@@ -639,15 +629,23 @@ struct Hit {
 
 constexpr double kEps = 1e-6;
 
-bool hitSphere(const Part& p, const Vec3& o, const Vec3& d, double tmax, Hit& h) {
-  const Vec3 oc = o - p.c;
+// Where the line oc + t d (d a unit vector, oc from the sphere's centre) is inside the sphere of
+// radius r: t in [t_in, t_out]; false where it misses.
+inline bool sphereSpan(const Vec3& oc, const Vec3& d, double r, double& t_in, double& t_out) {
   const double b = oc.dot(d);
-  const double c = oc.squaredNorm() - p.r * p.r;
+  const double c = oc.squaredNorm() - r * r;
   const double disc = b * b - c;
   if (disc < 0.0) return false;
   const double sq = std::sqrt(disc);
-  double t = -b - sq;
-  if (t < kEps) t = -b + sq;
+  t_in = -b - sq;
+  t_out = -b + sq;
+  return true;
+}
+
+bool hitSphere(const Part& p, const Vec3& o, const Vec3& d, double tmax, Hit& h) {
+  double t_in = 0.0, t_out = 0.0;
+  if (!sphereSpan(o - p.c, d, p.r, t_in, t_out)) return false;
+  const double t = t_in < kEps ? t_out : t_in;
   if (t < kEps || t >= tmax) return false;
   h.t = t;
   h.n = (o + t * d - p.c) / p.r;
@@ -741,12 +739,9 @@ inline bool porousSolid(const Part& p, const Vec3& q) {
 // March through a porous sphere: first sample where the medium is solid.
 bool hitPorous(const Part& p, const Vec3& o, const Vec3& d, double tmax, Hit& h) {
   const Vec3 oc = o - p.c;
-  const double b = oc.dot(d);
-  const double c = oc.squaredNorm() - p.r * p.r;
-  const double disc = b * b - c;
-  if (disc < 0.0) return false;
-  const double sq = std::sqrt(disc);
-  const double t0 = std::max(-b - sq, kEps), t1 = std::min(-b + sq, tmax);
+  double t_in = 0.0, t_out = 0.0;
+  if (!sphereSpan(oc, d, p.r, t_in, t_out)) return false;
+  const double t0 = std::max(t_in, kEps), t1 = std::min(t_out, tmax);
   if (t0 >= t1) return false;
   const double step = p.medium == 2 ? 0.22 : 0.3;
   const int n = std::clamp(static_cast<int>((t1 - t0) / step) + 1, 3, 40);
