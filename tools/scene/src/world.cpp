@@ -205,11 +205,18 @@ class Generator {
 
   // Adds b centred at c on footprint f (its look drawn now) and marks the footprint taken.
   void placeBuilding(SceneWorld& w, Building b, const Eigen::Vector2d& c, const Footprint& f) {
-    b.centre_W = Vec3(c.x(), c.y(), 0.0);
-    b.look = look();
-    b.id = "B" + std::to_string(w.buildings.size());
-    w.buildings.push_back(b);
+    add(w.buildings, b, &Building::centre_W, c, "B");
     taken_.push_back(f);
+  }
+
+  // Appends o, standing at the ground point c (its field `at`), to `list` with its look drawn now
+  // and the id `prefix` + its index.
+  template <class T>
+  void add(std::vector<T>& list, T o, Vec3 T::*at, const Eigen::Vector2d& c, const char* prefix) {
+    o.*at = Vec3(c.x(), c.y(), 0.0);
+    o.look = look();
+    o.id = prefix + std::to_string(list.size());
+    list.push_back(o);
   }
 
   void makeBuildings(SceneWorld& w) {
@@ -259,10 +266,7 @@ class Generator {
       if (!(chance(cfg_.town ? 0.85 : 0.7) && roadside(w, uni(0.8, 3.0), c, dir))) c = randomPoint(2.0);
       const Footprint f = square(c, p.radius);
       if (!inside(f) || !freeOf(f, 1.5) || roadDistance(c, w) < 0.5) continue;
-      p.base_W = Vec3(c.x(), c.y(), 0.0);
-      p.look = look();
-      p.id = "P" + std::to_string(w.poles.size());
-      w.poles.push_back(p);
+      add(w.poles, p, &Pole::base_W, c, "P");
       taken_.push_back(f);
     }
     const int n_signs = uniInt(cfg_.min_signs, cfg_.max_signs);
@@ -281,10 +285,7 @@ class Generator {
       // Plates face the traffic (normal along the road), or a random direction off-road.
       const double along = std::atan2(dir.x(), dir.y()) / kDegToRad;  // heading of dir
       s.heading_deg = std::fmod((by_road ? along + (chance(0.5) ? 0.0 : 180.0) + uni(-15, 15) : uni(0, 360)) + 720.0, 360.0);
-      s.base_W = Vec3(c.x(), c.y(), 0.0);
-      s.look = look();
-      s.id = "S" + std::to_string(w.signs.size());
-      w.signs.push_back(s);
+      add(w.signs, s, &Sign::base_W, c, "S");
       taken_.push_back(f);
     }
   }
@@ -309,10 +310,7 @@ class Generator {
         const double d = (Eigen::Vector2d(o.base_W.x(), o.base_W.y()) - c).norm();
         if (d < overlap * (o.canopy_radius + t.canopy_radius)) return false;
       }
-      t.base_W = Vec3(c.x(), c.y(), 0.0);
-      t.look = look();
-      t.id = "T" + std::to_string(w.trees.size());
-      w.trees.push_back(t);
+      add(w.trees, t, &Tree::base_W, c, "T");
       trees.push_back(f);
       return true;
     };
@@ -382,10 +380,7 @@ class Generator {
         if (d < 0.9 * (o.canopy_radius + t.canopy_radius)) crowded = true;
       }
       if (crowded) continue;
-      t.base_W = Vec3(c.x(), c.y(), 0.0);
-      t.look = look();
-      t.id = "T" + std::to_string(w.trees.size());
-      w.trees.push_back(t);
+      add(w.trees, t, &Tree::base_W, c, "T");
       trees.push_back(f);
     }
     taken_.insert(taken_.end(), trees.begin(), trees.end());
@@ -413,15 +408,23 @@ class Generator {
     return {c - Eigen::Vector2d(ex, ey), c + Eigen::Vector2d(ex, ey)};
   }
 
-  void addVehicle(SceneWorld& w, Car c, const Eigen::Vector2d& p, Eigen::Vector2d dir, double margin) {
+  // A car, bus or person of uniform random size, drawn in the order length, width, height.
+  Car randomCar(double length_min, double length_max, double width_min, double width_max, double height_min, double height_max) {
+    Car c;
+    c.length = uni(length_min, length_max);
+    c.width = uni(width_min, width_max);
+    c.height = uni(height_min, height_max);
+    return c;
+  }
+
+  // Places c at p facing along dir (either way) if its footprint is free; false where it is not.
+  bool addVehicle(SceneWorld& w, Car c, const Eigen::Vector2d& p, Eigen::Vector2d dir, double margin) {
     const Footprint f = rectFootprint(p, dir, c.length, c.width);
-    if (!inside(f) || !freeOf(f, margin)) return;
+    if (!inside(f) || !freeOf(f, margin)) return false;
     c.heading_deg = std::fmod(std::atan2(dir.x(), dir.y()) / kDegToRad + (chance(0.5) ? 180.0 : 0.0) + 360.0, 360.0);
-    c.centre_W = Vec3(p.x(), p.y(), 0.0);
-    c.look = look();
-    c.id = "V" + std::to_string(w.cars.size());
-    w.cars.push_back(c);
+    add(w.cars, c, &Car::centre_W, p, "V");
     taken_.push_back(f);
+    return true;
   }
 
   // Town distractors: cars on lanes and parked, buses on lanes, people anywhere off the roads'
@@ -429,11 +432,8 @@ class Generator {
   void makeTownCars(SceneWorld& w) {
     const int n = uniInt(cfg_.min_cars, cfg_.max_cars);
     for (int tries = 0; tries < n * 20 && static_cast<int>(w.cars.size()) < n; ++tries) {
-      Car c;
       const bool van = chance(0.12);
-      c.length = van ? uni(5.0, 7.0) : uni(3.6, 5.2);
-      c.width = van ? uni(1.9, 2.3) : uni(1.65, 2.0);
-      c.height = van ? uni(2.0, 2.8) : uni(1.35, 1.9);
+      const Car c = van ? randomCar(5.0, 7.0, 1.9, 2.3, 2.0, 2.8) : randomCar(3.6, 5.2, 1.65, 2.0, 1.35, 1.9);
       Eigen::Vector2d p, dir;
       if (!(chance(0.85) && lanePoint(w, 0.5 * c.width, chance(0.35), p, dir))) {
         p = randomPoint(4.0);
@@ -443,28 +443,18 @@ class Generator {
     }
     const int n_bus = uniInt(cfg_.min_buses, cfg_.max_buses);
     for (int tries = 0, made = 0; tries < n_bus * 20 && made < n_bus; ++tries) {
-      Car c;
-      c.length = uni(9.0, 18.0);
-      c.width = uni(2.4, 2.6);
-      c.height = uni(2.9, 3.4);
+      const Car c = randomCar(9.0, 18.0, 2.4, 2.6, 2.9, 3.4);
       Eigen::Vector2d p, dir;
       if (!lanePoint(w, 0.5 * c.width, false, p, dir)) break;
-      const size_t before = w.cars.size();
-      addVehicle(w, c, p, dir, 0.6);
-      made += static_cast<int>(w.cars.size() - before);
+      if (addVehicle(w, c, p, dir, 0.6)) ++made;
     }
     const int n_people = uniInt(cfg_.min_people, cfg_.max_people);
     for (int tries = 0, made = 0; tries < n_people * 10 && made < n_people; ++tries) {
-      Car c;
-      c.length = uni(0.4, 0.6);
-      c.width = uni(0.3, 0.45);
-      c.height = uni(1.55, 1.9);
+      const Car c = randomCar(0.4, 0.6, 0.3, 0.45, 1.55, 1.9);
       const Eigen::Vector2d p = randomPoint(2.0);
       if (roadDistance(p, w) < 0.0 && chance(0.85)) continue;  // mostly on pavements and plazas
       const double a = uni(0, 2 * M_PI);
-      const size_t before = w.cars.size();
-      addVehicle(w, c, p, Eigen::Vector2d(std::cos(a), std::sin(a)), 0.15);
-      made += static_cast<int>(w.cars.size() - before);
+      if (addVehicle(w, c, p, Eigen::Vector2d(std::cos(a), std::sin(a)), 0.15)) ++made;
     }
   }
 
@@ -472,10 +462,7 @@ class Generator {
     if (cfg_.town) return makeTownCars(w);
     const int n = uniInt(cfg_.min_cars, cfg_.max_cars);
     for (int tries = 0; tries < n * 40 && static_cast<int>(w.cars.size()) < n; ++tries) {
-      Car c;
-      c.length = uni(3.8, 5.2);
-      c.width = uni(1.65, 2.0);
-      c.height = uni(1.35, 1.9);
+      Car c = randomCar(3.8, 5.2, 1.65, 2.0, 1.35, 1.9);
       Eigen::Vector2d p, dir;
       if (!w.roads.empty() && chance(0.8)) {
         // On a lane: a quarter of the road width from its centre line.
@@ -488,10 +475,7 @@ class Generator {
       const Footprint f = square(p, 0.5 * c.length);
       if (!inside(f) || !freeOf(f, 0.3)) continue;
       c.heading_deg = std::fmod(std::atan2(dir.x(), dir.y()) / kDegToRad + (chance(0.5) ? 180.0 : 0.0) + 360.0, 360.0);
-      c.centre_W = Vec3(p.x(), p.y(), 0.0);
-      c.look = look();
-      c.id = "V" + std::to_string(w.cars.size());
-      w.cars.push_back(c);
+      add(w.cars, c, &Car::centre_W, p, "V");
       taken_.push_back(f);
     }
   }
