@@ -349,27 +349,40 @@ TEST(Formats, YoloLabelsAreNormalisedAndClipped) {
   EXPECT_NEAR(h, 80.0 / 480, 1e-6);
 }
 
-TEST(Dataset, WritesLabelsResumesAndRegeneratesAnyFrameAlone) {
-  DatasetConfig cfg;
-  cfg.out = fs::path(GAPF_SCENE_TEST_TMP) / "dataset";
+// `cfg` with a fresh output folder `name` and these settings, written.
+DatasetConfig writtenDataset(DatasetConfig cfg, const std::string& name, int count, std::uint64_t seed, int size,
+                             int world_per_frames) {
+  cfg.out = fs::path(GAPF_SCENE_TEST_TMP) / name;
   fs::remove_all(cfg.out);
-  cfg.count = 3;
-  cfg.seed = 11;
-  cfg.size = 128;
-  cfg.world_per_frames = 2;
+  cfg.count = count;
+  cfg.seed = seed;
+  cfg.size = size;
+  cfg.world_per_frames = world_per_frames;
   writeDataset(cfg);
+  return cfg;
+}
+
+// Every line of a YOLO label file: a class of the four, a box of positive size inside the frame.
+void expectValidLabels(const fs::path& file) {
+  std::istringstream labels(readFile(file));
+  int cls;
+  double cx, cy, w, h;
+  while (labels >> cls >> cx >> cy >> w >> h) {
+    EXPECT_GE(cls, 0) << file;
+    EXPECT_LE(cls, 3) << file;
+    EXPECT_GT(w, 0.0) << file;
+    EXPECT_GT(h, 0.0) << file;
+    EXPECT_LE(cx + 0.5 * w, 1.0 + 1e-6) << file;
+    EXPECT_LE(cy + 0.5 * h, 1.0 + 1e-6) << file;
+  }
+}
+
+TEST(Dataset, WritesLabelsResumesAndRegeneratesAnyFrameAlone) {
+  const DatasetConfig cfg = writtenDataset(DatasetConfig{}, "dataset", 3, 11, 128, 2);
   for (int i = 0; i < 3; ++i) {
     const std::string stem = "00000" + std::to_string(i);
     ASSERT_TRUE(fs::exists(cfg.out / "images" / (stem + ".jpg")));
-    std::istringstream labels(readFile(cfg.out / "labels" / (stem + ".txt")));
-    int cls;
-    double cx, cy, w, h;
-    while (labels >> cls >> cx >> cy >> w >> h) {
-      EXPECT_GE(cls, 0);
-      EXPECT_LE(cls, 3);
-      EXPECT_GT(w, 0.0);
-      EXPECT_LE(cx + 0.5 * w, 1.0 + 1e-6);
-    }
+    expectValidLabels(cfg.out / "labels" / (stem + ".txt"));
   }
   std::istringstream jsonl(readFile(cfg.out / "boxes.jsonl"));
   std::string line;
@@ -538,14 +551,7 @@ TEST(Render, RealLookBusesAndPeopleGiveNoBoxAndArmsBelongToTheirPole) {
 }
 
 TEST(Dataset, RealStyleWritesDronePhotoAspectsAndValidLabels) {
-  DatasetConfig cfg = realStyle(DatasetConfig{});
-  cfg.out = fs::path(GAPF_SCENE_TEST_TMP) / "dataset-real";
-  fs::remove_all(cfg.out);
-  cfg.count = 6;
-  cfg.seed = 21;
-  cfg.size = 160;
-  cfg.world_per_frames = 3;
-  writeDataset(cfg);
+  const DatasetConfig cfg = writtenDataset(realStyle(DatasetConfig{}), "dataset-real", 6, 21, 160, 3);
   std::set<int> heights;
   for (int i = 0; i < cfg.count; ++i) {
     const std::string stem = "00000" + std::to_string(i);
@@ -553,14 +559,7 @@ TEST(Dataset, RealStyleWritesDronePhotoAspectsAndValidLabels) {
     ASSERT_FALSE(img.empty());
     EXPECT_EQ(img.cols, 160);
     heights.insert(img.rows);
-    std::istringstream labels(readFile(cfg.out / "labels" / (stem + ".txt")));
-    int cls;
-    double cx, cy, w, h;
-    while (labels >> cls >> cx >> cy >> w >> h) {
-      EXPECT_GE(cls, 0);
-      EXPECT_LE(cls, 3);
-      EXPECT_LE(cy + 0.5 * h, 1.0 + 1e-6);
-    }
+    expectValidLabels(cfg.out / "labels" / (stem + ".txt"));
   }
   EXPECT_GT(heights.size(), 1u);  // 16:9, 4:3 and square frames
   EXPECT_NE(readFile(cfg.out / "dataset.json").find("\"style\": \"real\""), std::string::npos);
