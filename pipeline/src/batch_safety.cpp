@@ -45,6 +45,23 @@ void removeStaleStaging(const fs::path& parent, const std::string& name) {
   }
 }
 
+// A fresh, empty parent/.<name>.tmp.<pid>.dir beside out_dir (the move into place is then a
+// rename within one file system), the stale ones of runs that are gone removed first. `what` names
+// out_dir in the error when it is there and is not a folder.
+fs::path freshStaging(const fs::path& out_dir, const std::string& what) {
+  const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
+  const std::string name = out_dir.filename().string();
+  createDirectories(parent);
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))  // never swapped away and deleted
+    throw OutputError("cannot write the " + what + " " + out_dir.string() + ": " + std::strerror(EEXIST) + " (not a folder)", EEXIST);
+  removeStaleStaging(parent, name);
+  const fs::path staging = parent / ("." + name + ".tmp." + std::to_string(::getpid()) + ".dir");
+  fs::remove_all(staging, ec);
+  createDirectories(staging);
+  return staging;
+}
+
 }  // namespace
 
 Interrupted::Interrupted(int sig)
@@ -76,17 +93,8 @@ void throwIfInterrupted() {
 
 SequenceReport processSequenceAtomically(const SequenceInput& input, const detect::Detector& detector, const RunConfig& cfg,
                                          const fs::path& out_dir, Progress* progress) {
-  const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
-  const std::string name = out_dir.filename().string();
-  createDirectories(parent);
+  const fs::path staging = freshStaging(out_dir, "sequence folder");
   std::error_code ec;
-  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))  // never swapped away and deleted
-    throw OutputError("cannot write the sequence folder " + out_dir.string() + ": " + std::strerror(EEXIST) + " (not a folder)", EEXIST);
-  removeStaleStaging(parent, name);
-  const std::string tag = "." + name + ".tmp." + std::to_string(::getpid());
-  const fs::path staging = parent / (tag + ".dir");
-  fs::remove_all(staging, ec);
-  createDirectories(staging);
   SequenceReport report;
   try {
     report = processSequence(input, detector, cfg, staging, progress);
@@ -99,19 +107,7 @@ SequenceReport processSequenceAtomically(const SequenceInput& input, const detec
   return report;
 }
 
-StagingFolder stageFolder(const fs::path& out_dir) {
-  const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
-  const std::string name = out_dir.filename().string();
-  createDirectories(parent);
-  std::error_code ec;
-  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))  // never swapped away and deleted
-    throw OutputError("cannot write the folder " + out_dir.string() + ": " + std::strerror(EEXIST) + " (not a folder)", EEXIST);
-  removeStaleStaging(parent, name);
-  const fs::path staging = parent / ("." + name + ".tmp." + std::to_string(::getpid()) + ".dir");
-  fs::remove_all(staging, ec);
-  createDirectories(staging);
-  return {staging, out_dir};
-}
+StagingFolder stageFolder(const fs::path& out_dir) { return {freshStaging(out_dir, "folder"), out_dir}; }
 
 void moveFolderIntoPlace(const fs::path& staging, const fs::path& out_dir) {
   const fs::path parent = out_dir.has_parent_path() ? out_dir.parent_path() : fs::path(".");
