@@ -4,6 +4,7 @@
 
 #include "gapf/common/input_error.hpp"
 #include "gapf/common/log.hpp"
+#include "gapf/common/number_text.hpp"
 #include "text_util.hpp"
 
 // exiv2 0.27's Image::AutoPtr is a std::auto_ptr, deprecated since C++11.
@@ -129,11 +130,7 @@ std::string lowerCopy(std::string s) {
   return s;
 }
 
-std::string fmt1(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string fmt1(double v) { return significantDigits(v, 4); }
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 // What must not leave gapf as a mission (pipeline/README-export.md "Refused paths"): a path that
 // is not a complete success, or a waypoint a vehicle could not fly to.
 #include "gapf/common/input_error.hpp"
+#include "gapf/common/number_text.hpp"
 #include "gapf/common/quote.hpp"
 #include "gapf/pipeline/export.hpp"
 
@@ -19,11 +20,7 @@ std::string point(const Vec3& p) {
   return buf;
 }
 
-std::string shortNumber(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
+std::string shortNumber(double v) { return significantDigits(v, 3); }
 
 }  // namespace
 
