@@ -4,6 +4,7 @@
 #include "gapf/planning/baselines.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
+#include "gapf/world/required_queries.hpp"
 #include "random.hpp"
 
 #include <algorithm>
@@ -29,22 +30,18 @@ double turningAngleSum(const std::vector<Waypoint>& path) {
 namespace {
 
 // The world as the APF sees it with every threat distance rho_i (Eq. 7) scaled by `scale`: the
-// "obstacle impact area" PSO tunes. Collision queries are passed through unchanged.
-class ScaledThreatWorld final : public World {
+// "obstacle impact area" PSO tunes. Collision queries are passed through unchanged (the required
+// ones; the optional ones take their defaults).
+class ScaledThreatWorld final : public world::RequiredQueriesOf {
  public:
-  ScaledThreatWorld(const World& world, double scale) : world_(world), scale_(scale) {}
-  Aabb bounds() const override { return world_.bounds(); }
-  bool isFree(const Vec3& p, double r) const override { return world_.isFree(p, r); }
-  bool isSegmentFree(const Vec3& a, const Vec3& b, double r) const override { return world_.isSegmentFree(a, b, r); }
-  double clearance(const Vec3& p) const override { return world_.clearance(p); }
+  ScaledThreatWorld(const World& world, double scale) : RequiredQueriesOf(world), scale_(scale) {}
   void nearObstacles(const Vec3& p, double range, std::vector<NearObstacle>& out) const override {
-    world_.nearObstacles(p, range, out);
+    RequiredQueriesOf::nearObstacles(p, range, out);
     for (NearObstacle& o : out) o.threat_distance *= scale_;
   }
-  double maxThreatDistance() const override { return world_.maxThreatDistance() * scale_; }
+  double maxThreatDistance() const override { return RequiredQueriesOf::maxThreatDistance() * scale_; }
 
  private:
-  const World& world_;
   double scale_;
 };
 

@@ -2,6 +2,7 @@
 // (pathClearance on a PrimitiveWorld) against brute-force sampling.
 #include "gapf/planning/planner.hpp"
 #include "gapf/world/primitive_world.hpp"
+#include "gapf/world/required_queries.hpp"
 #include "gapf/world/segment_distance.hpp"
 #include "independent_checker.hpp"
 #include "obstacle_shapes.hpp"
@@ -132,18 +133,9 @@ TEST(SegmentDistance, ColumnRimsAndCapsEqualBruteForceSampling) {
 }
 
 namespace {
-// A CollisionWorld that is not a PrimitiveWorld: pathClearance samples it (the general method).
-class Forwarding final : public CollisionWorld {
- public:
-  explicit Forwarding(const PrimitiveWorld& w) : w_(w) {}
-  Aabb bounds() const override { return w_.bounds(); }
-  bool isFree(const Vec3& p, double r) const override { return w_.isFree(p, r); }
-  bool isSegmentFree(const Vec3& a, const Vec3& b, double r) const override { return w_.isSegmentFree(a, b, r); }
-  double clearance(const Vec3& p) const override { return w_.clearance(p); }
-
- private:
-  const PrimitiveWorld& w_;
-};
+// A world that is not a PrimitiveWorld and answers only the required queries: pathClearance samples
+// it (the general method).
+using Forwarding = RequiredQueriesOf;
 }  // namespace
 
 TEST(PathClearance, ExactOnPrimitiveWorldsAgainstTheIndependentChecker) {

@@ -1,6 +1,7 @@
 // The optional queries of CollisionWorld and ThreatField: their defaults (what VoxelWorld uses)
 // and PrimitiveWorld's exact overrides answer alike, on random worlds and segments.
 #include "gapf/world/primitive_world.hpp"
+#include "gapf/world/required_queries.hpp"
 #include "gapf/world/voxel_world.hpp"
 
 #include <gtest/gtest.h>
@@ -16,21 +17,7 @@ using namespace gapf::world;
 namespace {
 
 // Only the required queries of a PrimitiveWorld: every optional one takes its default.
-class RequiredOnly final : public World {
- public:
-  explicit RequiredOnly(const PrimitiveWorld& w) : w_(w) {}
-  Aabb bounds() const override { return w_.bounds(); }
-  bool isFree(const Vec3& p, double r) const override { return w_.isFree(p, r); }
-  bool isSegmentFree(const Vec3& a, const Vec3& b, double r) const override { return w_.isSegmentFree(a, b, r); }
-  double clearance(const Vec3& p) const override { return w_.clearance(p); }
-  void nearObstacles(const Vec3& p, double range, std::vector<NearObstacle>& out) const override {
-    w_.nearObstacles(p, range, out);
-  }
-  double maxThreatDistance() const override { return w_.maxThreatDistance(); }
-
- private:
-  const PrimitiveWorld& w_;
-};
+using RequiredOnly = RequiredQueriesOf;
 
 PrimitiveWorld randomWorld(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
