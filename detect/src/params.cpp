@@ -3,7 +3,6 @@
 // help texts of gapf detect's and gapf run's options of the same name.
 #include "gapf/detect/params.hpp"
 
-#include <sstream>
 
 namespace gapf::detect {
 
@@ -33,12 +32,8 @@ void visitParams(ParamVisitor& v, DetectorConfig& c) {
 }
 
 std::string detectorSettingsMarkdown() {
-  std::ostringstream out;
-  out << "<!-- Generated from detect/src/params.cpp by tests/detect/test_detector_params.cpp; regenerate with\n"
-         "     GAPF_WRITE_PARAM_TABLE=1 build/tests/detect/detect_test_detector_params -->\n\n";
-  out << "| key (in `--config`'s `detect`) | type | default | range | meaning |\n|---|---|---|---|---|\n";
-  out << paramTableRows(DetectorConfig{});
-  return out.str();
+  return generatedTableNote("detect/src/params.cpp", "detect", "detector_params") + paramTableHeader("key (in `--config`'s `detect`)") +
+         paramTableRows(DetectorConfig{});
 }
 
 }  // namespace gapf::detect

@@ -3,7 +3,6 @@
 #include "gapf/mapping/params.hpp"
 
 #include <limits>
-#include <sstream>
 
 namespace gapf::mapping {
 
@@ -137,12 +136,8 @@ void visitParams(ParamVisitor& v, MappingConfig& c) {
 }
 
 std::string mappingSettingsMarkdown() {
-  std::ostringstream out;
-  out << "<!-- Generated from mapping/src/params.cpp by tests/mapping/test_config.cpp; regenerate with\n"
-         "     GAPF_WRITE_PARAM_TABLE=1 build/tests/mapping/mapping_test_config -->\n\n";
-  out << "| key (in `--config`) | type | default | range | meaning |\n|---|---|---|---|---|\n";
-  out << paramTableRows(MappingConfig{});
-  return out.str();
+  return generatedTableNote("mapping/src/params.cpp", "mapping", "config") + paramTableHeader("key (in `--config`)") +
+         paramTableRows(MappingConfig{});
 }
 
 }  // namespace gapf::mapping

@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 
 #include <limits>
-#include <sstream>
 
 namespace gapf::pipeline {
 
@@ -85,11 +84,7 @@ void visitParams(ParamVisitor& v, RunConfig& c) {
 }
 
 std::string runSettingsMarkdown() {
-  std::ostringstream out;
-  out << "<!-- Generated from pipeline/src/run_params.cpp by tests/pipeline/test_run_params.cpp; regenerate with\n"
-         "     GAPF_WRITE_PARAM_TABLE=1 build/tests/pipeline/pipeline_test_run_params -->\n\n";
-  out << ParamTableWriter::kHeader << paramTableRows(RunConfig{});
-  return out.str();
+  return generatedTableNote("pipeline/src/run_params.cpp", "pipeline", "run_params") + paramTableHeader("key") + paramTableRows(RunConfig{});
 }
 
 }  // namespace gapf::pipeline

@@ -121,8 +121,7 @@ void validateParams(const PathProcessingConfig& c, const std::string& owner) { c
 std::string parameterTableMarkdown() {
   PlannerConfigs defaults;
   std::ostringstream out;
-  out << "<!-- Generated from planning/src/params.cpp by tests/planning/test_param_table.cpp; regenerate with\n"
-         "     GAPF_WRITE_PARAM_TABLE=1 build/tests/planning/planning_test_param_table -->\n\n";
+  out << generatedTableNote("planning/src/params.cpp", "planning", "param_table");
   out << "| planner | config section | post-processing by default |\n|---|---|---|\n";
   const PathProcessingConfig off{};
   for (const PlannerEntry& e : plannerTable()) {
@@ -134,7 +133,7 @@ std::string parameterTableMarkdown() {
     if (post.relax_iterations != off.relax_iterations) on += " (relax_iterations " + std::to_string(post.relax_iterations) + ")";
     out << "| `" << e.name << "` | `planners." << e.name << "` | " << on << " |\n";
   }
-  out << "\n| key (in `planners`) | type | default | range | meaning |\n|---|---|---|---|---|\n";
+  out << "\n" << paramTableHeader("key (in `planners`)");
   for (const PlannerEntry& e : plannerTable()) {
     ParamTableWriter t(std::string(e.name) + ".");
     e.params(t, defaults);

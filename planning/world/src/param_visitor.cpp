@@ -307,6 +307,15 @@ void ParamTableWriter::object(const char* key, const char*, const std::function<
 
 // ---- README sections --------------------------------------------------------------------------
 
+std::string generatedTableNote(const std::string& source, const std::string& module, const std::string& test) {
+  return "<!-- Generated from " + source + " by tests/" + module + "/test_" + test + ".cpp; regenerate with\n"
+         "     GAPF_WRITE_PARAM_TABLE=1 build/tests/" + module + "/" + module + "_test_" + test + " -->\n\n";
+}
+
+std::string paramTableHeader(const std::string& key_heading) {
+  return "| " + key_heading + " | type | default | range | meaning |\n|---|---|---|---|---|\n";
+}
+
 std::string readmeSection(const std::string& readme_path, const std::string& begin, const std::string& end,
                           const std::string& generated) {
   std::ifstream in(readme_path, std::ios::binary);

@@ -213,13 +213,18 @@ class ParamTableWriter final : public ParamVisitor {
   void perClass(const char* key, std::array<double, 4>& values, const Range& range, const char* doc) override;
   void object(const char* key, const char*, const std::function<void(ParamVisitor&)>& body) override;
   std::string str() const { return out_.str(); }
-  static constexpr const char* kHeader = "| key | type | default | range | meaning |\n|---|---|---|---|---|\n";
 
  private:
   void row(const char* key, const char* type, const std::string& def, const std::string& req, const char* doc);
   std::string prefix_;
   std::ostringstream out_;
 };
+
+// The note above a generated README table, and a blank line: where it comes from and the test that
+// checks it and rewrites it (tests/<module>/test_<test>.cpp, built as <module>_test_<test>).
+std::string generatedTableNote(const std::string& source, const std::string& module, const std::string& test);
+// The two header lines of a settings table; `key_heading` heads the key column.
+std::string paramTableHeader(const std::string& key_heading);
 
 template <class C>
 std::string paramTableRows(const C& c, const std::string& prefix = {}) {
