@@ -5,6 +5,7 @@
 #include "gapf/mapping/photo_metadata.hpp"
 
 #include "dji_photo_writer.hpp"
+#include "error_of.hpp"
 #include "exiftool_reference.hpp"
 #include "gapf/common/input_error.hpp"
 #include "temp_dir_test.hpp"
@@ -27,27 +28,14 @@ const fs::path kReference = fs::path(GAPF_TEST_DATA_DIR) / "real-dev" / "dji-pho
 
 double num(const std::string& s) { return std::stod(s); }
 
-std::string inputError(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string inputError(const std::function<void()>& f) { return gapf::testing::errorOf<InputError>(f); }
 
 class PhotoFiles : public gapf::testing::TempDirTest {
  protected:
   PhotoFiles() : TempDirTest("gapf-photos-") {}
   // A DJI photo as a recent model writes it: GPS, XMP attitude and altitudes, time.
   static DjiPhotoSpec xmpPhoto(double lat, double lon, const std::string& time, double yaw, double pitch, double roll) {
-    DjiPhotoSpec s;
-    s.lat = lat;
-    s.lon = lon;
-    s.gps_alt = 336.7;
-    s.datetime = time;
-    s.focal_mm = 4.73;
-    s.focal_35mm = 26;
+    DjiPhotoSpec s = gapf::testing::mavicProPhoto(lat, lon, 336.7, time);
     s.xmp = {{"RelativeAltitude", "+98.90"},
              {"AbsoluteAltitude", "+336.66"},
              {"GimbalYawDegree", std::to_string(yaw)},

@@ -37,6 +37,19 @@ struct DjiPhotoSpec {
   std::map<int, float> maker_notes;
 };
 
+// A photo of the default model (FC220, the Mavic Pro: 4.73 mm lens, 26 mm in 35 mm terms) with an
+// EXIF GPS fix and its time; the XMP and MakerNotes are the caller's.
+inline DjiPhotoSpec mavicProPhoto(double lat, double lon, double gps_alt, const std::string& datetime) {
+  DjiPhotoSpec s;
+  s.lat = lat;
+  s.lon = lon;
+  s.gps_alt = gps_alt;
+  s.datetime = datetime;
+  s.focal_mm = 4.73;
+  s.focal_35mm = 26;
+  return s;
+}
+
 inline std::string rationalDms(double deg) {
   deg = std::abs(deg);
   const int d = static_cast<int>(deg);
