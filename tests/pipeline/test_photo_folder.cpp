@@ -30,6 +30,13 @@ const fs::path kReference = fs::path(GAPF_TEST_DATA_DIR) / "real-dev" / "dji-pho
 class PhotoFolder : public gapf::testing::TempDirTest {
  protected:
   PhotoFolder() : TempDirTest("gapf-photo-folder-") {}
+  // dir_/name holding one photo, DJI_0001.JPG, written from s.
+  fs::path onePhotoFolder(const std::string& name, const DjiPhotoSpec& s) {
+    const fs::path photos = dir_ / name;
+    fs::create_directories(photos);
+    writeDjiPhoto(photos / "DJI_0001.JPG", s);
+    return photos;
+  }
 };
 
 std::vector<std::string> splitCsvLine(const std::string& line) {
@@ -41,16 +48,10 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
 }
 
 DjiPhotoSpec survey(double lat, double lon, const std::string& time, const std::string& model) {
-  DjiPhotoSpec s;
+  DjiPhotoSpec s = gapf::testing::mavicProPhoto(lat, lon, 140, time);
   s.width = 320;
   s.height = 240;
   s.model = model;
-  s.lat = lat;
-  s.lon = lon;
-  s.gps_alt = 140;
-  s.datetime = time;
-  s.focal_mm = 4.73;
-  s.focal_35mm = 26;
   s.xmp = {{"RelativeAltitude", "+40.0"}, {"AbsoluteAltitude", "+140.0"}, {"GimbalYawDegree", "+0.0"},
            {"GimbalPitchDegree", "-90.0"}, {"GimbalRollDegree", "+0.0"}};
   return s;
@@ -133,9 +134,7 @@ TEST_F(PhotoFolder, RunOnTheBareRealFolderFinishesWithAClearStatus) {
 
 TEST_F(PhotoFolder, TwoCamerasInOneFolderKeepTheirOwn) {
   ASSERT_TRUE(fs::exists(kModel));
-  const fs::path photos = dir_ / "two";
-  fs::create_directories(photos);
-  writeDjiPhoto(photos / "DJI_0001.JPG", survey(53.9, 27.5, "2020:01:01 10:00:00", "FC220"));
+  const fs::path photos = onePhotoFolder("two", survey(53.9, 27.5, "2020:01:01 10:00:00", "FC220"));
   DjiPhotoSpec other = survey(53.90005, 27.5, "2020:01:01 10:00:05", "FC6310");
   other.width = 360;  // the FC6310's 3:2
   other.focal_mm = 8.8;
@@ -164,12 +163,10 @@ TEST_F(PhotoFolder, TwoCamerasInOneFolderKeepTheirOwn) {
 }
 
 TEST_F(PhotoFolder, BadPhotoFoldersExitTwoNamingFileAndField) {
-  const fs::path photos = dir_ / "p";
-  fs::create_directories(photos);
   DjiPhotoSpec s = survey(53.9, 27.5, "2020:01:01 10:00:00", "FC220");
   s.xmp.erase("RelativeAltitude");
   s.xmp.erase("AbsoluteAltitude");
-  writeDjiPhoto(photos / "DJI_0001.JPG", s);
+  const fs::path photos = onePhotoFolder("p", s);
   auto r = runGapf("telemetry --input " + photos.string() + " --out " + (dir_ / "t.csv").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("DJI_0001.JPG"), std::string::npos) << r.output;
@@ -192,9 +189,7 @@ TEST_F(PhotoFolder, BadPhotoFoldersExitTwoNamingFileAndField) {
 
 TEST_F(PhotoFolder, PoseOverridesTheMetadata) {
   ASSERT_TRUE(fs::exists(kModel));
-  const fs::path photos = dir_ / "p";
-  fs::create_directories(photos);
-  writeDjiPhoto(photos / "DJI_0001.JPG", survey(53.9, 27.5, "2020:01:01 10:00:00", "FC220"));
+  const fs::path photos = onePhotoFolder("p", survey(53.9, 27.5, "2020:01:01 10:00:00", "FC220"));
   const auto r = runGapf("run --input " + photos.string() + " --model " + kModel.string() + " --pose 25,-90,0 --hfov 70" +
                          " --start 0,0,10 --goal 3,3,10 --out " + (dir_ / "out").string() + " --quiet --no-timings");
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
