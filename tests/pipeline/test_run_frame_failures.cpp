@@ -44,14 +44,23 @@ class FrameFailures : public SampleRunTest {
     return "run --input " + input.string() + " --model " + kModel.string() + " --mission " + kMission.string() + " --out " +
            out.string() + " --no-timings --quiet --allow-unobserved";
   }
+  // gapf detect over the sequence's frames into dir_/det.
+  CliResult detectFrames(const fs::path& seq) const {
+    return runGapf("detect --model " + kModel.string() + " --input " + (seq / "frames").string() + " --out " + (dir_ / "det").string());
+  }
 };
+
+// Exit `code`, and never the internal error (exit 3) on the way.
+void expectExit(const CliResult& r, int code) {
+  EXPECT_EQ(r.exit_code, code) << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+}
 
 TEST_F(FrameFailures, AFrameAboveTheDecoderLimitIsSkippedAndCounted) {
   const fs::path seq = cutSample(dir_ / "in/huge", 0, 4);
   std::ofstream(seq / "frames/frame_0002.jpg", std::ios::binary | std::ios::trunc) << hugeBmpHeader();
   const CliResult r = runGapf(run(seq, dir_ / "out"));
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  expectExit(r, 0);
   const json path = readJson(dir_ / "out/huge/path.json");
   EXPECT_EQ(path["sequence"]["frames_used"], 3);
   ASSERT_EQ(path["sequence"]["skipped"].size(), 1u);
@@ -60,10 +69,8 @@ TEST_F(FrameFailures, AFrameAboveTheDecoderLimitIsSkippedAndCounted) {
       << path["sequence"]["skipped"];
 
   // gapf detect: the frame skipped and counted (exit 1: some frames skipped), the others written.
-  const CliResult d = runGapf("detect --model " + kModel.string() + " --input " + (seq / "frames").string() + " --out " +
-                              (dir_ / "det").string());
-  EXPECT_EQ(d.exit_code, 1) << d.output;
-  EXPECT_EQ(d.output.find("internal error"), std::string::npos) << d.output;
+  const CliResult d = detectFrames(seq);
+  expectExit(d, 1);
   const json summary = readJson(dir_ / "det/summary.json");
   EXPECT_EQ(summary["frames"].size(), 3u) << summary.dump();
   ASSERT_EQ(summary["skipped"].size(), 1u) << summary.dump();
@@ -74,18 +81,15 @@ TEST_F(FrameFailures, ASymlinkLoopAmongTheFramesIsSkippedWithItsReason) {
   const fs::path seq = cutSample(dir_ / "in/loop", 0, 4);
   fs::create_symlink("frame_9999.jpg", seq / "frames/frame_9999.jpg");  // itself: ELOOP
   const CliResult r = runGapf(run(seq, dir_ / "out"));
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  expectExit(r, 0);
   const json path = readJson(dir_ / "out/loop/path.json");
   EXPECT_EQ(path["sequence"]["frames_used"], 4);
   ASSERT_EQ(path["sequence"]["skipped"].size(), 1u);
   EXPECT_NE(path["sequence"]["skipped"][0]["reason"].get<std::string>().find("symbolic links"), std::string::npos)
       << path["sequence"]["skipped"];
 
-  const CliResult d = runGapf("detect --model " + kModel.string() + " --input " + (seq / "frames").string() + " --out " +
-                              (dir_ / "det").string());
-  EXPECT_EQ(d.exit_code, 1) << d.output;
-  EXPECT_EQ(d.output.find("internal error"), std::string::npos) << d.output;
+  const CliResult d = detectFrames(seq);
+  expectExit(d, 1);
   EXPECT_NE(d.output.find("symbolic links"), std::string::npos) << d.output;
 
   // The input itself a loop: exit 2 with the OS reason.
@@ -99,16 +103,13 @@ TEST_F(FrameFailures, AFolderNameThatIsNotUtf8IsCarriedThrough) {
   const std::string name = "seq-\xff\xfe";  // Latin-1 bytes, not UTF-8
   const fs::path seq = cutSample(dir_ / "in" / name, 0, 4);
   const CliResult r = runGapf(run(dir_ / "in", dir_ / "out"));
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  expectExit(r, 0);
   ASSERT_TRUE(fs::exists(dir_ / "out" / name / "path.json"));
   const json path = readJson(dir_ / "out" / name / "path.json");  // valid JSON: the bytes replaced
   EXPECT_EQ(path["status"], "exact");
 
-  const CliResult d = runGapf("detect --model " + kModel.string() + " --input " + (seq / "frames").string() + " --out " +
-                              (dir_ / "det").string());
-  EXPECT_EQ(d.exit_code, 0) << d.output;
-  EXPECT_EQ(d.output.find("internal error"), std::string::npos) << d.output;
+  const CliResult d = detectFrames(seq);
+  expectExit(d, 0);
   EXPECT_EQ(readJson(dir_ / "det/summary.json")["frames"].size(), 4u);
 }
 
