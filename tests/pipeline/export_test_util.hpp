@@ -1,5 +1,7 @@
 #pragma once
 // Shared by the pipeline export tests: fixture paths, scratch folders, running external programs.
+#include "gapf_cli.hpp"
+
 #include "gapf/pipeline/export.hpp"
 
 #include <gtest/gtest.h>
@@ -35,22 +37,9 @@ inline std::filesystem::path scratchDir() {
   return dir;
 }
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-inline CommandResult runCommand(const std::string& command) {
-  CommandResult r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+// Runs a shell command, stderr joined to stdout (gapf_cli.hpp).
+using CommandResult = gapf::testing::CliResult;
+inline CommandResult runCommand(const std::string& command) { return gapf::testing::runShell(command); }
 
 // The full path of a program on PATH, or "".
 inline std::string findProgram(const std::string& name) {

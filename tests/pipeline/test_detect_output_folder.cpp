@@ -36,16 +36,8 @@ TEST_F(DetectOutputFolder, AFailedRerunLeavesTheEarlierFolderWhole) {
 
   // The rerun's annotated JPEGs (about 100 KB each) exceed a 64 KB file-size limit (EFBIG, a
   // device error as a full disk is): exit 4 after its first frame's JSON was written.
-  const std::string cmd = "sh -c 'trap \"\" XFSZ; ulimit -f 128; exec " + std::string(GAPF_BINARY_DIR) + "/pipeline/gapf " +
-                          detect(second, out, " --annotate") + "' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string said;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, p)) said += buf;
-  const int status = pclose(p);
-  ASSERT_TRUE(WIFEXITED(status)) << said;
-  EXPECT_EQ(WEXITSTATUS(status), 4) << said;
+  const CliResult full = runGapfUnderFileSizeLimit(detect(second, out, " --annotate"), 128);
+  EXPECT_EQ(full.exit_code, 4) << full.output;
 
   EXPECT_EQ(slurp(out / "summary.json"), summary);
   std::vector<std::string> after;

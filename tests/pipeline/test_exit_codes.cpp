@@ -7,6 +7,7 @@
 //   4   here (AFileSizeLimitIsFour, no root needed); the tmpfs full disk in test_run_hardening
 //   130 here (SigintIs130)                  143 test_run.cpp (SIGTERM mid-batch, then resume)
 #include "gapf_cli.hpp"
+#include "temp_dir_test.hpp"
 
 #include "gapf/common/atomic_file.hpp"
 #include "gapf/common/input_error.hpp"
@@ -30,18 +31,14 @@
 namespace fs = std::filesystem;
 using gapf::testing::CliResult;
 using gapf::testing::runGapf;
+using gapf::testing::runGapfUnderFileSizeLimit;
 
 namespace {
 
 const fs::path kSource = GAPF_SOURCE_DIR;
 const std::string kScenario = (kSource / "data/scenarios/paper-simple.json").string();
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gapf_exit_codes_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return gapf::testing::scratchFolder("gapf_exit_codes_", name); }
 
 // main()'s catch (...) hands every exception to exitCodeOfCurrentException: the code and the message.
 TEST(ExitCodes, ExceptionsMapToTheDocumentedCodes) {
@@ -121,17 +118,9 @@ TEST(ExitCodes, UsageIsTwo) {
 // quota would), which needs no root, unlike the full tmpfs of test_run_hardening.
 TEST(ExitCodes, AFileSizeLimitIsFour) {
   const fs::path d = scratch("efbig");
-  const std::string cmd = "sh -c 'trap \"\" XFSZ; ulimit -f 1; exec " + std::string(GAPF_BINARY_DIR) + "/pipeline/gapf plan --scenario " +
-                          kScenario + " --tree --out " + (d / "path.json").string() + "' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  const int status = pclose(p);
-  ASSERT_TRUE(WIFEXITED(status)) << out;
-  EXPECT_EQ(WEXITSTATUS(status), 4) << out;
-  EXPECT_NE(out.find("File too large"), std::string::npos) << out;
+  const CliResult r = runGapfUnderFileSizeLimit("plan --scenario " + kScenario + " --tree --out " + (d / "path.json").string(), 1);
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "path.json"));
 }
 

@@ -22,23 +22,13 @@
 #include <string>
 
 namespace fs = std::filesystem;
-using gapf::testing::CliResult;
-using gapf::testing::runGapf;
-using gapf::testing::slurp;
+using namespace gapf::testing;
 
 namespace {
 
 const fs::path kSource = GAPF_SOURCE_DIR;
 const std::string kScenario = (kSource / "data/scenarios/paper-simple.json").string();
-const std::string kGapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
 const std::string kHome = " --home 47.397742,8.545594,488";
-
-// Runs `gapf <args>` through sh with stdout into `out_file` and stderr into `err_file`.
-int runRedirected(const std::string& args, const fs::path& out_file, const fs::path& err_file) {
-  const std::string cmd = kGapf + " " + args + " >" + out_file.string() + " 2>" + err_file.string();
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 bool isCharDevice(const fs::path& p) {
   struct stat st {};
@@ -77,7 +67,7 @@ TEST_F(OutputRule, ARegularFileIsReplacedAtomically) {
 
 TEST_F(OutputRule, DashWritesToStdoutAndTheSummaryToStderr) {
   const fs::path path = planned();
-  const int code = runRedirected("export --path " + path.string() + " --format plan" + kHome + " --out -", dir_ / "stdout",
+  const int code = runGapfRedirected("export --path " + path.string() + " --format plan" + kHome + " --out -", dir_ / "stdout",
                                  dir_ / "stderr");
   ASSERT_EQ(code, 0) << slurp(dir_ / "stderr");
   EXPECT_FALSE(fs::exists("-"));
@@ -88,7 +78,7 @@ TEST_F(OutputRule, DashWritesToStdoutAndTheSummaryToStderr) {
 TEST_F(OutputRule, DevStdoutIsAStreamAndStaysASymlink) {
   const fs::path path = planned();
   const bool was_link = fs::is_symlink("/dev/stdout");
-  const int code = runRedirected("export --path " + path.string() + " --format csv" + kHome + " --out /dev/stdout",
+  const int code = runGapfRedirected("export --path " + path.string() + " --format csv" + kHome + " --out /dev/stdout",
                                  dir_ / "stdout", dir_ / "stderr");
   ASSERT_EQ(code, 0) << slurp(dir_ / "stderr");
   EXPECT_EQ(slurp(dir_ / "stdout").rfind("index,stage,e,n,u,lat,lon,alt_rel\n", 0), 0u) << slurp(dir_ / "stdout");

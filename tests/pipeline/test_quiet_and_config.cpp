@@ -1,6 +1,7 @@
 // gapf run --quiet prints nothing but errors (no info logs, no OctoMap " done."), and
 // --config F loads a mapping configuration (unknown keys are errors; given options win).
 #include "gapf_cli.hpp"
+#include "temp_dir_test.hpp"
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -14,18 +15,14 @@
 namespace fs = std::filesystem;
 using gapf::testing::CliResult;
 using gapf::testing::runGapf;
+using gapf::testing::runGapfRedirected;
 using gapf::testing::slurp;
 
 namespace {
 
 const fs::path kSource = GAPF_SOURCE_DIR;
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gapf_quiet_config_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return gapf::testing::scratchFolder("gapf_quiet_config_", name); }
 
 std::string runArgs(const fs::path& out) {
   return "run --input " + (kSource / "data/sample/flight-01").string() + " --model " + (kSource / "models/gapf-yolov8n.onnx").string() +
@@ -33,18 +30,11 @@ std::string runArgs(const fs::path& out) {
          " --frame-step 15 --allow-unobserved --no-timings";
 }
 
-// Runs gapf with stdout and stderr apart; returns the exit code.
-int runApart(const std::string& args, const fs::path& out, const fs::path& err) {
-  const std::string cmd = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf " + args + " >" + out.string() + " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 TEST(Quiet, RunPrintsNothingAndConfigIsApplied) {
   const fs::path d = scratch("quiet");
   // A configuration: the pose noise and the map's voxel size; --heading-sigma given wins.
   std::ofstream(d / "mapping.json") << R"({"fusion": {"gps_sigma_m": 2.5, "heading_sigma_deg": 9}, "octomap": {"resolution_m": 0.5}})";
-  const int code = runApart(runArgs(d / "out") + " --quiet --config " + (d / "mapping.json").string() + " --heading-sigma 1.5",
+  const int code = runGapfRedirected(runArgs(d / "out") + " --quiet --config " + (d / "mapping.json").string() + " --heading-sigma 1.5",
                             d / "stdout.txt", d / "stderr.txt");
   ASSERT_EQ(code, 0) << slurp(d / "stderr.txt");
   EXPECT_EQ(slurp(d / "stdout.txt"), "");
@@ -56,7 +46,7 @@ TEST(Quiet, RunPrintsNothingAndConfigIsApplied) {
   EXPECT_DOUBLE_EQ(doc["uncertainty"]["gps_sigma_m"].get<double>(), 2.5);        // from the file
   EXPECT_DOUBLE_EQ(doc["uncertainty"]["heading_sigma_deg"].get<double>(), 1.5);  // the option wins
   // Without --quiet the same run reports (info logs and the summary).
-  const int loud = runApart(runArgs(d / "out2"), d / "stdout2.txt", d / "stderr2.txt");
+  const int loud = runGapfRedirected(runArgs(d / "out2"), d / "stdout2.txt", d / "stderr2.txt");
   ASSERT_EQ(loud, 0);
   EXPECT_NE(slurp(d / "stdout2.txt").find("outputs:"), std::string::npos);
   EXPECT_NE(slurp(d / "stderr2.txt").find("[info]"), std::string::npos);

@@ -10,6 +10,7 @@
 #include "gapf/mapping/params.hpp"
 #include "gapf/pipeline/run_params.hpp"
 #include "gapf_cli.hpp"
+#include "temp_dir_test.hpp"
 #include "param_perturb.hpp"
 
 #include <gtest/gtest.h>
@@ -32,12 +33,7 @@ namespace {
 
 const fs::path kSource = GAPF_SOURCE_DIR;
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gapf_run_params_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return gapf::testing::scratchFolder("gapf_run_params_", name); }
 
 // A run that would work (the sample, one frame in 15), so that only the option under test fails.
 std::string runArgs(const fs::path& out) {

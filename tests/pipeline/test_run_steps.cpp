@@ -4,6 +4,7 @@
 #include "gapf/detect/detector.hpp"
 #include "gapf/pipeline/run_steps.hpp"
 #include "gapf/world/primitive_world.hpp"
+#include "temp_dir_test.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -21,12 +22,7 @@ namespace {
 const fs::path kSource = GAPF_SOURCE_DIR;
 const fs::path kSample = kSource / "data/sample/flight-01";
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gapf_run_steps_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return gapf::testing::scratchFolder("gapf_run_steps_", name); }
 
 SequenceInput sampleInput() {
   const std::vector<SequenceInput> s = discoverSequences(kSample);

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,16 +20,35 @@ struct CliResult {
   std::string output;
 };
 
-inline CliResult runGapf(const std::string& args) {
-  const std::string cmd = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf " + args + " 2>&1";
+// Runs a shell command line with its stderr joined to its stdout: the exit code (-1 when it did not
+// exit) and everything it printed.
+inline CliResult runShell(const std::string& command) {
   CliResult r;
-  FILE* p = popen(cmd.c_str(), "r");
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
   if (p == nullptr) return r;
   std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline const std::string kGapfBinary = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
+
+inline CliResult runGapf(const std::string& args) { return runShell(kGapfBinary + " " + args); }
+
+// gapf under `ulimit -f blocks` with SIGXFSZ ignored, so that a write past the limit fails with
+// EFBIG, a device error as a full quota is (exit 4).
+inline CliResult runGapfUnderFileSizeLimit(const std::string& args, int blocks) {
+  return runShell("sh -c 'trap \"\" XFSZ; ulimit -f " + std::to_string(blocks) + "; exec " + kGapfBinary + " " + args + "'");
+}
+
+// gapf with stdout into `out_file` and stderr into `err_file` apart; returns the exit code.
+inline int runGapfRedirected(const std::string& args, const std::filesystem::path& out_file, const std::filesystem::path& err_file) {
+  const std::string cmd = kGapfBinary + " " + args + " >" + out_file.string() + " 2>" + err_file.string();
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 inline std::string slurp(const std::filesystem::path& p) {
@@ -41,7 +61,7 @@ inline std::string slurp(const std::filesystem::path& p) {
 // Starts gapf itself (no shell between, so a signal sent to the pid reaches it) with stdout and
 // stderr going to `log`; returns the child's pid (negative if fork failed).
 inline pid_t spawnGapf(const std::vector<std::string>& args, const std::filesystem::path& log) {
-  const std::string gapf = std::string(GAPF_BINARY_DIR) + "/pipeline/gapf";
+  const std::string& gapf = kGapfBinary;
   const pid_t pid = fork();
   if (pid != 0) return pid;
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);

@@ -8,6 +8,15 @@
 
 namespace gapf::testing {
 
+// A fresh folder <tmp>/<prefix><pid>/<name>, for tests that are no TempDirTest (left in place
+// afterwards, to look at what the test wrote).
+inline std::filesystem::path scratchFolder(const std::string& prefix, const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
 class TempDirTest : public ::testing::Test {
  protected:
   explicit TempDirTest(std::string prefix) : prefix_(std::move(prefix)) {}
