@@ -17,6 +17,11 @@ using nlohmann::json;
 
 namespace {
 
+struct Planned {
+  CliResult run;
+  json doc;  // its path.json
+};
+
 class PlanStopWords : public gapf::testing::TempDirTest {
  protected:
   PlanStopWords() : TempDirTest("gapf_plan_stop_words_") {}
@@ -30,40 +35,36 @@ class PlanStopWords : public gapf::testing::TempDirTest {
     std::ofstream(dir_ / "huge.json") << s.dump();
     return (dir_ / "huge.json").string();
   }
+  // gapf plan on hugeWorld(planners) with --time-limit `limit`; no path reaches the goal (exit 1).
+  Planned planHuge(const std::string& limit, const json& planners = nullptr) {
+    Planned p;
+    p.run = runGapf("plan --scenario " + hugeWorld(planners) + " --time-limit " + limit + " --no-timings --out " + (dir_ / "p.json").string());
+    EXPECT_EQ(p.run.exit_code, 1) << p.run.output;
+    std::ifstream in(dir_ / "p.json");
+    p.doc = json::parse(in);
+    return p;
+  }
 };
 
 // A node cap no run can reach in half a second: the deadline stops the search, and says so.
 TEST_F(PlanStopWords, TheDeadlineIsNamedAsTheDeadline) {
-  const json planners = {{"gapf", {{"connect", {{"max_nodes", 1000000000}}}}}};
-  const CliResult r = runGapf("plan --scenario " + hugeWorld(planners) + " --time-limit 0.5 --no-timings --out " +
-                              (dir_ / "p.json").string());
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  std::ifstream in(dir_ / "p.json");
-  const json doc = json::parse(in);
-  EXPECT_EQ(doc["status"], "timeout") << doc["message"];
-  EXPECT_EQ(r.output.find("node cap"), std::string::npos) << r.output;
+  const Planned p = planHuge("0.5", {{"gapf", {{"connect", {{"max_nodes", 1000000000}}}}}});
+  EXPECT_EQ(p.doc["status"], "timeout") << p.doc["message"];
+  EXPECT_EQ(p.run.output.find("node cap"), std::string::npos) << p.run.output;
 }
 
 // With no deadline the greedy connect walk of a tree is bounded by the node cap too; the message
 // names the tree and the count.
 TEST_F(PlanStopWords, WithoutADeadlineTheNodeCapEndsTheSearch) {
-  const CliResult r = runGapf("plan --scenario " + hugeWorld() + " --time-limit inf --no-timings --out " + (dir_ / "p.json").string());
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  std::ifstream in(dir_ / "p.json");
-  const json doc = json::parse(in);
-  EXPECT_EQ(doc["status"], "infeasible") << doc["message"];
-  EXPECT_NE(doc["message"].get<std::string>().find("tree grew to 200000 nodes"), std::string::npos) << doc["message"];
+  const Planned p = planHuge("inf");
+  EXPECT_EQ(p.doc["status"], "infeasible") << p.doc["message"];
+  EXPECT_NE(p.doc["message"].get<std::string>().find("tree grew to 200000 nodes"), std::string::npos) << p.doc["message"];
 }
 
 TEST_F(PlanStopWords, ASmallNodeCapIsNamed) {
-  const json planners = {{"gapf", {{"connect", {{"max_nodes", 3}}}}}};
-  const CliResult r = runGapf("plan --scenario " + hugeWorld(planners) + " --time-limit inf --no-timings --out " +
-                              (dir_ / "p.json").string());
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  std::ifstream in(dir_ / "p.json");
-  const json doc = json::parse(in);
-  EXPECT_EQ(doc["status"], "infeasible") << doc["message"];
-  EXPECT_NE(doc["message"].get<std::string>().find("node cap"), std::string::npos) << doc["message"];
+  const Planned p = planHuge("inf", {{"gapf", {{"connect", {{"max_nodes", 3}}}}}});
+  EXPECT_EQ(p.doc["status"], "infeasible") << p.doc["message"];
+  EXPECT_NE(p.doc["message"].get<std::string>().find("node cap"), std::string::npos) << p.doc["message"];
 }
 
 }  // namespace
