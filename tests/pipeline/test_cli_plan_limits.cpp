@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 
 namespace fs = std::filesystem;
 using gapf::testing::runGapf;
@@ -21,28 +22,26 @@ const std::string kSimple = std::string(GAPF_SOURCE_DIR) + "/data/scenarios/pape
 class PlanLimits : public gapf::testing::TempDirTest {
  protected:
   PlanLimits() : TempDirTest("gapf-limits-") {}
+  // Each of `values` for `option` is a usage error (exit 2) naming the option, and nothing is written.
+  void expectUsageErrors(const std::string& option, std::initializer_list<const char*> values) {
+    for (const char* v : values) {
+      const fs::path out = dir_ / "p.json";
+      const auto r = runGapf("plan --scenario " + kSimple + " " + option + " " + v + " --out " + out.string());
+      EXPECT_EQ(r.exit_code, 2) << option << " " << v << ": " << r.output;
+      EXPECT_NE(r.output.find(option), std::string::npos) << option << " " << v << ": " << r.output;
+      EXPECT_FALSE(fs::exists(out)) << option << " " << v;
+    }
+  }
 };
 
 }  // namespace
 
 TEST_F(PlanLimits, ATimeLimitOfZeroNegativeOrNanIsAUsageError) {
-  for (const char* v : {"0", "-1", "nan", "-inf", "abc"}) {
-    const fs::path out = dir_ / "p.json";
-    const auto r = runGapf("plan --scenario " + kSimple + " --time-limit " + v + " --out " + out.string());
-    EXPECT_EQ(r.exit_code, 2) << v << ": " << r.output;
-    EXPECT_NE(r.output.find("--time-limit"), std::string::npos) << v << ": " << r.output;
-    EXPECT_FALSE(fs::exists(out)) << v;
-  }
+  expectUsageErrors("--time-limit", {"0", "-1", "nan", "-inf", "abc"});
 }
 
 TEST_F(PlanLimits, ANegativeOrOverflowingSeedIsAUsageError) {
-  for (const char* v : {"-1", "99999999999999999999", "18446744073709551616", "1.5", "x"}) {
-    const fs::path out = dir_ / "p.json";
-    const auto r = runGapf("plan --scenario " + kSimple + " --seed " + v + " --out " + out.string());
-    EXPECT_EQ(r.exit_code, 2) << v << ": " << r.output;
-    EXPECT_NE(r.output.find("--seed"), std::string::npos) << v << ": " << r.output;
-    EXPECT_FALSE(fs::exists(out)) << v;
-  }
+  expectUsageErrors("--seed", {"-1", "99999999999999999999", "18446744073709551616", "1.5", "x"});
   // The largest seed is a seed.
   const fs::path out = dir_ / "max.json";
   const auto r = runGapf("plan --scenario " + kSimple + " --seed 18446744073709551615 --no-timings --out " + out.string());
