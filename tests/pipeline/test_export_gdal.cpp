@@ -78,48 +78,54 @@ void expectPathCoordinates(const std::vector<Vec3>& line, const Mission& m, doub
   }
 }
 
-TEST(Gdal, OpensTheGeoJson) {
+// The Complex path exported in `format` and read back by GDAL: ogrinfo's summary (-so) and its
+// full listing, both successful.
+struct ReadBack {
+  Exported e;
+  test::CommandResult summary, dump;
+};
+void readBack(ExportFormat format, ReadBack& r) {
   const std::string ogr = ogrinfo();
   ASSERT_FALSE(ogr.empty());
-  const Exported e = exportTo(ExportFormat::GeoJson);
-  const test::CommandResult summary = test::runCommand(ogr + " -ro -al -so " + test::quoted(e.file));
-  ASSERT_EQ(summary.exit_code, 0) << summary.output;
-  EXPECT_NE(summary.output.find("using driver `GeoJSON' successful"), std::string::npos) << summary.output;
-  const auto counts = featureCounts(summary.output);
-  ASSERT_EQ(counts.size(), 1u) << summary.output;
-  EXPECT_EQ(counts.begin()->second, static_cast<int>(1 + e.doc.obstacles.size()));
-  EXPECT_NE(summary.output.find("EPSG\",4326"), std::string::npos) << "GeoJSON is WGS84 (RFC 7946)";
+  r.e = exportTo(format);
+  r.summary = test::runCommand(ogr + " -ro -al -so " + test::quoted(r.e.file));
+  ASSERT_EQ(r.summary.exit_code, 0) << r.summary.output;
+  r.dump = test::runCommand(ogr + " -ro -al " + test::quoted(r.e.file));
+  ASSERT_EQ(r.dump.exit_code, 0) << r.dump.output;
+}
 
-  const test::CommandResult dump = test::runCommand(ogr + " -ro -al " + test::quoted(e.file));
-  ASSERT_EQ(dump.exit_code, 0) << dump.output;
-  expectPathCoordinates(lineString(dump.output), e.mission, 1e-6);
-  EXPECT_EQ(count(dump.output, "POINT Z ("), e.doc.obstacles.size());
+TEST(Gdal, OpensTheGeoJson) {
+  ReadBack r;
+  ASSERT_NO_FATAL_FAILURE(readBack(ExportFormat::GeoJson, r));
+  EXPECT_NE(r.summary.output.find("using driver `GeoJSON' successful"), std::string::npos) << r.summary.output;
+  const auto counts = featureCounts(r.summary.output);
+  ASSERT_EQ(counts.size(), 1u) << r.summary.output;
+  EXPECT_EQ(counts.begin()->second, static_cast<int>(1 + r.e.doc.obstacles.size()));
+  EXPECT_NE(r.summary.output.find("EPSG\",4326"), std::string::npos) << "GeoJSON is WGS84 (RFC 7946)";
+
+  expectPathCoordinates(lineString(r.dump.output), r.e.mission, 1e-6);
+  EXPECT_EQ(count(r.dump.output, "POINT Z ("), r.e.doc.obstacles.size());
   size_t buildings = 0;
-  for (const auto& o : e.doc.obstacles) buildings += o.obstacle.cls == ObstacleClass::Building ? 1 : 0;
-  EXPECT_EQ(count(dump.output, "class (String) = building"), buildings);
-  EXPECT_EQ(count(dump.output, "threat_distance (Real) = "), e.doc.obstacles.size());
-  EXPECT_EQ(count(dump.output, "confidence (Real) = "), e.doc.obstacles.size());
-  EXPECT_NE(dump.output.find("id (String) = C14"), std::string::npos);
+  for (const auto& o : r.e.doc.obstacles) buildings += o.obstacle.cls == ObstacleClass::Building ? 1 : 0;
+  EXPECT_EQ(count(r.dump.output, "class (String) = building"), buildings);
+  EXPECT_EQ(count(r.dump.output, "threat_distance (Real) = "), r.e.doc.obstacles.size());
+  EXPECT_EQ(count(r.dump.output, "confidence (Real) = "), r.e.doc.obstacles.size());
+  EXPECT_NE(r.dump.output.find("id (String) = C14"), std::string::npos);
 }
 
 TEST(Gdal, OpensTheKml) {
-  const std::string ogr = ogrinfo();
-  ASSERT_FALSE(ogr.empty());
-  const Exported e = exportTo(ExportFormat::Kml);
-  const test::CommandResult summary = test::runCommand(ogr + " -ro -al -so " + test::quoted(e.file));
-  ASSERT_EQ(summary.exit_code, 0) << summary.output;
-  EXPECT_NE(summary.output.find("KML' successful"), std::string::npos) << summary.output;  // LIBKML or KML
-  const auto counts = featureCounts(summary.output);
-  ASSERT_TRUE(counts.count("Path") && counts.count("Obstacles")) << summary.output;
+  ReadBack r;
+  ASSERT_NO_FATAL_FAILURE(readBack(ExportFormat::Kml, r));
+  EXPECT_NE(r.summary.output.find("KML' successful"), std::string::npos) << r.summary.output;  // LIBKML or KML
+  const auto counts = featureCounts(r.summary.output);
+  ASSERT_TRUE(counts.count("Path") && counts.count("Obstacles")) << r.summary.output;
   EXPECT_EQ(counts.at("Path"), 1);
-  EXPECT_EQ(counts.at("Obstacles"), static_cast<int>(e.doc.obstacles.size()));
+  EXPECT_EQ(counts.at("Obstacles"), static_cast<int>(r.e.doc.obstacles.size()));
 
-  const test::CommandResult dump = test::runCommand(ogr + " -ro -al " + test::quoted(e.file));
-  ASSERT_EQ(dump.exit_code, 0) << dump.output;
-  expectPathCoordinates(lineString(dump.output), e.mission, 1e-4);  // KML text: 0.1 mm
-  EXPECT_EQ(count(dump.output, "POINT Z ("), e.doc.obstacles.size());
-  EXPECT_EQ(count(dump.output, "threat_distance (String) = "), e.doc.obstacles.size());
-  EXPECT_NE(dump.output.find("class (String) = tree"), std::string::npos);
+  expectPathCoordinates(lineString(r.dump.output), r.e.mission, 1e-4);  // KML text: 0.1 mm
+  EXPECT_EQ(count(r.dump.output, "POINT Z ("), r.e.doc.obstacles.size());
+  EXPECT_EQ(count(r.dump.output, "threat_distance (String) = "), r.e.doc.obstacles.size());
+  EXPECT_NE(r.dump.output.find("class (String) = tree"), std::string::npos);
 }
 
 }  // namespace
