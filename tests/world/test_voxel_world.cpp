@@ -272,8 +272,7 @@ TEST(VoxelWorld, SegmentsThroughVoxelsAreBlocked) {
 }
 
 TEST(VoxelWorld, SegmentsAreConservativeAndTight) {
-  const gw::MovingAiMap map = gw::loadMovingAiMap(kMap);
-  const std::set<Key> listed = listedVoxels(map);
+  const std::set<Key> listed = listedVoxels(gw::loadMovingAiMap(kMap));
   for (const double res : {1.0, 0.5}) {
     SCOPED_TRACE(res);
     const gw::VoxelWorld w = movingAiAt(res);
