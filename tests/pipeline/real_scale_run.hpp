@@ -4,6 +4,7 @@
 // model), judged by the independent checker against its truth. Shared by the CI-sized line
 // (test_real_scale_sample.cpp) and the full 500 m line (test_real_scale_benchmark.cpp).
 #include "gapf_cli.hpp"
+#include "quoted_figure.hpp"
 #include "sample_run.hpp"
 #include "temp_dir_test.hpp"
 
@@ -120,10 +121,38 @@ inline void expectSafeRealScaleRun(const RealScaleResult& r, int frames) {
   EXPECT_TRUE(r.check.ok) << "clearance to the true obstacles " << r.check.min_clearance;
 }
 
+// The figures data/README-real-scale.md quotes for one line, each to its tolerance; `line` is how
+// the README's figures name it ("" for the full line, "200 m line, ").
+struct QuotedRealScale {
+  std::string line;
+  int found = 0;
+  std::size_t in_view = 0;
+  double median_error_m = 0.0, median_error_tolerance = 0.0;
+  double length_m = 0.0, length_tolerance = 0.0;
+  double clearance_m = 0.0, clearance_tolerance = 0.0;
+};
+
+inline void expectQuotedFigures(const RealScaleResult& r, const QuotedRealScale& q) {
+  const std::string readme = "data/README-real-scale.md: ";
+  EXPECT_EQ(r.score.found, q.found) << readme << q.found << " of " << q.in_view << " found";
+  EXPECT_EQ(r.score.in_view, q.in_view) << readme << q.in_view << " in view";
+  EXPECT_TRUE(quotedFigure(r.score.median_error_m, q.median_error_m, q.median_error_tolerance, readme + q.line + "median fused error [m]"));
+  EXPECT_TRUE(quotedFigure(r.path["length_m"].get<double>(), q.length_m, q.length_tolerance, readme + q.line + "path length [m]"));
+  EXPECT_TRUE(quotedFigure(r.check.min_clearance, q.clearance_m, q.clearance_tolerance, readme + q.line + "clearance to the truth [m]"));
+}
+
 // A fresh folder per line (dir_), removed afterwards.
 class RealScaleSample : public TempDirTest {
  protected:
   RealScaleSample() : TempDirTest("gapf-real-scale-") {}
+  // Runs the line; then what every line must show (expectSafeRealScaleRun) and its quoted figures.
+  void expectLine(const RealScaleCase& c, const QuotedRealScale& q) {
+    RealScaleResult r;
+    runRealScale(c, dir_, r);
+    if (HasFatalFailure()) return;
+    expectSafeRealScaleRun(r, c.frames);
+    expectQuotedFigures(r, q);
+  }
 };
 
 }  // namespace gapf::testing
