@@ -3,6 +3,7 @@
 // GAPF_DETECT_MODEL=<path.onnx> runs the same checks on another stock-layout export.
 #include "gapf/detect/detector.hpp"
 #include "gapf/scene/synthetic_frame.hpp"
+#include "greedy_nms.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -82,15 +83,8 @@ std::vector<RefDet> referenceDecode(const cv::Mat& raw, int nc, cv::Size input, 
     const double u = (a.x2 - a.x1) * (a.y2 - a.y1) + (b.x2 - b.x1) * (b.y2 - b.y1) - ix * iy;
     return u > 0 ? ix * iy / u : 0.0;
   };
-  std::vector<RefDet> keep;
-  std::vector<char> dead(cand.size(), 0);
-  for (std::size_t a = 0; a < cand.size(); ++a) {
-    if (dead[a]) continue;
-    keep.push_back(cand[a]);
-    for (std::size_t b = a + 1; b < cand.size(); ++b) {
-      if (cand[b].cls == cand[a].cls && iou(cand[a], cand[b]) > iou_thr) dead[b] = 1;
-    }
-  }
+  std::vector<RefDet> keep =
+      gapf::testing::greedyNms(cand, [&](const RefDet& a, const RefDet& b) { return b.cls == a.cls && iou(a, b) > iou_thr; });
   for (auto& k : keep) {  // to frame pixels, clipped
     k.x1 = std::clamp((k.x1 - padx) / r, 0.0, double(frame.width));
     k.x2 = std::clamp((k.x2 - padx) / r, 0.0, double(frame.width));

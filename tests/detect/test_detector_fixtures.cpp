@@ -6,6 +6,7 @@
 #include "gapf/detect/nms.hpp"
 
 #include "detect_test_util.hpp"
+#include "greedy_nms.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -94,15 +95,8 @@ TEST(StockFixture, Opset17DecodeEqualsTorchOutput0) {
     ref_c.push_back(c);
   }
   std::stable_sort(ref_c.begin(), ref_c.end(), [](auto& a, auto& b) { return a.score > b.score; });
-  std::vector<Candidate> ref_keep;
-  std::vector<char> dead(ref_c.size(), 0);
-  for (std::size_t i = 0; i < ref_c.size(); ++i) {
-    if (dead[i]) continue;
-    ref_keep.push_back(ref_c[i]);
-    for (std::size_t j = i + 1; j < ref_c.size(); ++j) {
-      if (ref_c[j].class_id == ref_c[i].class_id && iou(ref_c[i].box, ref_c[j].box) > 0.45f) dead[j] = 1;
-    }
-  }
+  const std::vector<Candidate> ref_keep = gapf::testing::greedyNms(
+      ref_c, [](const Candidate& a, const Candidate& b) { return b.class_id == a.class_id && iou(a.box, b.box) > 0.45f; });
   ASSERT_EQ(dets.size(), ref_keep.size());
   ASSERT_FALSE(dets.empty());
   for (std::size_t k = 0; k < dets.size(); ++k) {
