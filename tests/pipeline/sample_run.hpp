@@ -6,6 +6,7 @@
 #include "independent_checker.hpp"
 #include "scene_truth.hpp"
 #include "temp_dir_test.hpp"
+#include "test_model.hpp"
 
 #include "gapf/common/obstacle.hpp"
 
@@ -27,9 +28,7 @@ namespace gapf::testing {
 inline const std::filesystem::path kSample = std::filesystem::path(GAPF_SOURCE_DIR) / "data/sample/flight-01";
 inline const std::filesystem::path kMission = std::filesystem::path(GAPF_SOURCE_DIR) / "data/sample/mission.json";
 // The bundled model (GAPF_TEST_MODEL may point elsewhere while developing a new model).
-inline const std::filesystem::path kModel = std::getenv("GAPF_TEST_MODEL")
-                                                ? std::filesystem::path(std::getenv("GAPF_TEST_MODEL"))
-                                                : std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+inline const std::filesystem::path kModel = testModelPath();
 
 inline nlohmann::json readJson(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

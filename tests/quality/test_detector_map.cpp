@@ -5,6 +5,7 @@
 #include "gapf/scene/dataset.hpp"
 #include "gapf/scene/render.hpp"
 #include "gapf/scene/world.hpp"
+#include "test_model.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -33,10 +34,7 @@ struct Scores {
 const Scores& freshFrameScores() {
   static const Scores scores = [] {
     Scores out;
-    // GAPF_TEST_MODEL may point at a candidate model while developing one.
-    const std::filesystem::path model = std::getenv("GAPF_TEST_MODEL")
-                                            ? std::filesystem::path(std::getenv("GAPF_TEST_MODEL"))
-                                            : std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+    const std::filesystem::path model = gapf::testing::testModelPath();
     detect::DetectorConfig dcfg;
     dcfg.conf_threshold = 0.001f;  // the whole precision-recall curve
     dcfg.max_detections = 300;

@@ -11,6 +11,7 @@
 #include "gapf/common/obstacle_class.hpp"
 #include "gapf/detect/detector.hpp"
 #include "real_eval.hpp"
+#include "test_model.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -71,9 +72,7 @@ struct Sets {
 const Sets& realFrameTotals() {
   static const Sets sets = [] {
     Sets out;
-    const std::filesystem::path model = std::getenv("GAPF_TEST_MODEL")
-                                            ? std::filesystem::path(std::getenv("GAPF_TEST_MODEL"))
-                                            : std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-yolov8n.onnx";
+    const std::filesystem::path model = gapf::testing::testModelPath();
     const detect::Detector detector(model, detect::ClassMap{}, detect::DetectorConfig{});
     const std::filesystem::path dir = std::filesystem::path(GAPF_TEST_DATA_DIR) / "real-dev/dji-photos";
     for (const char* stem : kPhotos) {
