@@ -4,11 +4,11 @@
 #include "gapf/planning/baselines.hpp"
 #include "gapf/planning/params.hpp"
 #include "gapf/planning/planners.hpp"
+#include "gapf/world/required_queries.hpp"
 #include "random.hpp"
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -30,22 +30,18 @@ double turningAngleSum(const std::vector<Waypoint>& path) {
 namespace {
 
 // The world as the APF sees it with every threat distance rho_i (Eq. 7) scaled by `scale`: the
-// "obstacle impact area" PSO tunes. Collision queries are passed through unchanged.
-class ScaledThreatWorld final : public World {
+// "obstacle impact area" PSO tunes. Collision queries are passed through unchanged (the required
+// ones; the optional ones take their defaults).
+class ScaledThreatWorld final : public world::RequiredQueriesOf {
  public:
-  ScaledThreatWorld(const World& world, double scale) : world_(world), scale_(scale) {}
-  Aabb bounds() const override { return world_.bounds(); }
-  bool isFree(const Vec3& p, double r) const override { return world_.isFree(p, r); }
-  bool isSegmentFree(const Vec3& a, const Vec3& b, double r) const override { return world_.isSegmentFree(a, b, r); }
-  double clearance(const Vec3& p) const override { return world_.clearance(p); }
+  ScaledThreatWorld(const World& world, double scale) : RequiredQueriesOf(world), scale_(scale) {}
   void nearObstacles(const Vec3& p, double range, std::vector<NearObstacle>& out) const override {
-    world_.nearObstacles(p, range, out);
+    RequiredQueriesOf::nearObstacles(p, range, out);
     for (NearObstacle& o : out) o.threat_distance *= scale_;
   }
-  double maxThreatDistance() const override { return world_.maxThreatDistance() * scale_; }
+  double maxThreatDistance() const override { return RequiredQueriesOf::maxThreatDistance() * scale_; }
 
  private:
-  const World& world_;
   double scale_;
 };
 
@@ -67,11 +63,11 @@ ApfPsoPlanner::ApfPsoPlanner(const ApfPsoConfig& cfg) : cfg_(cfg) {
 }
 
 PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondition& stop) {
-  const auto t0 = std::chrono::steady_clock::now();
   history_.clear();
-  if (auto invalid = detail::checkProblem(problem)) return *invalid;
-  const detail::ProblemWorld problem_world(problem);
-  const World& world = problem_world.get();
+  return detail::solveTimed(problem, "apf_pso", [&](const World& world) { return search(problem, world, stop); });
+}
+
+PlanResult ApfPsoPlanner::search(const PlanningProblem& problem, const World& world, const StopCondition& stop) {
   const Stage stage = cfg_.apf.potential.goal_weighting || cfg_.apf.direction_weighting ? Stage::Iapf : Stage::Apf;
   const Vec lo{cfg_.k_att_min, cfg_.k_rep_min, cfg_.rho_scale_min};
   const Vec hi{cfg_.k_att_max, cfg_.k_rep_max, cfg_.rho_scale_max};
@@ -170,9 +166,6 @@ PlanResult ApfPsoPlanner::solve(const PlanningProblem& problem, const StopCondit
                                                           : "no particle reached the goal (" + best.message + "); " + buf;
   result.stats.iterations = iteration;
   result.stats.direction_corrections = best.direction_corrections;
-  result.stats.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.stats.stage_times.push_back({"apf_pso", result.stats.total_seconds});
-  detail::finishResult(problem, result);
   return result;
 }
 
