@@ -426,22 +426,41 @@ bool acceptable(const ParallaxBox& p, const ParallaxConfig& cfg) {
   return p.rms_px <= cfg.max_rms_px && p.sigma_h <= cfg.max_relative_sigma * p.h && p.outlier_share <= cfg.max_outlier_share;
 }
 
+// One track's fused obstacle and, for buildings, its parallax fit (README "Fusion").
+struct TrackFusion {
+  FusedObstacle f;
+  std::vector<std::size_t> views;  // the members the parallax fit used
+  bool fit_tried = false;
+  std::optional<ParallaxBox> fit;  // the least-cost fit, accepted or not
+  bool fitted = false;             // the fit passed the gates and set the box
+};
+
+double boxArea(const std::array<double, 4>& b) { return std::max(0.0, b[2] - b[0]) * std::max(0.0, b[3] - b[1]); }
+
+// The share of box a's area inside box b (x1, y1, x2, y2).
+double shareInside(const std::array<double, 4>& a, const std::array<double, 4>& b) {
+  const double area = boxArea(a);
+  if (!(area > 0.0)) return 0.0;
+  return boxArea({std::max(a[0], b[0]), std::max(a[1], b[1]), std::min(a[2], b[2]), std::min(a[3], b[3])}) / area;
+}
+
+// Fitted footprints on the ground: the area both cover over the smaller one's.
+double footprintOverlap(const ParallaxBox& a, const ParallaxBox& b) {
+  auto rect = [](const ParallaxBox& p) {
+    return std::array<double, 4>{p.centre_W.x() - p.hx, p.centre_W.y() - p.hy, p.centre_W.x() + p.hx, p.centre_W.y() + p.hy};
+  };
+  const auto ra = rect(a), rb = rect(b);
+  return std::max(shareInside(ra, rb), shareInside(rb, ra));
+}
+
 }  // namespace
 
 std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
-  std::vector<FusedObstacle> out;
-  int next_id = 1;
   auto kept = [&](const Track& tr) { return static_cast<int>(tr.confidences.size()) >= cfg_.min_observations; };
-  for (const Track& tr : tracks_) {
+  // Everything but the id, from one track's members.
+  auto fuseTrack = [&](const Track& tr) {
+    TrackFusion out;
     const int n = static_cast<int>(tr.confidences.size());
-    if (!kept(tr)) continue;
-    // A track whose every box lay inside a larger building box of a kept track in the same frame
-    // is a part of that building (its facade, a roof section): no view showed it apart.
-    if (tr.cls == ObstacleClass::Building &&
-        std::all_of(tr.part_of.begin(), tr.part_of.end(), [&](int u) { return u >= 0 && kept(tracks_[static_cast<std::size_t>(u)]); })) {
-      log::debug("fusion: a track of {} building boxes left out: each lay inside a larger building box of its frame", n);
-      continue;
-    }
     // Fused confidence: the mean of the k highest. One lucky frame does not make an object
     // certain, and a few poor frames (motion blur, edge of the image) do not make it doubtful.
     std::vector<double> c = tr.confidences;
@@ -505,10 +524,8 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
     fused.height = wm > 0.0 ? hm / wm : hd / wd;
     fused.height_measured = wm > 0.0;
 
-    char id[32];
-    std::snprintf(id, sizeof id, "%04d", next_id++);
-    FusedObstacle f;
-    f.obstacle = fused.toObstacle(cfg_.id_prefix + id);
+    FusedObstacle& f = out.f;
+    f.obstacle = fused.toObstacle("");
     f.threat_distance = threatDistance(tr.cls, conf, cfg_.threat);  // Eq. 7
     f.observations = n;
     f.first_frame = tr.first_frame;
@@ -528,33 +545,173 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
         near_nadir = near_nadir && nearNadir(m);
         for (const auto* v : views) baseline = std::max(baseline, (v->camera_W - m.camera_W).head<2>().norm());
         above += m.camera_W.z() - fused.foot_W.z();
-        if (m.camera.width > 0) views.push_back(&m);
+        if (m.camera.width > 0) {
+          views.push_back(&m);
+          out.views.push_back(i);
+        }
       }
       if (!views.empty()) above /= static_cast<double>(views.size());
       if (near_nadir && static_cast<int>(views.size()) >= cfg_.parallax.min_views && above > 0.0 &&
           baseline >= cfg_.parallax.min_baseline_ratio * above) {
-        const auto p = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax, terrain_.get());
-        if (p) {
-          log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}; gable rise {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px, "
-                     "outliers {:.0f} %{}",
-                     f.obstacle.id, p->views, p->h, p->sigma_h, p->roof, 2 * p->hx, 2 * p->hy, p->rms_px, 100.0 * p->outlier_share,
-                     acceptable(*p, cfg_.parallax) ? "" : " (refused)");
-          if (log::level() <= log::Level::Debug) logViewResiduals(views, *p, cfg_.parallax.border_px);
-        } else
-          log::debug("parallax fit of {}: {} views, no solution", f.obstacle.id, views.size());
-        if (p && acceptable(*p, cfg_.parallax)) {
+        out.fit_tried = true;
+        out.fit = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax, terrain_.get());
+        if (out.fit && acceptable(*out.fit, cfg_.parallax)) {
+          const ParallaxBox& p = *out.fit;
+          out.fitted = true;
           f.obstacle.shape = gapf::Shape::Box;
-          f.obstacle.p_W = Vec3(p->centre_W.x(), p->centre_W.y(), p->centre_W.z() + 0.5 * p->h);
-          f.obstacle.half_extents = Vec3(p->hx, p->hy, 0.5 * p->h);
+          f.obstacle.p_W = Vec3(p.centre_W.x(), p.centre_W.y(), p.centre_W.z() + 0.5 * p.h);
+          f.obstacle.half_extents = Vec3(p.hx, p.hy, 0.5 * p.h);
           f.height_measured = true;
           f.height_source = "parallax";
           const auto ci = static_cast<std::size_t>(tr.cls);
           const UncertaintyModel& u = cfg_.uncertainty;
-          f.uncertainty.sigma_v_m = p->sigma_h;
-          f.uncertainty.foot_z_m = p->centre_W.z();  // the height is above the box's bottom
-          f.uncertainty.height_lower_m = std::max(0.1, p->h - u.top_below_m[ci] - u.interval_sigmas * p->sigma_h);
-          f.uncertainty.height_upper_m = p->h + u.top_above_m[ci] + u.interval_sigmas * p->sigma_h;
+          f.uncertainty.sigma_v_m = p.sigma_h;
+          f.uncertainty.foot_z_m = p.centre_W.z();  // the height is above the box's bottom
+          f.uncertainty.height_lower_m = std::max(0.1, p.h - u.top_below_m[ci] - u.interval_sigmas * p.sigma_h);
+          // The box edges of near-nadir views show the building's outline, not what stands inside
+          // it (roof units, stair houses): the interval's top allows for them.
+          f.uncertainty.height_upper_m = p.h + std::max(u.top_above_m[ci], cfg_.parallax.roof_units_m) + u.interval_sigmas * p.sigma_h;
         }
+      }
+    }
+    return out;
+  };
+
+  std::vector<Track> tracks;
+  for (const Track& tr : tracks_) {
+    if (!kept(tr)) continue;
+    // A track whose every box lay inside a larger building box of a kept track in the same frame
+    // is a part of that building (its facade, a roof section): no view showed it apart.
+    if (tr.cls == ObstacleClass::Building &&
+        std::all_of(tr.part_of.begin(), tr.part_of.end(), [&](int u) { return u >= 0 && kept(tracks_[static_cast<std::size_t>(u)]); })) {
+      log::debug("fusion: a track of {} building boxes left out: each lay inside a larger building box of its frame", tr.confidences.size());
+      continue;
+    }
+    tracks.push_back(tr);
+  }
+  std::vector<TrackFusion> fusions;
+  for (const Track& tr : tracks) fusions.push_back(fuseTrack(tr));
+
+  // A track of the given members (from tracks of one class), in frame order as a track gathers them.
+  using Member = std::pair<const Track*, std::size_t>;
+  auto assemble = [](std::vector<Member> picks) {
+    std::stable_sort(picks.begin(), picks.end(),
+                     [](const Member& x, const Member& y) { return x.first->members[x.second].frame_index < y.first->members[y.second].frame_index; });
+    Track t;
+    t.cls = picks.front().first->cls;
+    t.canopy_aspect = picks.front().first->canopy_aspect;
+    for (const auto& [src, k] : picks) {
+      const LiftedObservation& o = src->members[k];
+      const double w = src->weights[k];
+      t.w += w;
+      t.sum_xy += w * o.foot_W.head<2>();
+      t.sum_xx += w * o.foot_W.head<2>().squaredNorm();
+      t.sum_r += w * o.radius;
+      t.sum_z += w * o.foot_W.z();
+      (o.height_measured ? t.w_h_measured : t.w_h_default) += w;
+      (o.height_measured ? t.sum_h_measured : t.sum_h_default) += w * o.height;
+      t.confidences.push_back(src->confidences[k]);
+      t.members.push_back(o);
+      t.weights.push_back(w);
+      t.part_of.push_back(src->part_of[k]);
+      t.first_frame = t.first_frame < 0 ? o.frame_index : std::min(t.first_frame, o.frame_index);
+      t.last_frame = std::max(t.last_frame, o.frame_index);
+    }
+    return t;
+  };
+  auto allOf = [](const Track& t) {
+    std::vector<Member> m;
+    for (std::size_t k = 0; k < t.members.size(); ++k) m.emplace_back(&t, k);
+    return m;
+  };
+
+  // One building, several tracks (boxes of parts of it, or a tall building's nadir views whose
+  // ground boxes did not meet): two buildings cannot stand on one footprint, so fitted footprints
+  // that overlap by part_box_share of the smaller are one building when the fit over both tracks'
+  // views passes the gates. Most overlap first; the merged track takes the earlier one's place.
+  const double share = cfg_.part_box_share;
+  while (share > 0.0 && cfg_.parallax.enabled) {
+    std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;  // -overlap, i, j
+    for (std::size_t i = 0; i < tracks.size(); ++i)
+      for (std::size_t j = i + 1; j < tracks.size(); ++j)
+        if (fusions[i].fitted && fusions[j].fitted) {
+          const double o = footprintOverlap(*fusions[i].fit, *fusions[j].fit);
+          if (o >= share) pairs.emplace_back(-o, i, j);
+        }
+    std::sort(pairs.begin(), pairs.end());
+    bool merged = false;
+    for (const auto& [neg_overlap, i, j] : pairs) {
+      std::vector<Member> picks = allOf(tracks[i]);
+      for (const Member& m : allOf(tracks[j])) picks.push_back(m);
+      Track both = assemble(std::move(picks));
+      TrackFusion joint = fuseTrack(both);
+      log::debug("fusion: building tracks of {} and {} views, fitted footprints {:.0f} % overlapping: {}", tracks[i].members.size(),
+                 tracks[j].members.size(), -100.0 * neg_overlap, joint.fitted ? "one building" : "kept apart (their joint fit fails the gates)");
+      if (!joint.fitted) continue;
+      tracks[i] = std::move(both);
+      fusions[i] = std::move(joint);
+      tracks.erase(tracks.begin() + static_cast<std::ptrdiff_t>(j));
+      fusions.erase(fusions.begin() + static_cast<std::ptrdiff_t>(j));
+      merged = true;
+      break;
+    }
+    if (!merged) break;
+  }
+
+  // In a building track without a fit, a near-nadir box with part_box_share of its area inside a
+  // fitted building's projected box in that view is a part of that building (a facade, a roof
+  // section), or its whole box that joined another track: that building's box covers it, and it
+  // leaves the track. A track left without boxes is left out; the rest is fused again.
+  std::vector<bool> part(tracks.size(), false);
+  if (share > 0.0 && cfg_.parallax.enabled)
+    for (std::size_t i = 0; i < tracks.size(); ++i) {
+      if (tracks[i].cls != ObstacleClass::Building || fusions[i].fitted) continue;
+      std::vector<Member> rest;
+      for (std::size_t k = 0; k < tracks[i].members.size(); ++k) {
+        const LiftedObservation& v = tracks[i].members[k];
+        bool covered = false;
+        for (std::size_t j = 0; j < tracks.size() && !covered && v.camera.width > 0 && nearNadir(v); ++j) {
+          if (j == i || !fusions[j].fitted) continue;
+          const ParallaxBox& p = *fusions[j].fit;
+          const auto b = buildingBox(p.centre_W, p.centre_W.z(), p.hx, p.hy, p.h - p.roof, p.roof, v.camera, v.T_W_C);
+          covered = b && shareInside(v.box_px, {b->x1, b->y1, b->x2, b->y2}) >= share;
+        }
+        if (!covered) rest.emplace_back(&tracks[i], k);
+      }
+      if (rest.size() == tracks[i].members.size()) continue;
+      log::debug("fusion: {} of a building track's {} boxes lie inside a fitted building's projected box{}",
+                 tracks[i].members.size() - rest.size(), tracks[i].members.size(), rest.empty() ? ": the track is left out" : "");
+      if (rest.empty()) {
+        part[i] = true;
+        continue;
+      }
+      Track t = assemble(std::move(rest));
+      fusions[i] = fuseTrack(t);
+      tracks[i] = std::move(t);
+    }
+
+  std::vector<FusedObstacle> out;
+  int next_id = 1;
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    if (part[i]) continue;
+    char id[32];
+    std::snprintf(id, sizeof id, "%04d", next_id++);
+    FusedObstacle f = std::move(fusions[i].f);
+    f.obstacle.id = cfg_.id_prefix + id;
+    const TrackFusion& tf = fusions[i];
+    if (tf.fit_tried) {
+      if (const auto& p = tf.fit) {
+        log::debug("parallax fit of {}: {} views, height {:.2f} m (sigma {:.2f}; gable rise {:.2f}), {:.1f} x {:.1f} m, rms {:.2f} px, "
+                   "outliers {:.0f} %{}",
+                   f.obstacle.id, p->views, p->h, p->sigma_h, p->roof, 2 * p->hx, 2 * p->hy, p->rms_px, 100.0 * p->outlier_share,
+                   tf.fitted ? "" : " (refused)");
+        if (log::level() <= log::Level::Debug) {
+          std::vector<const LiftedObservation*> views;
+          for (std::size_t m : tf.views) views.push_back(&tracks[i].members[m]);
+          logViewResiduals(views, *p, cfg_.parallax.border_px);
+        }
+      } else {
+        log::debug("parallax fit of {}: {} views, no solution", f.obstacle.id, tf.views.size());
       }
     }
     out.push_back(std::move(f));

@@ -80,6 +80,7 @@ void visitParams(ParamVisitor& v, ParallaxConfig& c) {
   v("iterations", c.iterations, kNonNegative, "Levenberg-Marquardt iterations of the fit");
   v("robust_scale_px", c.robust_scale_px, kPositive, "[px] scale of the fit's Cauchy loss; an edge more than 3 scales off is an outlier");
   v("max_outlier_share", c.max_outlier_share, Range{0.0, 1.0}, "share of the fit's edges that may be outliers, at most");
+  v("roof_units_m", c.roof_units_m, kNonNegative, "[m] a fitted top's interval reaches this far above it: roof units no box edge shows");
 }
 
 void visitParams(ParamVisitor& v, FusionConfig& c) {

@@ -60,6 +60,10 @@ struct ParallaxConfig {
   // refused.
   double robust_scale_px = 3.0;
   double max_outlier_share = 0.35;
+  // The box edges of near-nadir views show a building's outline, not what stands inside it on
+  // the roof (air-conditioning units, vents, stair houses): a fitted top's interval reaches this
+  // far above it (in place of top_above_m when larger).
+  double roof_units_m = 2.0;
 };
 
 struct FusionConfig {
