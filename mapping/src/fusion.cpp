@@ -457,8 +457,9 @@ double footprintOverlap(const ParallaxBox& a, const ParallaxBox& b) {
 
 std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
   auto kept = [&](const Track& tr) { return static_cast<int>(tr.confidences.size()) >= cfg_.min_observations; };
-  // Everything but the id, from one track's members.
-  auto fuseTrack = [&](const Track& tr) {
+  // Everything but the id, from one track's members. `every_view`: no member is left out as an
+  // outlying foot (a merged building's tracks were apart by their feet).
+  auto fuseTrack = [&](const Track& tr, bool every_view = false) {
     TrackFusion out;
     const int n = static_cast<int>(tr.confidences.size());
     // Fused confidence: the mean of the k highest. One lucky frame does not make an object
@@ -476,7 +477,7 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
     fused.canopy_aspect = tr.canopy_aspect;
     // Robust final estimate: the weighted mean over the members near the weighted median foot.
     std::vector<bool> keep(tr.members.size(), true);
-    if (tr.members.size() >= 4) {
+    if (tr.members.size() >= 4 && !every_view) {
       auto weightedMedian = [&](const std::vector<double>& v) {
         std::vector<std::size_t> idx(v.size());
         for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
@@ -644,7 +645,7 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
       std::vector<Member> picks = allOf(tracks[i]);
       for (const Member& m : allOf(tracks[j])) picks.push_back(m);
       Track both = assemble(std::move(picks));
-      TrackFusion joint = fuseTrack(both);
+      TrackFusion joint = fuseTrack(both, true);
       log::debug("fusion: building tracks of {} and {} views, fitted footprints {:.0f} % overlapping: {}", tracks[i].members.size(),
                  tracks[j].members.size(), -100.0 * neg_overlap, joint.fitted ? "one building" : "kept apart (their joint fit fails the gates)");
       if (!joint.fitted) continue;

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -145,4 +146,90 @@ TEST(Parallax, OnlyForNearNadirViewsAndWhenEnabled) {
   const auto fused = mapBuilding(truth, oblique, 0.0);
   ASSERT_GE(fused.size(), 1u);
   for (const auto& f : fused) EXPECT_NE(f.height_source, "parallax");
+}
+
+namespace {
+
+// Lifted near-nadir views of one building as separate tracks would hold them: the observations
+// of `moved` frames have their foot and ground box shifted by `shift` (as a tall building's poor
+// nadir foot and ground box are), so that they do not associate with the others; `part` replaces
+// those frames' boxes by their western `part` share (a facade or roof section the detector boxed).
+std::vector<FusedObstacle> fuseSplit(const gapf::Obstacle& truth, const std::vector<std::size_t>& moved, const Eigen::Vector2d& shift,
+                                     double part = 1.0, const FusionConfig& fusion = {}) {
+  const Lifter lifter(kCamera, LiftConfig{});
+  ObstacleFuser fuser(fusion);
+  const auto poses = survey();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    auto d = test::boxOf(truth, kCamera, poses[i]);
+    if (!d) continue;
+    const bool move = std::find(moved.begin(), moved.end(), i) != moved.end();
+    if (move && part < 1.0) d->x2 = d->x1 + part * (d->x2 - d->x1);
+    // The detector sees the part inside the image only.
+    d->x1 = std::max(0.0, d->x1), d->y1 = std::max(0.0, d->y1);
+    d->x2 = std::min(static_cast<double>(kCamera.width), d->x2), d->y2 = std::min(static_cast<double>(kCamera.height), d->y2);
+    if (d->x2 - d->x1 < 4 || d->y2 - d->y1 < 4) continue;
+    auto o = lifter.lift(*d, poses[i], static_cast<int>(i)).observation;
+    if (!o) continue;
+    if (move) {
+      o->foot_W.head<2>() += shift;
+      o->ground_box.translate(shift);
+    }
+    fuser.addFrame({*o});
+  }
+  return fuser.obstacles();
+}
+
+}  // namespace
+
+// Two tracks of one building (its views' feet apart): their fitted footprints overlap, and the
+// fit over both tracks' views passes the gates, so they are one building with the height of all
+// views. Two buildings side by side keep their own.
+TEST(Parallax, TracksOfOneBuildingBecomeOne) {
+  const double h = 20.0;
+  const gapf::Obstacle truth = test::building(Vec3(5, 10, 0.5 * h), Vec3(6, 8, 0.5 * h), 0.9);
+  std::vector<std::size_t> later;
+  for (std::size_t i = 16; i < 32; ++i) later.push_back(i);
+  const auto fused = fuseSplit(truth, later, Eigen::Vector2d(40.0, 0.0));
+  ASSERT_EQ(fused.size(), 1u);
+  EXPECT_EQ(fused[0].height_source, "parallax");
+  EXPECT_NEAR(2.0 * fused[0].obstacle.half_extents.z(), h, 0.02 * h);
+  EXPECT_NEAR(fused[0].obstacle.p_W.x(), 5.0, 0.2);
+  EXPECT_NEAR(fused[0].obstacle.p_W.y(), 10.0, 0.2);
+  EXPECT_GT(fused[0].observations, 8);
+  // Without the rule (part_box_share 0) the two tracks stay two obstacles.
+  FusionConfig off;
+  off.part_box_share = 0.0;
+  EXPECT_EQ(fuseSplit(truth, later, Eigen::Vector2d(40.0, 0.0), 1.0, off).size(), 2u);
+
+  // Side by side, 3 m apart: two footprints that do not overlap, two buildings.
+  const gapf::Obstacle west = test::building(Vec3(-6, 10, 7.5), Vec3(4.5, 8, 7.5), 0.9);
+  const gapf::Obstacle east = test::building(Vec3(6, 10, 10.0), Vec3(4.5, 8, 10.0), 0.9);
+  ObstacleMapper mapper(kCamera, LiftConfig{}, FusionConfig{});
+  const auto poses = survey();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    std::vector<Detection2D> ds;
+    for (const auto* b : {&west, &east}) {
+      auto d = test::boxOf(*b, kCamera, poses[i]);
+      if (d && d->x1 >= 0 && d->y1 >= 0 && d->x2 <= kCamera.width && d->y2 <= kCamera.height) ds.push_back(*d);
+    }
+    mapper.addFrame(static_cast<int>(i), poses[i], ds);
+  }
+  const auto two = mapper.obstacles();
+  ASSERT_EQ(two.size(), 2u);
+  for (const auto& f : two) EXPECT_EQ(f.height_source, "parallax");
+}
+
+// A track of boxes of a part of a building (its western 60 %) from frames whose whole box the
+// detector missed: each lies inside the fitted building's projected box in its view, so it is
+// left out; without the rule it stays as a second obstacle.
+TEST(Parallax, PartBoxesInsideAFittedBuildingAreLeftOut) {
+  const double h = 15.0;
+  const gapf::Obstacle truth = test::building(Vec3(5, 10, 0.5 * h), Vec3(6, 8, 0.5 * h), 0.9);
+  const auto fused = fuseSplit(truth, {20}, Eigen::Vector2d(30.0, 0.0), 0.6);
+  ASSERT_EQ(fused.size(), 1u);
+  EXPECT_EQ(fused[0].height_source, "parallax");
+  EXPECT_NEAR(2.0 * fused[0].obstacle.half_extents.z(), h, 0.02 * h);
+  FusionConfig off;
+  off.part_box_share = 0.0;
+  EXPECT_EQ(fuseSplit(truth, {20}, Eigen::Vector2d(30.0, 0.0), 0.6, off).size(), 2u);
 }

@@ -2,8 +2,8 @@
 // XMP photos (every other line with the gimbal-lock pair yaw = heading + 100, roll = -100) and on
 // the MakerNotes-only copy (plain yaw, sea-level altitudes, so with --home's ground altitude) gives
 // the same map; the cameras are where the truth put them; the path keeps the safety radius from
-// the true world. Prints the buildings' mapped heights against the truth (mapping/README.md
-// "Heights from parallax" quotes them).
+// the true world; every true building maps as one obstacle near its centre. Prints the
+// buildings' mapped heights against the truth (mapping/README.md "Heights from parallax" quotes them).
 #include "gapf_cli.hpp"
 #include "sample_run.hpp"
 #include "temp_dir_test.hpp"
@@ -119,43 +119,52 @@ TEST_F(PhotoSurvey, MakerNotesOnlyCopyGivesTheSameMapAsTheXmpPhotos) {
     EXPECT_GE(least, a["safety_radius_m"].get<double>());
   }
 
-  // The buildings against the truth: at least one mapped building per true one (its centre inside
-  // the true footprint), the nearest within 2 m with its height from parallax; heights within 15 % for all but the flat
-  // roof under roof units (mapping/README.md "Heights from parallax").
+  // The buildings against the truth: exactly one mapped building per true one (its centre on the
+  // footprint or within 3 m of it), within 2 m of the true centre, its height from parallax; its
+  // top within 15 % of the truth, or, on a flat roof, the roof itself with the roof units on it
+  // (up to fusion.parallax.roof_units_m, 2 m, above the box) within the height interval. Every
+  // true top lies inside its obstacle's height interval (mapping/README.md "Heights from parallax").
   const json world = json::parse(slurp(dir_ / "truth" / "world.json"));
-  int within_15 = 0, single = 0;
+  constexpr double kMarginM = 3.0;
+  int within_15 = 0;
   for (const auto& t : world["buildings"]) {
     const double tx = t["centre"][0].get<double>(), ty = t["centre"][1].get<double>(), truth_h = t["height"].get<double>();
-    std::vector<const json*> inside;
+    std::vector<const json*> near;
     for (const auto& o : a["obstacles"]) {
       if (o["class"] != "building") continue;
       const auto c = horizontalCentre(o);
-      if (std::abs(c[0] - tx) <= 0.5 * t["size_x"].get<double>() && std::abs(c[1] - ty) <= 0.5 * t["size_y"].get<double>())
-        inside.push_back(&o);
+      if (std::abs(c[0] - tx) <= 0.5 * t["size_x"].get<double>() + kMarginM && std::abs(c[1] - ty) <= 0.5 * t["size_y"].get<double>() + kMarginM)
+        near.push_back(&o);
     }
     const std::string id = t["id"].get<std::string>();
-    ASSERT_FALSE(inside.empty()) << id << ": no mapped building with its centre on its footprint";
-    if (inside.size() == 1) ++single;
-    // Where one building maps as several, the one nearest its centre is judged; the others are
-    // counted (and stand in the map, which the path's check above covers).
-    const json& o = **std::min_element(inside.begin(), inside.end(), [&](const json* x, const json* y) {
-      const auto cx = horizontalCentre(*x), cy = horizontalCentre(*y);
-      return std::hypot(cx[0] - tx, cx[1] - ty) < std::hypot(cy[0] - tx, cy[1] - ty);
-    });
-    std::printf("figures: %s: %zu mapped building(s) on its footprint\n", id.c_str(), inside.size());
+    std::printf("figures: %s: %zu mapped building(s) on its footprint (+%.0f m)\n", id.c_str(), near.size(), kMarginM);
+    ASSERT_EQ(near.size(), 1u) << id << ": one true building, one mapped building";
+    const json& o = *near.front();
     const auto c = horizontalCentre(o);
     const double d = std::hypot(c[0] - tx, c[1] - ty);
     const double h = o["center"][2].get<double>() + 0.5 * o["size"][2].get<double>();
-    std::printf("figures: %s %s %.1f m high: %s %.1f m (%+.0f %%, %s), %.2f m away\n", id.c_str(), t["roof"].get<std::string>().c_str(),
-                truth_h, o["id"].get<std::string>().c_str(), h, 100.0 * (h / truth_h - 1.0), o["height_source"].get<std::string>().c_str(), d);
+    const double lower = o["uncertainty"]["top_bounds_z_m"][0].get<double>(), upper = o["uncertainty"]["top_bounds_z_m"][1].get<double>();
+    std::printf("figures: %s %s %.1f m high: %s %.1f m (%+.0f %%, %s, interval %.1f to %.1f m), %.2f m away\n", id.c_str(),
+                t["roof"].get<std::string>().c_str(), truth_h, o["id"].get<std::string>().c_str(), h, 100.0 * (h / truth_h - 1.0),
+                o["height_source"].get<std::string>().c_str(), lower, upper, d);
     EXPECT_LE(d, 2.0) << id;
     EXPECT_EQ(o["height_source"], "parallax") << id;
-    if (std::abs(h - truth_h) <= 0.15 * truth_h) ++within_15;
+    EXPECT_GE(truth_h, lower) << id;
+    EXPECT_LE(truth_h, upper) << id;
+    const bool within = std::abs(h - truth_h) <= 0.15 * truth_h;
+    within_15 += within;
+    if (!within) {
+      // mapping/README.md: B3 (6.1 m, flat) maps at its roof, 4.0 m; the roof units, the
+      // building's top, show in no box edge. The renderer's units stand at most 1.6 m (and 30 %
+      // of the height) on the roof (tools/scene/src/render.cpp, addBuilding): the roof within 15 % of that lowest
+      // roof, and the units inside the interval (asserted above).
+      EXPECT_EQ(t["roof"], "flat") << id << ": a gable's top is its ridge, which the boxes show";
+      const double lowest_roof = truth_h - std::min(1.6, 0.3 * truth_h);
+      EXPECT_GE(h, 0.85 * lowest_roof) << id << ": below the renderer's lowest roof";
+      EXPECT_LT(h, truth_h) << id;
+    }
   }
-  // mapping/README.md: 6 of the 7 within 15 % (B3, 6.1 m, comes out at its roof, 4.4 m: the roof
-  // units no box edge shows). Re-measured with the model.
+  // mapping/README.md: 6 of the 7 within 15 %. Re-measured with the model.
+  std::printf("figures: %d of %zu buildings within 15 %%\n", within_15, world["buildings"].size());
   EXPECT_GE(within_15, 6);
-  std::printf("figures: %d of %zu buildings map as one obstacle\n", single, world["buildings"].size());
-  // mapping/README.md: 5 of 7 with the bundled model (B0 and B5 keep a second or third track).
-  EXPECT_GE(single, 5);
 }
