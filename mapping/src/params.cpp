@@ -95,7 +95,8 @@ void visitParams(ParamVisitor& v, FusionConfig& c) {
   v("outlier_mads", c.outlier_mads, kPositive, "feet further than max(outlier_mads x MAD, outlier_floor_m) from the median are left out");
   v("outlier_floor_m", c.outlier_floor_m, kNonNegative, "[m] see outlier_mads");
   v("part_box_share", c.part_box_share, Range{0.0, 1.0, false, "0: off"},
-    "near nadir, a building box with this share of its area inside a larger one of the frame is a part of it; a track of only such boxes is left out (0: off)");
+    "near nadir, a building box with this share of its area inside a larger one of the frame is a part of it; a track of only such boxes is left out; "
+    "fitted building footprints overlapping by it are one building (0: off)");
   visitThreat(v, c.threat);
   visitParams(v, c.uncertainty);
   v("parallax", c.parallax, "heights from parallax (README \"Fusion\")");

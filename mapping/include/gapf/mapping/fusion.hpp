@@ -90,7 +90,10 @@ struct FusionConfig {
   // Near nadir, a building box with at least this share of its area inside a larger building box
   // of the same frame may be a part of that building (a facade, a roof section the detector boxed
   // again): a track made only of such boxes takes no box of the whole building and is left out of
-  // the map (README "Fusion"). 0: off.
+  // the map (README "Fusion"). After fusion the same share makes one building of two fitted
+  // tracks whose footprints overlap by it (when their joint fit passes the gates), and takes out
+  // of an unfitted building track the boxes lying by it inside a fitted building's projected box.
+  // 0: all three off.
   double part_box_share = 0.8;
   UncertaintyModel uncertainty;
   ParallaxConfig parallax;
