@@ -646,7 +646,7 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
       for (const Member& m : allOf(tracks[j])) picks.push_back(m);
       Track both = assemble(std::move(picks));
       TrackFusion joint = fuseTrack(both, true);
-      log::debug("fusion: building tracks of {} and {} views, fitted footprints {:.0f} % overlapping: {}", tracks[i].members.size(),
+      log::debug("fusion: building tracks of {} and {} boxes, fitted footprints {:.0f} % overlapping: {}", tracks[i].members.size(),
                  tracks[j].members.size(), -100.0 * neg_overlap, joint.fitted ? "one building" : "kept apart (their joint fit fails the gates)");
       if (!joint.fitted) continue;
       tracks[i] = std::move(both);
