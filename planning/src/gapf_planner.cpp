@@ -85,6 +85,7 @@ class LocalStage {
   const int last_;
   detail::ApfStepper walker_;
   int progress_ = 0;  // furthest guide index reached so far
+  size_t on_guide_at_ = 1;  // the walked path's size when progress_ last grew
   int subgoal_ = -1;  // active sub-goal index, -1 = heading for the final goal
   std::vector<std::pair<double, int>> by_distance_;  // visibleAhead's scratch
   // goalInSight's certificate (see there).
@@ -119,14 +120,25 @@ int LocalStage::visibleAhead(const Vec3& x) {
 // escape: G-APF finishes whenever the global stage found a path.
 bool LocalStage::escapeAlongGuide() {
   auto& path = walker_.path();
-  for (size_t n = path.size(); n >= 1; --n) {
+  auto escapeFrom = [&](size_t n) {
     const int j = visibleAhead(path[n - 1].p_W);
-    if (j < 0) continue;
+    if (j < 0) return false;
     walker_.truncate(n);
     walker_.walkStraight(guide_[static_cast<size_t>(j)], Stage::SubGoal);
     progress_ = j;
+    on_guide_at_ = path.size();
     return true;
-  }
+  };
+  // The walk's end first, then the point where it last came within subgoal_spacing of the guide
+  // (it left the guide there for the dead end it is in: each point in between that sees no guide
+  // point costs a segment check to every guide point ahead, which on long routes through walls
+  // was most of the local stage's time), then every point back to the start.
+  const size_t end = path.size();
+  if (escapeFrom(end)) return true;
+  const size_t left = std::min(on_guide_at_, end);
+  if (left < end && escapeFrom(left)) return true;
+  for (size_t n = left - 1; n >= 1; --n)
+    if (escapeFrom(n)) return true;
   return false;
 }
 
@@ -189,7 +201,9 @@ void LocalStage::walk(const StopCondition& stop, std::uint64_t& iteration, PlanR
     const Vec3 x = walker_.position();
     // The furthest guide point within subgoal_spacing of X: the same index as testing every point
     // ahead, found segment by segment (subgoal_guide.hpp) instead of over the whole guide.
+    const int before = progress_;
     progress_ = guide_index_.furthestWithin(x, progress_, cfg_.subgoal_spacing * cfg_.subgoal_spacing);
+    if (progress_ > before) on_guide_at_ = walker_.path().size();
     if (subgoal_ >= 0) followSubgoal(x);
 
     const bool to_subgoal = subgoal_ >= 0;

@@ -59,6 +59,13 @@ void visitParams(ParamVisitor& v, ConnectConfig& c) {
     "extra candidates only when the first took at most this many iterations (0 = no limit)");
   v("good_enough_ratio", c.good_enough_ratio, Range{1.0, std::numeric_limits<double>::infinity(), false, "1: always search"},
     "no extra candidate once the best is within this ratio of the straight-line distance");
+  v("roadmap_iterations_factor", c.roadmap_iterations_factor, kNonNegative,
+    "after a first route that took over roadmap_min_iterations samples, this many times its samples are drawn for a lazy roadmap over both trees (0 = off)");
+  v("roadmap_min_iterations", c.roadmap_min_iterations, kNonNegative, "the roadmap phase only when the first route took more samples than this");
+  v("roadmap_min_samples", c.roadmap_min_samples, kNonNegative, "the roadmap phase draws at least this many samples");
+  v("roadmap_radius", c.roadmap_radius, kNonNegative, "[m] roadmap edges up to this long (checked lazily)");
+  v("roadmap_neighbours", c.roadmap_neighbours, kNonNegative, "roadmap edges from a node to at most this many nearest nodes");
+  v("roadmap_rounds", c.roadmap_rounds, kAtLeastOne, "the roadmap samples in this many rounds, each ending in the route search");
   v("max_nodes", c.max_nodes, kNonNegative, "per tree");
   visitParams(v, c.potential);
 }

@@ -8,7 +8,10 @@
 
 #include <algorithm>
 #include <limits>
+#include <queue>
 #include <string>
+#include <tuple>
+#include <utility>
 
 namespace gapf::planning::detail {
 namespace {
@@ -92,7 +95,11 @@ class ConnectSearch {
   Vec3 sample();
   bool connectOther(Tree& b, const Vec3& x_new, int& reached, bool& deadline);
   void keepRoute(const Tree& a, int grown, const Tree& b, int reached, const Tree& from_start, const Tree& from_goal);
+  bool keepPath(std::vector<Vec3> joined, const Tree& from_start, const Tree& from_goal, bool new_candidate = true);
   void keepPartial(const Tree& from_start);
+  bool sampleRoadmap(std::uint64_t budget);
+  bool roadmapPhase(const Tree& from_start, const Tree& from_goal);
+  std::vector<Vec3> routeOverTrees(const Tree& from_start, const Tree& from_goal);
 
   const PlanningProblem& problem_;
   const ProblemWorld problem_world_;
@@ -114,6 +121,11 @@ class ConnectSearch {
   // first took (counts, not time, so that a seed gives the same path on any machine).
   std::uint64_t extra_end_ = std::numeric_limits<std::uint64_t>::max();
   bool out_of_extra_ = false;
+  std::uint64_t first_samples_ = 0;  // samples the first candidate took
+  bool good_enough_ = false;         // the satisficing rule ended the search
+  // Where the first candidate's trees met: (start-tree node, goal-tree node).
+  std::pair<int, int> link_{-1, -1};
+  std::vector<Vec3> roadmap_;  // the roadmap phase's free samples
   // The last evaluation, kept: a sample within `range` of its tree becomes the new node itself,
   // whose U(X_new) Alg. 2 needs next, so the same Eq. 5 sum is not done twice.
   struct {
@@ -216,6 +228,14 @@ void ConnectSearch::keepRoute(const Tree& a, int grown, const Tree& b, int reach
   std::vector<Vec3> joined(half_a.rbegin(), half_a.rend());
   joined.insert(joined.end(), half_b.begin() + 1, half_b.end());  // x_new is in both
   if (&a == &from_goal) std::reverse(joined.begin(), joined.end());
+  if (out_.candidates == 0) link_ = &a == &from_start ? std::pair{grown, reached} : std::pair{reached, grown};
+  keepPath(std::move(joined), from_start, from_goal);
+}
+
+// A route start..goal compared with the best so far after a greedy shortcut (the cheap part of
+// the post-processing); true if it is the new best. Sets the extra candidates' budget after the
+// first.
+bool ConnectSearch::keepPath(std::vector<Vec3> joined, const Tree& from_start, const Tree& from_goal, bool new_candidate) {
   std::vector<Waypoint> path;
   for (const Vec3& p : joined) path.push_back({p, Stage::Irrt});
   label(path);
@@ -224,27 +244,152 @@ void ConnectSearch::keepRoute(const Tree& a, int grown, const Tree& b, int reach
   for (Waypoint& w : cut) w.shortcut = false;
   label(cut);
   const double length = pathLength(cut);
-  ++out_.candidates;
-  if (out_.candidates == 1) {
+  if (new_candidate) ++out_.candidates;
+  if (new_candidate && out_.candidates == 1) {
     const std::uint64_t first = iteration_ + 1 - first_iteration_;
+    first_samples_ = first;
     if (cfg_.extra_candidates_max_iterations > 0 && first > cfg_.extra_candidates_max_iterations)
       out_of_extra_ = true;  // a hard world: keep the first candidate (checked after this one is kept)
     const double extra = cfg_.extra_iterations_factor * static_cast<double>(iteration_ + 1 - first_iteration_);
     extra_end_ = extra >= 1e18 ? extra_end_ : iteration_ + 1 + static_cast<std::uint64_t>(extra);
   }
   // Satisficing: a path this close to the straight line leaves too little to gain.
-  if (length <= cfg_.good_enough_ratio * (problem_.goal_W - problem_.start_W).norm()) out_of_extra_ = true;
-  if (length < best_length_) {
-    best_length_ = length;
-    out_.path = std::move(cut);
-    out_.tree.nodes_W = from_start.nodes;
-    out_.tree.parent = from_start.parent;
-    const int offset = static_cast<int>(from_start.nodes.size());
-    for (size_t i = 0; i < from_goal.nodes.size(); ++i) {
-      out_.tree.nodes_W.push_back(from_goal.nodes[i]);
-      out_.tree.parent.push_back(from_goal.parent[i] < 0 ? -1 : from_goal.parent[i] + offset);
+  if (length <= cfg_.good_enough_ratio * (problem_.goal_W - problem_.start_W).norm()) out_of_extra_ = good_enough_ = true;
+  if (!(length < best_length_)) return false;
+  best_length_ = length;
+  out_.path = std::move(cut);
+  out_.tree.nodes_W = from_start.nodes;
+  out_.tree.parent = from_start.parent;
+  const int offset = static_cast<int>(from_start.nodes.size());
+  for (size_t i = 0; i < from_goal.nodes.size(); ++i) {
+    out_.tree.nodes_W.push_back(from_goal.nodes[i]);
+    out_.tree.parent.push_back(from_goal.parent[i] < 0 ? -1 : from_goal.parent[i] + offset);
+  }
+  return true;
+}
+
+// The roadmap phase's samples: uniform in the sampling box, kept if inside the informed bound of
+// the best route so far and free (one point query each: their edges are checked only when the
+// route search needs them, as in lazy PRM), up to max_nodes of them (memory stays bounded). False
+// if the stop condition ended it.
+bool ConnectSearch::sampleRoadmap(std::uint64_t budget) {
+  const std::uint64_t end = iteration_ + budget;
+  for (++iteration_; iteration_ < end && roadmap_.size() < cfg_.max_nodes; ++iteration_) {
+    if (stop_.shouldStop(iteration_)) return false;
+    const Vec3 x = sample();
+    if ((x - problem_.start_W).norm() + (x - problem_.goal_W).norm() >= best_length_) {
+      ++out_.rejected;
+      continue;
+    }
+    if (world_.isFree(x, radius_)) roadmap_.push_back(x);
+  }
+  return true;
+}
+
+// The roadmap phase after a first route: `roadmap_rounds` rounds of sampling (the budget shared
+// equally), each followed by the shortest route over the roadmap, which becomes the best route
+// if its greedy shortcut is shorter; so each round samples inside the informed bound of the last
+// one's route. False if the stop condition ended it (the best route so far stands).
+bool ConnectSearch::roadmapPhase(const Tree& from_start, const Tree& from_goal) {
+  const double budget = std::max(cfg_.roadmap_iterations_factor * static_cast<double>(first_samples_),
+                                 static_cast<double>(cfg_.roadmap_min_samples));
+  const int rounds = std::max(1, cfg_.roadmap_rounds);
+  const double per_round = std::min(budget / rounds, 1e18);
+  for (int r = 0; r < rounds; ++r) {
+    if (!sampleRoadmap(static_cast<std::uint64_t>(per_round))) return false;
+    std::vector<Vec3> route = routeOverTrees(from_start, from_goal);
+    if (route.empty()) return false;  // only when the deadline came during the search
+    keepPath(std::move(route), from_start, from_goal, false);
+  }
+  return true;
+}
+
+// The shortest route over the roadmap (both trees' nodes and the roadmap samples) by lazy A*
+// (Euclidean heuristic, admissible): the tree edges and the link where the trees met are free; an
+// edge from a node to one of its roadmap_neighbours nearest roadmap nodes within roadmap_radius
+// is checked only when A* first settles a node through it. The first candidate's route is one of
+// these routes, so this is never longer; it can go through doors and shafts that neither tree's
+// route used. Empty only if the deadline came during the search.
+std::vector<Vec3> ConnectSearch::routeOverTrees(const Tree& from_start, const Tree& from_goal) {
+  const int ns = static_cast<int>(from_start.nodes.size());
+  const int nt = ns + static_cast<int>(from_goal.nodes.size());
+  const int n = nt + static_cast<int>(roadmap_.size());
+  auto pos = [&](int i) -> const Vec3& {
+    return i < ns ? from_start.nodes[static_cast<size_t>(i)] : i < nt ? from_goal.nodes[static_cast<size_t>(i - ns)] : roadmap_[static_cast<size_t>(i - nt)];
+  };
+  // Free edges as a CSR adjacency: the tree edges and the link, both ways.
+  std::vector<int> degree(static_cast<size_t>(n) + 1, 0);
+  auto each_free = [&](auto&& f) {
+    for (int i = 1; i < ns; ++i) f(i, from_start.parent[static_cast<size_t>(i)]);
+    for (int i = 1; i < nt - ns; ++i) f(i + ns, from_goal.parent[static_cast<size_t>(i)] + ns);
+    f(link_.first, link_.second + ns);
+  };
+  each_free([&](int u, int v) {
+    ++degree[static_cast<size_t>(u) + 1];
+    ++degree[static_cast<size_t>(v) + 1];
+  });
+  for (size_t i = 1; i < degree.size(); ++i) degree[i] += degree[i - 1];
+  std::vector<int> adj(static_cast<size_t>(degree.back()));
+  std::vector<int> fill(degree.begin(), degree.end() - 1);
+  each_free([&](int u, int v) {
+    adj[static_cast<size_t>(fill[static_cast<size_t>(u)]++)] = v;
+    adj[static_cast<size_t>(fill[static_cast<size_t>(v)]++)] = u;
+  });
+  const int goal = ns;
+  const Vec3& goal_p = pos(goal);
+  std::vector<double> cost(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<int> parent(static_cast<size_t>(n), -1);
+  std::vector<std::uint8_t> closed(static_cast<size_t>(n), 0);
+  // (f, node, from, checked, g): ties broken by node and from, so the route is deterministic.
+  using Entry = std::tuple<double, int, int, int, double>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  open.push({(pos(0) - goal_p).norm(), 0, -1, 1, 0.0});
+  cost[0] = 0.0;
+  std::vector<std::pair<int, double>> near;
+  const auto k = static_cast<std::size_t>(cfg_.roadmap_neighbours);
+  const bool near_edges = k > 0 && cfg_.roadmap_radius > 0.0;
+  std::vector<Vec3> all;
+  if (near_edges) {
+    all.reserve(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) all.push_back(pos(i));
+  }
+  const StaticNearestIndex index(std::move(all));
+  std::uint64_t settled = 0;
+  while (!open.empty()) {
+    const auto [f, v, from, checked, g] = open.top();
+    open.pop();
+    if (closed[static_cast<size_t>(v)]) continue;
+    if (!checked) {
+      // Checked at most once per (from, v): from is closed, so this entry is its only one to v.
+      if (!world_.isSegmentFree(pos(from), pos(v), radius_)) continue;
+      if (g < cost[static_cast<size_t>(v)]) cost[static_cast<size_t>(v)] = g;
+    }
+    closed[static_cast<size_t>(v)] = 1;
+    ++settled;
+    parent[static_cast<size_t>(v)] = from;
+    if (v == goal) break;
+    if ((settled & 255) == 0 && stop_.expired()) return {};
+    const Vec3& pv = pos(v);
+    // cost[] holds the best cost through an edge known to be free: an unchecked entry cheaper
+    // than that may turn out blocked, so it never hides a dearer free one.
+    auto relax = [&](int w, bool known_free) {
+      if (closed[static_cast<size_t>(w)]) return;
+      const double gw = g + (pos(w) - pv).norm();
+      if (!(gw < cost[static_cast<size_t>(w)])) return;
+      if (known_free) cost[static_cast<size_t>(w)] = gw;
+      open.push({gw + (pos(w) - goal_p).norm(), w, v, known_free ? 1 : 0, gw});
+    };
+    for (int e = degree[static_cast<size_t>(v)]; e < degree[static_cast<size_t>(v) + 1]; ++e) relax(adj[static_cast<size_t>(e)], true);
+    if (near_edges) {
+      index.nearestK(pv, k + 1, cfg_.roadmap_radius, near);  // v itself is one of them
+      for (const auto& [w, d2] : near) relax(w, false);
     }
   }
+  if (!closed[static_cast<size_t>(goal)]) return {};
+  std::vector<Vec3> route;
+  for (int v = goal; v >= 0; v = parent[static_cast<size_t>(v)]) route.push_back(pos(v));
+  std::reverse(route.begin(), route.end());
+  return route;
 }
 
 // The best partial path when nothing connected: the start tree's node closest to the goal.
@@ -336,6 +481,11 @@ GlobalPath ConnectSearch::run() {
     if (outcome == Outcome::Stopped) stopped = true;
     if (outcome == Outcome::OutOfExtra) out_of_extra_ = true;
     const bool connected = outcome == Outcome::Connected;
+    if (connected && candidate == 0 && !good_enough_ && cfg_.roadmap_iterations_factor > 0.0 &&
+        first_samples_ > cfg_.roadmap_min_iterations) {
+      if (!roadmapPhase(from_start, from_goal)) stopped = true;
+      break;  // the roadmap stands for the extra candidates
+    }
     if (!connected && out_.candidates == 0) keepPartial(from_start);
     if (!connected) break;  // the stop condition, the node cap or the extra budget ended it
   }

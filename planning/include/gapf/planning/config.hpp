@@ -105,6 +105,23 @@ struct ConnectConfig {
   // within this ratio of the start-goal distance (no route can be shorter than the straight line,
   // so at most this much is left to gain). 1 = always search.
   double good_enough_ratio = 1.25;
+  // The roadmap phase (ours; planning/README.md "The roadmap phase"), for worlds where the first
+  // candidate took more than `roadmap_min_iterations` samples (rooms and narrow doors, where the
+  // route, i.e. which doors the two trees met through, sets the length and the post-processing
+  // cannot change it). It draws roadmap_iterations_factor x the first candidate's samples (at
+  // least roadmap_min_samples) in the informed bound of the first route and keeps the free ones;
+  // the route is then the shortest over the roadmap of both trees' nodes and these samples (tree
+  // edges, the link where the trees met, and edges to each node's `roadmap_neighbours` nearest
+  // nodes within `roadmap_radius`, checked lazily: lazy PRM with A*). It stands for the extra
+  // candidates. roadmap_iterations_factor 0 = off. Counts, so runs stay deterministic.
+  double roadmap_iterations_factor = 0.45;
+  std::uint64_t roadmap_min_iterations = 5000;
+  std::uint64_t roadmap_min_samples = 20000;
+  double roadmap_radius = 10.0;  // [m]
+  int roadmap_neighbours = 12;
+  // The samples in this many rounds, each ending in the route search, so that the next round
+  // samples inside the bound of the route found.
+  int roadmap_rounds = 1;
   std::uint64_t max_nodes = 200000;  // per tree
   PotentialConfig potential{};
 };

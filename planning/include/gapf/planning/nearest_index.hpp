@@ -118,4 +118,47 @@ class NearestIndex {
   mutable std::vector<std::pair<std::uint32_t, double>> matches_;
 };
 
+// A k-d tree over a fixed point set (nanoflann's static index, one tree: cheaper queries than the
+// dynamic index's set of trees), for searches over a finished roadmap.
+class StaticNearestIndex {
+ public:
+  explicit StaticNearestIndex(std::vector<Vec3> points)
+      : cloud_{std::move(points)}, index_(3, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize)) {
+    index_.buildIndex();
+  }
+
+  // Up to k points nearest to q and closer than `radius`, nearest first, as (index, squared
+  // distance); ties at equal distance by index, so the answer does not depend on the tree's layout.
+  void nearestK(const Vec3& q, std::size_t k, double radius, std::vector<std::pair<int, double>>& out) const {
+    out.clear();
+    if (cloud_.points.empty() || k == 0) return;
+    idx_.resize(k);
+    d2_.resize(k);
+    nanoflann::KNNResultSet<double, std::uint32_t> result(k);
+    result.init(idx_.data(), d2_.data());
+    index_.findNeighbors(result, q.data(), nanoflann::SearchParams());
+    const double r2 = radius * radius;
+    for (std::size_t i = 0; i < result.size(); ++i)
+      if (d2_[i] < r2) out.push_back({static_cast<int>(idx_[i]), d2_[i]});
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+      return a.second < b.second || (a.second == b.second && a.first < b.first);
+    });
+  }
+
+ private:
+  struct Cloud {
+    std::vector<Vec3> points;
+    std::size_t kdtree_get_point_count() const { return points.size(); }
+    double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][static_cast<Eigen::Index>(dim)]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const { return false; }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::uint32_t>;
+  static constexpr std::size_t kLeafSize = 10;
+  Cloud cloud_;  // declared before index_: the index keeps a reference to it
+  Tree index_;
+  mutable std::vector<std::uint32_t> idx_;
+  mutable std::vector<double> d2_;
+};
+
 }  // namespace gapf::planning::detail
