@@ -40,6 +40,9 @@ PlanResult globalStage(const PlanningProblem& problem, const GapfConfig& cfg, co
   return global;
 }
 
+// escapeAlongGuide's scan back from the walk's end before it jumps to where the walk left the guide.
+constexpr size_t kEscapeScan = 32;
+
 // Stage 2: IAPF with sub-goals from the global path (Alg. 3), one object per solve: the walker,
 // the guide (the global path resampled at <= subgoal_spacing, so that sub-goals are dense along
 // it), how far along the guide the walk has come and the active sub-goal.
@@ -129,14 +132,16 @@ bool LocalStage::escapeAlongGuide() {
     on_guide_at_ = path.size();
     return true;
   };
-  // The walk's end first, then the point where it last came within subgoal_spacing of the guide
-  // (it left the guide there for the dead end it is in: each point in between that sees no guide
-  // point costs a segment check to every guide point ahead, which on long routes through walls
-  // was most of the local stage's time), then every point back to the start.
+  // Back from the walk's end, at most kEscapeScan points, then the point where it last came
+  // within subgoal_spacing of the guide (it left the guide there for the dead end it is in: each
+  // point in between that sees no guide point costs a segment check to every guide point ahead,
+  // which on long routes through walls was most of the local stage's time), then every point
+  // back to the start.
   const size_t end = path.size();
-  if (escapeFrom(end)) return true;
   const size_t left = std::min(on_guide_at_, end);
-  if (left < end && escapeFrom(left)) return true;
+  for (size_t n = end; n > left && n + kEscapeScan > end; --n)
+    if (escapeFrom(n)) return true;
+  if (escapeFrom(left)) return true;
   for (size_t n = left - 1; n >= 1; --n)
     if (escapeFrom(n)) return true;
   return false;
