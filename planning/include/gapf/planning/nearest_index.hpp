@@ -127,8 +127,8 @@ class StaticNearestIndex {
     index_.buildIndex();
   }
 
-  // Up to k points nearest to q and closer than `radius`, nearest first, as (index, squared
-  // distance); ties at equal distance by index, so the answer does not depend on the tree's layout.
+  // Up to k points nearest to q and closer than `radius`, nearest first (equal distances by
+  // index), as (index, squared distance).
   void nearestK(const Vec3& q, std::size_t k, double radius, std::vector<std::pair<int, double>>& out) const {
     out.clear();
     if (cloud_.points.empty() || k == 0) return;
