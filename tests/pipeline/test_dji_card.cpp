@@ -47,6 +47,15 @@ class DjiCard : public TempDirTest {
     }
   }
 
+  // `gapf run ARGS --out dir_/OUT`, which must finish (exit 0 or 1); path.json of `sequence`, and
+  // the run's output in `output`.
+  json runInto(const std::string& args, const std::string& out, const std::string& sequence, std::string& output) {
+    const auto r = runGapf("run " + args + " --out " + (dir_ / out).string());
+    output = r.output;
+    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+    return json::parse(slurp(dir_ / out / sequence / "path.json"));
+  }
+
   // A short grey video, as a drone's MP4 would stand beside its SRT.
   static void writeVideo(const fs::path& file) {
     cv::VideoWriter w(file.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30.0, cv::Size(320, 180));
@@ -98,19 +107,16 @@ TEST_F(DjiCard, AnSrtWithoutItsVideoIsLeftAsideBesidePhotosWithGps) {
   EXPECT_TRUE(seqs[0].telemetry_is_orphan_srt);
 
   const std::string common = " --model " + kModel.string() + " --keyframes all --start 0,0,10 --goal 3,3,10 --no-timings";
-  const auto r = runGapf("run --input " + card.string() + " --out " + (dir_ / "out").string() + common);
-  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
-  EXPECT_NE(r.output.find("DJI_0003.SRT is left aside"), std::string::npos) << r.output;
-  const json doc = json::parse(slurp(dir_ / "out" / "100MEDIA" / "path.json"));
+  std::string output;
+  const json doc = runInto("--input " + card.string() + common, "out", "100MEDIA", output);
+  EXPECT_NE(output.find("DJI_0003.SRT is left aside"), std::string::npos) << output;
   EXPECT_EQ(doc["telemetry"]["format"], "photo metadata") << doc["telemetry"];
 
   // --telemetry names it: then it is used (and its 25 blocks are matched to the photos by number).
-  const auto forced = runGapf("run --input " + card.string() + " --telemetry " + (card / "DJI_0003.SRT").string() + " --altitude 40 --out " +
-                              (dir_ / "forced").string() + common);
-  ASSERT_TRUE(forced.exit_code == 0 || forced.exit_code == 1) << forced.output;
-  EXPECT_EQ(forced.output.find("left aside"), std::string::npos) << forced.output;
-  const json doc2 = json::parse(slurp(dir_ / "forced" / "100MEDIA" / "path.json"));
-  EXPECT_EQ(doc2["telemetry"]["source"], (card / "DJI_0003.SRT").string()) << doc2["telemetry"];
+  const json forced = runInto("--input " + card.string() + " --telemetry " + (card / "DJI_0003.SRT").string() + " --altitude 40" + common,
+                              "forced", "100MEDIA", output);
+  EXPECT_EQ(output.find("left aside"), std::string::npos) << output;
+  EXPECT_EQ(forced["telemetry"]["source"], (card / "DJI_0003.SRT").string()) << forced["telemetry"];
 }
 
 TEST_F(DjiCard, FramesWithoutGpsStillTakeTheSrtBesideThem) {
@@ -122,12 +128,11 @@ TEST_F(DjiCard, FramesWithoutGpsStillTakeTheSrtBesideThem) {
   const auto seqs = gapf::pipeline::discoverSequences(frames);
   ASSERT_EQ(seqs.size(), 1u);
   EXPECT_EQ(seqs[0].telemetry, frames / "flight.srt");
-  const auto r = runGapf("run --input " + frames.string() + " --model " + kModel.string() +
-                         " --hfov 60 --keyframes all --start 0,0,10 --goal 3,3,10 --out " +
-                         (dir_ / "out").string() + " --no-timings");
-  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
-  EXPECT_EQ(r.output.find("left aside"), std::string::npos) << r.output;
-  const json doc = json::parse(slurp(dir_ / "out" / "frames-of-a-flight" / "path.json"));
+  std::string output;
+  const json doc = runInto("--input " + frames.string() + " --model " + kModel.string() +
+                               " --hfov 60 --keyframes all --start 0,0,10 --goal 3,3,10 --no-timings",
+                           "out", "frames-of-a-flight", output);
+  EXPECT_EQ(output.find("left aside"), std::string::npos) << output;
   EXPECT_EQ(doc["telemetry"]["source"], (frames / "flight.srt").string()) << doc["telemetry"];
 }
 
@@ -154,10 +159,10 @@ TEST_F(DjiCard, PhotosPosedFromElsewhereKeepTheirOwnCamera) {
   // Poses from a fixed --pose (as from a PPK pose file): the camera is still the photos' own.
   const fs::path card = dir_ / "100MEDIA";
   writePhotos(card);
-  const auto r = runGapf("run --input " + card.string() + " --model " + kModel.string() + " --pose 40,-90,0 --keyframes all" +
-                         " --start 0,0,10 --goal 3,3,10 --out " + (dir_ / "out").string() + " --quiet --no-timings");
-  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
-  const json doc = json::parse(slurp(dir_ / "out" / "100MEDIA" / "path.json"));
+  std::string output;
+  const json doc = runInto("--input " + card.string() + " --model " + kModel.string() + " --pose 40,-90,0 --keyframes all" +
+                               " --start 0,0,10 --goal 3,3,10 --quiet --no-timings",
+                           "out", "100MEDIA", output);
   EXPECT_EQ(doc["telemetry"]["source"], "fixed pose");
   EXPECT_NEAR(doc["camera"]["fx"].get<double>(), 26.0 * 400.0 / std::hypot(36.0, 24.0), 1e-6);  // FC220, 320x240, 26 mm eq.
   EXPECT_NE(doc["cameras"][0]["source"].get<std::string>().find("FocalLengthIn35mmFilm"), std::string::npos) << doc["cameras"];
@@ -191,10 +196,10 @@ TEST_F(DjiCard, ThermalImagesOfADualCameraAreLeftOutWithTheReason) {
   ASSERT_EQ(track.poses().size(), 2u);
   ASSERT_EQ(track.info.files_skipped.size(), 1u);
   EXPECT_EQ(track.info.files_skipped[0].first, "DJI_0001_T.JPG");
-  const auto r = runGapf("run --input " + card.string() + " --model " + kModel.string() + " --keyframes all --start 0,0,10 --goal 3,3,10" +
-                         " --out " + (dir_ / "out").string() + " --quiet --no-timings");
-  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
-  const json doc = json::parse(slurp(dir_ / "out" / "100MEDIA" / "path.json"));
+  std::string output;
+  const json doc = runInto("--input " + card.string() + " --model " + kModel.string() + " --keyframes all --start 0,0,10 --goal 3,3,10" +
+                               " --quiet --no-timings",
+                           "out", "100MEDIA", output);
   EXPECT_EQ(doc["sequence"]["frames_used"], 2);
   ASSERT_EQ(doc["sequence"]["frames_skipped"], 1);
   EXPECT_NE(doc.dump().find("a thermal image"), std::string::npos) << doc["sequence"];

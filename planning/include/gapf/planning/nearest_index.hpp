@@ -28,6 +28,15 @@
 
 namespace gapf::planning::detail {
 
+// nanoflann's dataset adaptor over a vector of points (no precomputed bounding box).
+struct PointCloud {
+  std::vector<Vec3> points;
+  std::size_t kdtree_get_point_count() const { return points.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][static_cast<Eigen::Index>(dim)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const { return false; }
+};
+
 class NearestIndex {
  public:
   NearestIndex() = default;
@@ -90,13 +99,7 @@ class NearestIndex {
   }
 
  private:
-  struct Cloud {
-    std::vector<Vec3> points;
-    std::size_t kdtree_get_point_count() const { return points.size(); }
-    double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][static_cast<Eigen::Index>(dim)]; }
-    template <class Box>
-    bool kdtree_get_bbox(Box&) const { return false; }
-  };
+  using Cloud = PointCloud;
   using Tree = nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
                                                           std::uint32_t>;
   static constexpr std::size_t kLeafSize = 10;
@@ -146,13 +149,7 @@ class StaticNearestIndex {
   }
 
  private:
-  struct Cloud {
-    std::vector<Vec3> points;
-    std::size_t kdtree_get_point_count() const { return points.size(); }
-    double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][static_cast<Eigen::Index>(dim)]; }
-    template <class Box>
-    bool kdtree_get_bbox(Box&) const { return false; }
-  };
+  using Cloud = PointCloud;
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::uint32_t>;
   static constexpr std::size_t kLeafSize = 10;
   Cloud cloud_;  // declared before index_: the index keeps a reference to it
