@@ -63,6 +63,8 @@ std::vector<Vec3> branch(const Tree& t, int n) {
   return b;
 }
 
+struct RoadmapGraph;
+
 // One potentialConnect call: the candidates' searches, one after the other, and the best route.
 class ConnectSearch {
  public:
@@ -100,6 +102,8 @@ class ConnectSearch {
   bool sampleRoadmap(std::uint64_t budget);
   bool roadmapPhase(const Tree& from_start, const Tree& from_goal);
   std::vector<Vec3> routeOverTrees(const Tree& from_start, const Tree& from_goal);
+  template <class NearNodes>
+  std::vector<int> lazyAStar(const RoadmapGraph& graph, NearNodes&& nearNodes);
 
   const PlanningProblem& problem_;
   const ProblemWorld problem_world_;
@@ -304,6 +308,54 @@ bool ConnectSearch::roadmapPhase(const Tree& from_start, const Tree& from_goal) 
   return true;
 }
 
+// The graph the roadmap phase searches: both trees' nodes (start tree first, then goal tree),
+// then the roadmap samples; the free edges (the tree edges and the link where the trees met, both
+// ways) as a CSR adjacency. Tree nodes outside the informed bound of the best route cannot lie on
+// a shorter one and are left out (the roots are its foci, always in; halls: the same routes,
+// about 5% less time).
+struct RoadmapGraph {
+  RoadmapGraph(const Tree& from_start, const Tree& from_goal, const std::vector<Vec3>& roadmap, std::pair<int, int> link,
+               const PlanningProblem& problem, double best_length)
+      : start_tree(from_start), goal_tree(from_goal), samples(roadmap), ns(static_cast<int>(from_start.nodes.size())),
+        nt(ns + static_cast<int>(from_goal.nodes.size())), n(nt + static_cast<int>(roadmap.size())), inside(static_cast<size_t>(n), 1) {
+    for (int i = 0; i < nt; ++i)
+      inside[static_cast<size_t>(i)] = (pos(i) - problem.start_W).norm() + (pos(i) - problem.goal_W).norm() < best_length ? 1 : 0;
+    inside[0] = inside[static_cast<size_t>(ns)] = 1;
+    auto each_free = [&](auto&& f) {
+      auto edge = [&](int u, int v) {
+        if (inside[static_cast<size_t>(u)] && inside[static_cast<size_t>(v)]) f(u, v);
+      };
+      for (int i = 1; i < ns; ++i) edge(i, start_tree.parent[static_cast<size_t>(i)]);
+      for (int i = 1; i < nt - ns; ++i) edge(i + ns, goal_tree.parent[static_cast<size_t>(i)] + ns);
+      edge(link.first, link.second + ns);
+    };
+    degree.assign(static_cast<size_t>(n) + 1, 0);
+    each_free([&](int u, int v) {
+      ++degree[static_cast<size_t>(u) + 1];
+      ++degree[static_cast<size_t>(v) + 1];
+    });
+    for (size_t i = 1; i < degree.size(); ++i) degree[i] += degree[i - 1];
+    adj.resize(static_cast<size_t>(degree.back()));
+    std::vector<int> fill(degree.begin(), degree.end() - 1);
+    each_free([&](int u, int v) {
+      adj[static_cast<size_t>(fill[static_cast<size_t>(u)]++)] = v;
+      adj[static_cast<size_t>(fill[static_cast<size_t>(v)]++)] = u;
+    });
+  }
+  const Vec3& pos(int i) const {
+    return i < ns ? start_tree.nodes[static_cast<size_t>(i)] : i < nt ? goal_tree.nodes[static_cast<size_t>(i - ns)] : samples[static_cast<size_t>(i - nt)];
+  }
+  int start() const { return 0; }
+  int goal() const { return ns; }  // the goal tree's root
+
+  const Tree& start_tree;
+  const Tree& goal_tree;
+  const std::vector<Vec3>& samples;
+  const int ns, nt, n;
+  std::vector<std::uint8_t> inside;
+  std::vector<int> degree, adj;
+};
+
 // The shortest route over the roadmap (both trees' nodes and the roadmap samples) by lazy A*
 // (Euclidean heuristic, admissible): the tree edges and the link where the trees met are free; an
 // edge from a node to one of its roadmap_neighbours nearest roadmap nodes within roadmap_radius
@@ -312,63 +364,50 @@ bool ConnectSearch::roadmapPhase(const Tree& from_start, const Tree& from_goal) 
 // first route is never lengthened. Empty if no route is left (tree nodes outside the informed
 // bound are left out) or the deadline came.
 std::vector<Vec3> ConnectSearch::routeOverTrees(const Tree& from_start, const Tree& from_goal) {
-  const int ns = static_cast<int>(from_start.nodes.size());
-  const int nt = ns + static_cast<int>(from_goal.nodes.size());
-  const int n = nt + static_cast<int>(roadmap_.size());
-  auto pos = [&](int i) -> const Vec3& {
-    return i < ns ? from_start.nodes[static_cast<size_t>(i)] : i < nt ? from_goal.nodes[static_cast<size_t>(i - ns)] : roadmap_[static_cast<size_t>(i - nt)];
+  const RoadmapGraph graph(from_start, from_goal, roadmap_, link_, problem_, best_length_);
+  const std::size_t k = static_cast<std::size_t>(cfg_.roadmap_neighbours);
+  const bool near_edges = k > 0 && cfg_.roadmap_radius > 0.0;
+  std::vector<Vec3> all;
+  std::vector<int> ids;  // index in `all` -> node
+  if (near_edges) {
+    all.reserve(static_cast<size_t>(graph.n));
+    for (int i = 0; i < graph.n; ++i)
+      if (graph.inside[static_cast<size_t>(i)]) {
+        all.push_back(graph.pos(i));
+        ids.push_back(i);
+      }
+  }
+  const StaticNearestIndex index(std::move(all));
+  std::vector<std::pair<int, double>> near;
+  // Neighbours of v that are not known to be free: its nearest roadmap nodes.
+  auto nearNodes = [&](const Vec3& pv, auto&& f) {
+    if (!near_edges) return;
+    index.nearestK(pv, k + 1, cfg_.roadmap_radius, near);  // v itself is one of them
+    for (const auto& [j, d2] : near) f(ids[static_cast<size_t>(j)]);
   };
-  // Free edges as a CSR adjacency: the tree edges and the link, both ways.
-  std::vector<int> degree(static_cast<size_t>(n) + 1, 0);
-  // Tree nodes outside the informed bound of the best route cannot lie on a shorter one: left out
-  // (the roots are its foci, always in; halls: the same routes, about 5% less time).
-  std::vector<std::uint8_t> inside(static_cast<size_t>(n), 1);
-  for (int i = 0; i < nt; ++i)
-    inside[static_cast<size_t>(i)] = (pos(i) - problem_.start_W).norm() + (pos(i) - problem_.goal_W).norm() < best_length_ ? 1 : 0;
-  inside[0] = inside[static_cast<size_t>(ns)] = 1;
-  auto each_free = [&](auto&& f) {
-    auto edge = [&](int u, int v) {
-      if (inside[static_cast<size_t>(u)] && inside[static_cast<size_t>(v)]) f(u, v);
-    };
-    for (int i = 1; i < ns; ++i) edge(i, from_start.parent[static_cast<size_t>(i)]);
-    for (int i = 1; i < nt - ns; ++i) edge(i + ns, from_goal.parent[static_cast<size_t>(i)] + ns);
-    edge(link_.first, link_.second + ns);
-  };
-  each_free([&](int u, int v) {
-    ++degree[static_cast<size_t>(u) + 1];
-    ++degree[static_cast<size_t>(v) + 1];
-  });
-  for (size_t i = 1; i < degree.size(); ++i) degree[i] += degree[i - 1];
-  std::vector<int> adj(static_cast<size_t>(degree.back()));
-  std::vector<int> fill(degree.begin(), degree.end() - 1);
-  each_free([&](int u, int v) {
-    adj[static_cast<size_t>(fill[static_cast<size_t>(u)]++)] = v;
-    adj[static_cast<size_t>(fill[static_cast<size_t>(v)]++)] = u;
-  });
-  const int goal = ns;
-  const Vec3& goal_p = pos(goal);
+  const std::vector<int> parent = lazyAStar(graph, nearNodes);
+  if (parent.empty()) return {};
+  std::vector<Vec3> route;
+  for (int v = graph.goal(); v >= 0; v = parent[static_cast<size_t>(v)]) route.push_back(graph.pos(v));
+  std::reverse(route.begin(), route.end());
+  return route;
+}
+
+// Lazy A* from graph.start() to graph.goal(): the graph's edges are free; the edges to
+// nearNodes(p_v, f) are checked when first taken. The parents of the settled nodes, or empty when
+// the goal is not reached or the deadline came.
+template <class NearNodes>
+std::vector<int> ConnectSearch::lazyAStar(const RoadmapGraph& graph, NearNodes&& nearNodes) {
+  const int n = graph.n, goal = graph.goal();
+  const Vec3& goal_p = graph.pos(goal);
   std::vector<double> cost(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
   std::vector<int> parent(static_cast<size_t>(n), -1);
   std::vector<std::uint8_t> closed(static_cast<size_t>(n), 0);
   // (f, node, from, checked, g): ties broken by node and from, so the route is deterministic.
   using Entry = std::tuple<double, int, int, int, double>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  open.push({(pos(0) - goal_p).norm(), 0, -1, 1, 0.0});
-  cost[0] = 0.0;
-  std::vector<std::pair<int, double>> near;
-  const auto k = static_cast<std::size_t>(cfg_.roadmap_neighbours);
-  const bool near_edges = k > 0 && cfg_.roadmap_radius > 0.0;
-  std::vector<Vec3> all;
-  std::vector<int> ids;  // index in `all` -> node
-  if (near_edges) {
-    all.reserve(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i)
-      if (inside[static_cast<size_t>(i)]) {
-        all.push_back(pos(i));
-        ids.push_back(i);
-      }
-  }
-  const StaticNearestIndex index(std::move(all));
+  open.push({(graph.pos(graph.start()) - goal_p).norm(), graph.start(), -1, 1, 0.0});
+  cost[static_cast<size_t>(graph.start())] = 0.0;
   std::uint64_t settled = 0;
   while (!open.empty()) {
     const auto [f, v, from, checked, g] = open.top();
@@ -376,35 +415,29 @@ std::vector<Vec3> ConnectSearch::routeOverTrees(const Tree& from_start, const Tr
     if (closed[static_cast<size_t>(v)]) continue;
     if (!checked) {
       // Checked at most once per (from, v): from is closed, so this entry is its only one to v.
-      if (!world_.isSegmentFree(pos(from), pos(v), radius_)) continue;
+      if (!world_.isSegmentFree(graph.pos(from), graph.pos(v), radius_)) continue;
       if (g < cost[static_cast<size_t>(v)]) cost[static_cast<size_t>(v)] = g;
     }
     closed[static_cast<size_t>(v)] = 1;
     ++settled;
     parent[static_cast<size_t>(v)] = from;
-    if (v == goal) break;
+    if (v == goal) return parent;
     if ((settled & 255) == 0 && stop_.expired()) return {};
-    const Vec3& pv = pos(v);
+    const Vec3& pv = graph.pos(v);
     // cost[] holds the best cost through an edge known to be free: an unchecked entry cheaper
     // than that may turn out blocked, so it never hides a dearer free one.
     auto relax = [&](int w, bool known_free) {
       if (closed[static_cast<size_t>(w)]) return;
-      const double gw = g + (pos(w) - pv).norm();
+      const double gw = g + (graph.pos(w) - pv).norm();
       if (!(gw < cost[static_cast<size_t>(w)])) return;
       if (known_free) cost[static_cast<size_t>(w)] = gw;
-      open.push({gw + (pos(w) - goal_p).norm(), w, v, known_free ? 1 : 0, gw});
+      open.push({gw + (graph.pos(w) - goal_p).norm(), w, v, known_free ? 1 : 0, gw});
     };
-    for (int e = degree[static_cast<size_t>(v)]; e < degree[static_cast<size_t>(v) + 1]; ++e) relax(adj[static_cast<size_t>(e)], true);
-    if (near_edges) {
-      index.nearestK(pv, k + 1, cfg_.roadmap_radius, near);  // v itself is one of them
-      for (const auto& [j, d2] : near) relax(ids[static_cast<size_t>(j)], false);
-    }
+    for (int e = graph.degree[static_cast<size_t>(v)]; e < graph.degree[static_cast<size_t>(v) + 1]; ++e)
+      relax(graph.adj[static_cast<size_t>(e)], true);
+    nearNodes(pv, [&](int w) { relax(w, false); });
   }
-  if (!closed[static_cast<size_t>(goal)]) return {};
-  std::vector<Vec3> route;
-  for (int v = goal; v >= 0; v = parent[static_cast<size_t>(v)]) route.push_back(pos(v));
-  std::reverse(route.begin(), route.end());
-  return route;
+  return {};
 }
 
 // The best partial path when nothing connected: the start tree's node closest to the goal.
