@@ -410,8 +410,13 @@ std::vector<int> ConnectSearch::lazyAStar(const RoadmapGraph& graph, NearNodes&&
   cost[static_cast<size_t>(graph.start())] = 0.0;
   std::uint64_t settled = 0;
   while (!open.empty()) {
-    const auto [f, v, from, checked, g] = open.top();
+    // Named copies, not structured bindings: relax below captures them (C++17 lambdas cannot
+    // capture bindings; clang 14 refuses it).
+    const Entry top = open.top();
     open.pop();
+    const int v = std::get<1>(top), from = std::get<2>(top);
+    const bool checked = std::get<3>(top) != 0;
+    const double g = std::get<4>(top);
     if (closed[static_cast<size_t>(v)]) continue;
     if (!checked) {
       // Checked at most once per (from, v): from is closed, so this entry is its only one to v.
