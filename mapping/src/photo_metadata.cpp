@@ -425,8 +425,10 @@ std::vector<fs::path> photoFiles(const fs::path& dir) {
   return out;
 }
 
-bool folderHasPhotoGps(const fs::path& dir) {
-  for (const auto& f : photoFiles(dir)) {
+bool folderHasPhotoGps(const fs::path& dir, std::size_t max_photos) {
+  const auto files = photoFiles(dir);
+  for (std::size_t i = 0; i < files.size() && i < max_photos; ++i) {
+    const fs::path& f = files[i];
     try {
       if (readPhotoMetadata(f).lat_deg) return true;
     } catch (const InputError& e) {

@@ -70,10 +70,10 @@ std::set<std::string> videoStems(const fs::path& dir) {
   return stems;
 }
 
-// Telemetry and camera files beside a sequence's frames. An image folder takes an .srt only when
-// no video beside it has that stem: a DJI card's folder holds photos and videos together, each
-// video with its own <stem>.SRT.
-void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceInput& s) {
+// Telemetry and camera files beside a sequence's frames. In a camera's folder (`card`: photos
+// with their own GPS beside videos, as DJI writes DCIM/100MEDIA) the images take an .srt only
+// when no video beside them has its stem: each video has its own <stem>.SRT.
+void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceInput& s, bool card = false) {
   std::vector<fs::path> candidates;
   if (!video_stem.empty()) candidates = {dir / (video_stem + ".srt"), dir / (video_stem + ".SRT")};
   else candidates = {dir / "poses.jsonl", dir / "poses.csv"};
@@ -85,9 +85,9 @@ void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceIn
   if (s.telemetry.empty() && video_stem.empty()) {
     const std::set<std::string> videos = videoStems(dir);
     for (const auto& e : sortedEntries(dir))
-      if (isFile(e) && isSrt(e) && !videos.count(text::lower(e.stem().string()))) {
+      if (isFile(e) && isSrt(e) && !(card && videos.count(text::lower(e.stem().string())))) {
         s.telemetry = e;
-        s.telemetry_is_orphan_srt = true;
+        s.telemetry_is_orphan_srt = !videos.count(text::lower(e.stem().string()));
         break;
       }
   }
@@ -102,8 +102,14 @@ SequenceInput videoSequence(const fs::path& path) {
   return s;
 }
 
-// The sequences `path` is on its own: a video; or a folder of images (or with a frames/ folder),
-// plus one sequence per video beside those images (a DJI card's DCIM/100MEDIA holds both).
+// Photos to look at for "a camera's folder": its first photos carry GPS (a card's first photo
+// may be shot before the fix, rarely eight).
+constexpr std::size_t kCardProbePhotos = 8;
+
+// The sequences `path` is on its own: a video; or a folder of images (or with a frames/ folder).
+// A camera's folder, photos with their own GPS beside videos (a DJI card's DCIM/100MEDIA), is one
+// sequence of its photos plus one per video. Images without GPS beside a video are frames taken
+// from it (with its SRT): one sequence, as before, and the video is not run again.
 std::vector<SequenceInput> sequencesIn(const fs::path& path) {
   if (isFile(path) && isVideo(path)) return {videoSequence(path)};
   if (!isDir(path)) return {};
@@ -113,9 +119,10 @@ std::vector<SequenceInput> sequencesIn(const fs::path& path) {
   else return {};
   s.name = fs::absolute(path).lexically_normal().filename().string();
   if (s.name.empty()) s.name = fs::absolute(path).lexically_normal().parent_path().filename().string();
-  findSidecars(path, "", s);
+  const bool card = s.frames_dir == path && !videoStems(path).empty() && mapping::folderHasPhotoGps(path, kCardProbePhotos);
+  findSidecars(path, "", s, card);
   std::vector<SequenceInput> out{s};
-  if (s.frames_dir == path)
+  if (card)
     for (const auto& e : sortedEntries(path))
       if (isFile(e) && isVideo(e)) out.push_back(videoSequence(e));
   return out;

@@ -212,3 +212,23 @@ TEST_F(DjiCard, ThermalImagesOfADualCameraAreLeftOutWithTheReason) {
   EXPECT_EQ(t.exit_code, 2) << t.output;
   EXPECT_NE(t.output.find("Xmp.drone-dji.ImageSource"), std::string::npos) << t.output;
 }
+
+TEST_F(DjiCard, FramesTakenFromTheVideoBesideThemKeepItsSrt) {
+  // Frames without GPS beside the video they came from and its SRT, at the top or in frames/:
+  // one sequence of the frames with that SRT (not a camera's folder), the video not run again.
+  for (const bool in_frames_folder : {false, true}) {
+    SCOPED_TRACE(in_frames_folder ? "frames/" : "top level");
+    const fs::path flight = dir_ / (in_frames_folder ? "with-frames-folder" : "flight");
+    const fs::path frames = in_frames_folder ? flight / "frames" : flight;
+    fs::create_directories(frames);
+    for (int i = 0; i < 3; ++i)
+      cv::imwrite((frames / ("f" + std::to_string(i) + ".jpg")).string(), cv::Mat(180, 320, CV_8UC3, cv::Scalar(90, 110, 100)));
+    writeVideo(flight / "flight.mp4");
+    fs::copy_file(kSrt, flight / "flight.SRT");
+    const auto seqs = gapf::pipeline::discoverSequences(flight);
+    ASSERT_EQ(seqs.size(), 1u);
+    EXPECT_EQ(seqs[0].frames_dir, frames);
+    EXPECT_EQ(seqs[0].telemetry, flight / "flight.SRT");
+    EXPECT_FALSE(seqs[0].telemetry_is_orphan_srt);
+  }
+}

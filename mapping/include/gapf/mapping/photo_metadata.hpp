@@ -114,6 +114,8 @@ TelemetryTrack loadPhotoFolder(const std::filesystem::path& dir, const PhotoTrac
 // True when some photo of `dir` carries an EXIF GPS position (so that the folder is its own
 // telemetry), or metadata with a broken field (loading the folder then names it). Files exiv2
 // cannot read count as without.
-bool folderHasPhotoGps(const std::filesystem::path& dir);
+// `max_photos`: look at no more than the first this many (by name), for a quick "is this a
+// camera's folder" test.
+bool folderHasPhotoGps(const std::filesystem::path& dir, std::size_t max_photos = static_cast<std::size_t>(-1));
 
 }  // namespace gapf::mapping

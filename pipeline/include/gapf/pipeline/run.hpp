@@ -33,10 +33,10 @@ struct SequenceInput {
 };
 
 // --input is a video file (one sequence), a folder of images or with a frames/ folder (one
-// sequence, plus one per video beside the images: a DJI card's folder), or a folder of such
-// folders and videos (a batch, sorted by name). Beside the frames it looks for poses.jsonl,
-// poses.csv, then *.srt / *.SRT (a video's own <stem>.srt; an image folder's only one no video
-// claims), and camera.json. Throws InputError when nothing usable is found.
+// sequence, plus one per video beside photos with their own GPS: a DJI card's folder), or a
+// folder of such folders and videos (a batch, sorted by name). Beside the frames it looks for
+// poses.jsonl, poses.csv, then *.srt / *.SRT (a video's own <stem>.srt; in a card's folder the
+// photos' only one no video claims), and camera.json. Throws InputError when nothing usable is found.
 std::vector<SequenceInput> discoverSequences(const std::filesystem::path& input);
 
 // A start or goal point: ENU in W, or WGS84 (altitude relative to home).
