@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 namespace gapf::mapping {
@@ -453,17 +454,24 @@ TelemetryTrack loadPhotoTrack(const std::vector<fs::path>& photos, const std::st
   TelemetryInfo info;
   // A drone set to JPEG + RAW writes each shot twice (DJI_0001.JPG, DJI_0001.DNG): the JPEG is
   // the frame gapf decodes, so the RAW twin is not a photo of its own.
+  auto isRaw = [](const fs::path& f) { return lowerCopy(f.extension().string()) == ".dng"; };
+  auto stemKey = [](const fs::path& f) { return lowerCopy((f.parent_path() / f.stem()).string()); };
   std::map<std::string, std::string> jpeg_of_stem;
   for (const auto& f : photos)
-    if (lowerCopy(f.extension().string()) != ".dng") jpeg_of_stem.emplace(lowerCopy((f.parent_path() / f.stem()).string()), f.filename().string());
-  std::size_t raw_twins = 0, not_visible = 0;  // left out, but not for want of GPS
+    if (!isRaw(f)) jpeg_of_stem.emplace(stemKey(f), f.filename().string());
+  std::size_t not_visible = 0, no_gps = 0;
+  std::optional<std::size_t> first_no_gps;  // its entry in info.files_skipped
+  auto leaveOutForGps = [&](const std::string& name, const char* why) {
+    if (!first_no_gps) first_no_gps = info.files_skipped.size();
+    info.files_skipped.emplace_back(name, why);
+    ++no_gps;
+  };
   for (const auto& f : photos) {
     const std::string name = f.filename().string();
-    if (lowerCopy(f.extension().string()) == ".dng") {
-      const auto twin = jpeg_of_stem.find(lowerCopy((f.parent_path() / f.stem()).string()));
+    if (isRaw(f)) {
+      const auto twin = jpeg_of_stem.find(stemKey(f));
       if (twin != jpeg_of_stem.end()) {
         info.files_skipped.emplace_back(name, "the RAW twin of " + twin->second + " (the same shot; the JPEG is used)");
-        ++raw_twins;
         continue;
       }
     }
@@ -475,23 +483,22 @@ TelemetryTrack loadPhotoTrack(const std::vector<fs::path>& photos, const std::st
       continue;
     }
     if (!m.lat_deg) {
-      info.files_skipped.emplace_back(name, "no GPS position (Exif.GPSInfo.GPSLatitude / GPSLongitude missing)");
+      leaveOutForGps(name, "no GPS position (Exif.GPSInfo.GPSLatitude / GPSLongitude missing)");
       continue;
     }
     if (*m.lat_deg == 0.0 && *m.lon_deg == 0.0) {
-      info.files_skipped.emplace_back(name, "no GPS fix (Exif.GPSInfo.GPSLatitude / GPSLongitude are 0, 0)");
+      leaveOutForGps(name, "no GPS fix (Exif.GPSInfo.GPSLatitude / GPSLongitude are 0, 0)");
       continue;
     }
     usable.push_back({std::move(m), name});
   }
   if (not_visible > 0) log::warn("{}: {} thermal photos left out (drone-dji:ImageSource InfraredCamera)", source, not_visible);
-  if (info.files_skipped.size() > raw_twins + not_visible) {
-    const auto first = std::find_if(info.files_skipped.begin(), info.files_skipped.end(),
-                                    [](const auto& s) { return s.second.rfind("no GPS", 0) == 0; });
-    log::warn("{}: {} of {} photos have no GPS position and are left out (first: {}: {})", source,
-              info.files_skipped.size() - raw_twins - not_visible, photos.size() - raw_twins - not_visible, first->first, first->second);
+  if (first_no_gps) {
+    const auto& first = info.files_skipped[*first_no_gps];
+    log::warn("{}: {} of {} photos have no GPS position and are left out (first: {}: {})", source, no_gps,
+              usable.size() + no_gps, first.first, first.second);
   }
-  if (usable.empty() && not_visible > 0 && not_visible + raw_twins == photos.size())
+  if (usable.empty() && no_gps == 0 && not_visible > 0)
     throw InputError("every photo is a thermal image (Xmp.drone-dji.ImageSource InfraredCamera): gapf's detector sees visible "
                      "light; give the visible images (the _W / _V / _Z files of the same shots)",
                      {source, 0, "Xmp.drone-dji.ImageSource"});

@@ -34,6 +34,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <set>
 
 namespace gapf::pipeline {
@@ -62,18 +63,20 @@ bool hasImages(const fs::path& dir) {
   return false;
 }
 
-// The stems of the videos in `dir`, lower case: their SRTs are theirs, not the images'.
-std::set<std::string> videoStems(const fs::path& dir) {
-  std::set<std::string> stems;
+// The videos in `dir`, sorted by name.
+std::vector<fs::path> videosIn(const fs::path& dir) {
+  std::vector<fs::path> videos;
   for (const auto& e : sortedEntries(dir))
-    if (isFile(e) && isVideo(e)) stems.insert(text::lower(e.stem().string()));
-  return stems;
+    if (isFile(e) && isVideo(e)) videos.push_back(e);
+  return videos;
 }
 
-// Telemetry and camera files beside a sequence's frames. In a camera's folder (`card`: photos
-// with their own GPS beside videos, as DJI writes DCIM/100MEDIA) the images take an .srt only
-// when no video beside them has its stem: each video has its own <stem>.SRT.
-void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceInput& s, bool card = false) {
+// Telemetry and camera files beside a sequence's frames. An image folder's .srt whose stem is one
+// of `videos` (the folder's) is that video's: in a camera's folder (`card`: photos with their own
+// GPS beside videos, as DJI writes DCIM/100MEDIA) the images do not take it; otherwise they are
+// frames taken from that video and do.
+void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceInput& s, const std::vector<fs::path>& videos = {},
+                  bool card = false) {
   std::vector<fs::path> candidates;
   if (!video_stem.empty()) candidates = {dir / (video_stem + ".srt"), dir / (video_stem + ".SRT")};
   else candidates = {dir / "poses.jsonl", dir / "poses.csv"};
@@ -83,13 +86,16 @@ void findSidecars(const fs::path& dir, const std::string& video_stem, SequenceIn
       break;
     }
   if (s.telemetry.empty() && video_stem.empty()) {
-    const std::set<std::string> videos = videoStems(dir);
-    for (const auto& e : sortedEntries(dir))
-      if (isFile(e) && isSrt(e) && !(card && videos.count(text::lower(e.stem().string())))) {
-        s.telemetry = e;
-        s.telemetry_is_orphan_srt = !videos.count(text::lower(e.stem().string()));
-        break;
-      }
+    std::set<std::string> stems;  // lower case: DJI_0003.MP4 owns DJI_0003.SRT
+    for (const auto& v : videos) stems.insert(text::lower(v.stem().string()));
+    for (const auto& e : sortedEntries(dir)) {
+      if (!isFile(e) || !isSrt(e)) continue;
+      const bool claimed = stems.count(text::lower(e.stem().string())) > 0;
+      if (card && claimed) continue;
+      s.telemetry = e;
+      s.telemetry_is_orphan_srt = !claimed;
+      break;
+    }
   }
   if (isFile(dir / "camera.json")) s.camera = dir / "camera.json";
 }
@@ -119,12 +125,12 @@ std::vector<SequenceInput> sequencesIn(const fs::path& path) {
   else return {};
   s.name = fs::absolute(path).lexically_normal().filename().string();
   if (s.name.empty()) s.name = fs::absolute(path).lexically_normal().parent_path().filename().string();
-  const bool card = s.frames_dir == path && !videoStems(path).empty() && mapping::folderHasPhotoGps(path, kCardProbePhotos);
-  findSidecars(path, "", s, card);
+  const std::vector<fs::path> videos = videosIn(path);
+  const bool card = s.frames_dir == path && !videos.empty() && mapping::folderHasPhotoGps(path, kCardProbePhotos);
+  findSidecars(path, "", s, videos, card);
   std::vector<SequenceInput> out{s};
   if (card)
-    for (const auto& e : sortedEntries(path))
-      if (isFile(e) && isVideo(e)) out.push_back(videoSequence(e));
+    for (const auto& v : videos) out.push_back(videoSequence(v));
   return out;
 }
 
@@ -239,6 +245,8 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
   FrameStage out(cfg.lift.ground_z, cfg.lift.max_range_m, cfg.coverage);
   out.coverage.setTerrain(poses.terrain);
   json& skipped = out.skipped;
+  // Photos the photo track left out, with why (no GPS, a thermal image): their frames say so.
+  const std::map<std::string, std::string> left_out(track.info.files_skipped.begin(), track.info.files_skipped.end());
   auto skip = [&](const std::string& frame, const std::string& why) {
     ++report.frames_skipped;
     skipped.push_back({{"frame", frame}, {"reason", why}});
@@ -306,9 +314,7 @@ FrameStage detectAndLift(const SequenceInput& in, const detect::Detector& detect
     }
     if (!pose || !pose->p_W) {
       report.detect_s += since(t0);
-      // A photo the photo track left out says why (no GPS, a thermal image).
-      const auto& left_out = track.info.files_skipped;
-      const auto why = std::find_if(left_out.begin(), left_out.end(), [&](const auto& f) { return f.first == name; });
+      const auto why = left_out.find(name);
       skip(name, why != left_out.end() ? why->second
                                        : "no telemetry for this frame in " +
                                              (telemetry_source.empty() ? std::string("the fixed pose") : telemetry_source.string()));
