@@ -23,7 +23,7 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from data import YoloDataset  # noqa: E402
-from yolov8 import CLASS_NAMES, YOLOv8  # noqa: E402
+from yolov8 import CLASS_NAMES, load_checkpoint_model  # noqa: E402
 
 IOU_THRESHOLDS = np.linspace(0.5, 0.95, 10)
 
@@ -122,7 +122,7 @@ def compute_map(stats, nc: int, names) -> dict:
 
 
 @torch.no_grad()
-def evaluate_model(model: YOLOv8, dataset: YoloDataset, batch: int = 16, conf: float = 0.001,
+def evaluate_model(model: torch.nn.Module, dataset: YoloDataset, batch: int = 16, conf: float = 0.001,
                    iou: float = 0.7) -> dict:
     was_training = model.training
     model.eval()
@@ -220,9 +220,7 @@ def main() -> int:
     else:
         imgsz = args.imgsz or 640
         ds = YoloDataset(args.data, imgsz, len(CLASS_NAMES), limit=args.limit, log=None)
-        model = YOLOv8(len(CLASS_NAMES))
-        ckpt = torch.load(args.weights, map_location="cpu")
-        model.load_state_dict(ckpt.get("ema") or ckpt["model"])
+        model = load_checkpoint_model(args.weights)
         r = evaluate_model(model, ds, conf=args.conf, iou=args.iou)
     r.update({"images": len(ds), "instances": ds.instances, "imgsz": imgsz, "data": os.path.abspath(args.data),
               "model": os.path.abspath(args.onnx or args.weights), "seconds": round(time.time() - t0, 1)})

@@ -19,19 +19,17 @@ import tempfile
 import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from yolov8 import CLASS_NAMES, YOLOv8, count_parameters, fuse  # noqa: E402
+from yolov8 import ARCHS, CLASS_NAMES, YOLOv8, build_model, count_parameters, fuse, load_checkpoint_model  # noqa: E402
 
 VERSION = "gapf-yolov8n-1"
 
 
-def load_model(weights: str | None, seed: int = 0) -> YOLOv8:
-    torch.manual_seed(seed)
-    model = YOLOv8(nc=len(CLASS_NAMES))
+def load_model(weights: str | None, seed: int = 0, arch: str = "v8n") -> torch.nn.Module:
+    """A checkpoint's model (its own architecture), or a random init of `arch`."""
     if weights:
-        ckpt = torch.load(weights, map_location="cpu")
-        state = ckpt.get("ema") or ckpt["model"]
-        model.load_state_dict(state)
-    return model
+        return load_checkpoint_model(weights)
+    torch.manual_seed(seed)
+    return build_model(arch, len(CLASS_NAMES))
 
 
 def _inline_identity_initializers(m) -> None:
@@ -108,6 +106,7 @@ def main() -> int:
     ap.add_argument("--weights", help="checkpoint from train.py (EMA weights are used when present)")
     ap.add_argument("--random", action="store_true", help="export an untrained random-init network")
     ap.add_argument("--seed", type=int, default=0, help="init seed for --random")
+    ap.add_argument("--arch", choices=sorted(ARCHS), default="v8n", help="architecture for --random")
     ap.add_argument("--imgsz", type=int, default=640)
     ap.add_argument("--opset", type=int, default=12)
     ap.add_argument("--out", required=True)
@@ -117,7 +116,7 @@ def main() -> int:
         ap.error("give --weights CKPT or --random")
     if args.imgsz % 32:
         ap.error("--imgsz must be a multiple of 32 (the largest stride)")
-    model = load_model(args.weights, args.seed)
+    model = load_model(args.weights, args.seed, args.arch)
     print(f"parameters: {count_parameters(model):,}")
     desc = args.description or ("untrained random init" if args.random else "")
     export(model, args.out, args.imgsz, args.opset, desc)

@@ -20,6 +20,8 @@ import random
 import sys
 import time
 
+from pathlib import Path
+
 import numpy as np
 import torch
 import torch.nn as nn
@@ -28,7 +30,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from data import YoloDataset  # noqa: E402
 from evaluate import evaluate_model, format_results  # noqa: E402
 from loss import DetectionLoss  # noqa: E402
-from yolov8 import CLASS_NAMES, YOLOv8, count_parameters  # noqa: E402
+from yolov8 import ARCHS, CLASS_NAMES, build_model, count_parameters  # noqa: E402
 
 
 def log(msg: str) -> None:
@@ -146,6 +148,12 @@ def main() -> int:
     ap.add_argument("--project", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "runs"))
     ap.add_argument("--name", default="exp")
     ap.add_argument("--weights", help="initialise from this checkpoint's EMA (fine-tuning)")
+    ap.add_argument("--arch", choices=sorted(ARCHS), default="v8n",
+                    help="v8n: YOLOv8n; csp: YOLOv8n's neck and head on NanoDet-t's CSP backbone (csp_backbone.py)")
+    ap.add_argument("--pretrained", help="with --arch csp: folder of NanoDet-t's TF.js files (nanodet.json, .bin) "
+                    "to start the backbone from its COCO weights")
+    ap.add_argument("--freeze", type=int, default=0,
+                    help="with --arch csp: keep the stem and the first N-1 CSP blocks fixed (0: train all)")
     ap.add_argument("--resume", help="continue from a last.pt")
     ap.add_argument("--stop-at", help="UTC HH:MM: finish early (after the epoch running then) if past it")
     ap.add_argument("--keep-epochs", action="store_true", help="also keep every epoch's checkpoint as epochN.pt")
@@ -186,11 +194,21 @@ def main() -> int:
                              limit=args.val_limit or args.holdout, log=log)
     log(f"train {len(train_ds)} images / {train_ds.instances} boxes; val {len(val_ds)} / {val_ds.instances}")
 
-    model = YOLOv8(nc)
+    arch = getattr(args, "arch", "v8n")
+    model = build_model(arch, nc)
     if args.weights and not ckpt:
         w = torch.load(args.weights, map_location="cpu")
         model.load_state_dict(w.get("ema") or w["model"])
-    log(f"YOLOv8n {count_parameters(model):,} parameters")
+    elif getattr(args, "pretrained", None) and not ckpt:
+        from csp_backbone import load_backbone
+        model.backbone.load_state_dict(load_backbone(Path(args.pretrained), rgb01_input=True).state_dict())
+        log(f"backbone from NanoDet-t's COCO weights in {args.pretrained}")
+    if getattr(args, "freeze", 0):
+        frozen = model.frozen_parameters(args.freeze)
+        for p in frozen:
+            p.requires_grad_(False)
+        log(f"frozen: stem and {args.freeze - 1} CSP blocks ({sum(p.numel() for p in frozen):,} parameters)")
+    log(f"{arch} {count_parameters(model):,} parameters")
     decay = args.weight_decay * args.batch / 64
     optimizer = build_optimizer(model, args.optimizer, args.lr, args.momentum, decay)
     ema = ModelEMA(model, tau=500)
@@ -211,6 +229,8 @@ def main() -> int:
         hh, mm = (int(x) for x in args.end_at.split(":"))
         now = time.gmtime()
         left = (hh * 60 + mm) * 60 - (now.tm_hour * 3600 + now.tm_min * 60 + now.tm_sec)
+        if left < -3600:  # a time after midnight: tomorrow's
+            left += 24 * 3600
         args.time_budget = (wall_done + max(left, 0)) / 60.0
         log(f"--end-at {args.end_at}: time budget {args.time_budget:.1f} min ({wall_done / 60:.1f} used)")
     budget = args.time_budget * 60.0
@@ -286,7 +306,7 @@ def main() -> int:
         state = {"epoch": epoch, "model": model.state_dict(), "ema": ema.ema.state_dict(),
                  "ema_updates": ema.updates, "optimizer": optimizer.state_dict(), "best_fitness": best_fitness,
                  "history": history, "args": vars(args), "torch_rng": torch.get_rng_state(),
-                 "names": CLASS_NAMES, "iterations": it_done, "wall_seconds": time.time() - t_start}
+                 "names": CLASS_NAMES, "iterations": it_done, "wall_seconds": time.time() - t_start, "arch": arch}
         if fitness > best_fitness:
             best_fitness = fitness
             state["best_fitness"] = best_fitness
@@ -294,7 +314,8 @@ def main() -> int:
             log(f"new best fitness {fitness:.4f} -> {out_dir}/best.pt")
         save_atomic(state, os.path.join(out_dir, "last.pt"))
         if getattr(args, "keep_epochs", False):
-            save_atomic({"ema": ema.ema.state_dict(), "names": CLASS_NAMES, "epoch": epoch, "iterations": it_done},
+            save_atomic({"ema": ema.ema.state_dict(), "names": CLASS_NAMES, "epoch": epoch, "iterations": it_done,
+                         "arch": arch},
                         os.path.join(out_dir, f"epoch{epoch + 1}.pt"))
         with open(os.path.join(out_dir, "history.json.tmp"), "w") as f:
             json.dump(history, f, indent=1)

@@ -188,6 +188,8 @@ class Detect(nn.Module):
 class YOLOv8(nn.Module):
     """Layer list of the published yolov8.yaml at a given (depth, width) multiple."""
 
+    arch = "v8n"
+
     def __init__(self, nc: int = len(CLASS_NAMES), depth: float = 0.33, width: float = 0.25,
                  max_channels: int = 1024):
         super().__init__()
@@ -250,6 +252,90 @@ class YOLOv8(nn.Module):
         return m[22]([h15, h18, h21])
 
 
+class YOLOv8Csp(nn.Module):
+    """YOLOv8n's neck and head on NanoDet-t's COCO-pretrained CSP backbone (csp_backbone.py).
+
+    The backbone's C3/C4/C5 (128/256/512 channels at strides 8/16/32) are brought to the widths
+    YOLOv8n's neck takes (64/128/256) by 1x1 Conv, SPPF on C5 as in YOLOv8, then layers 10-22 of
+    YOLOv8n. Same Detect head, so the export has the stock layout and gapf detect decodes it as
+    before. The backbone expects RGB in [0, 1] (its first convolution holds NanoDet's normalisation).
+    """
+
+    arch = "csp"
+
+    def __init__(self, nc: int = len(CLASS_NAMES), depth: float = 0.33, width: float = 0.25):
+        super().__init__()
+        from csp_backbone import CspBackbone
+
+        def ch(c):
+            return int(math.ceil(c * width / 8) * 8)
+
+        def n(k):
+            return max(round(k * depth), 1) if k > 1 else k
+
+        c256, c512, c1024 = ch(256), ch(512), ch(1024)
+        b3, b4, b5 = CspBackbone.out_channels
+        self.backbone = CspBackbone()
+        layers = [
+            Conv(b3, c256, 1),                            # 0  C3 -> P3
+            Conv(b4, c512, 1),                            # 1  C4 -> P4
+            Conv(b5, c1024, 1),                           # 2  C5 -> P5
+            SPPF(c1024, c1024, 5),                        # 3
+            nn.Upsample(None, 2, "nearest"),              # 4
+            Concat(1),                                    # 5
+            C2f(c1024 + c512, c512, n(3)),                # 6
+            nn.Upsample(None, 2, "nearest"),              # 7
+            Concat(1),                                    # 8
+            C2f(c512 + c256, c256, n(3)),                 # 9  (P3/8 out)
+            Conv(c256, c256, 3, 2),                       # 10
+            Concat(1),                                    # 11
+            C2f(c256 + c512, c512, n(3)),                 # 12 (P4/16 out)
+            Conv(c512, c512, 3, 2),                       # 13
+            Concat(1),                                    # 14
+            C2f(c512 + c1024, c1024, n(3)),               # 15 (P5/32 out)
+            Detect(nc, (c256, c512, c1024)),              # 16
+        ]
+        self.model = nn.ModuleList(layers)
+        self.nc = nc
+        self.names = {i: name for i, name in enumerate(CLASS_NAMES[:nc])}
+        self.stride = torch.tensor(STRIDES, dtype=torch.float32)
+        self.model[-1].bias_init()
+
+    def frozen_parameters(self, stages: int) -> list:
+        """Parameters of the stem and the first `stages - 1` CSP blocks (stages 0: none)."""
+        mods = ([self.backbone.stem] + list(self.backbone.blocks))[:stages]
+        return [p for m in mods for p in m.parameters()]
+
+    def forward(self, x):
+        m = self.model
+        c3, c4, c5 = self.backbone(x)
+        p3, p4, p5 = m[0](c3), m[1](c4), m[3](m[2](c5))
+        h6 = m[6](m[5]([m[4](p5), p4]))
+        h9 = m[9](m[8]([m[7](h6), p3]))
+        h12 = m[12](m[11]([m[10](h9), h6]))
+        h15 = m[15](m[14]([m[13](h12), p5]))
+        return m[16]([h9, h12, h15])
+
+
+ARCHS = {"v8n": YOLOv8, "csp": YOLOv8Csp}
+
+
+def build_model(arch: str = "v8n", nc: int = len(CLASS_NAMES)) -> nn.Module:
+    if arch not in ARCHS:
+        raise ValueError(f"unknown architecture {arch!r} (known: {', '.join(ARCHS)})")
+    return ARCHS[arch](nc)
+
+
+def load_checkpoint_model(path: str) -> nn.Module:
+    """The model of a train.py checkpoint (its EMA weights when present), of the architecture it
+    was trained with (checkpoints before the CSP variant are YOLOv8n)."""
+    ckpt = torch.load(path, map_location="cpu")
+    arch = ckpt.get("arch") or (ckpt.get("args") or {}).get("arch") or "v8n"
+    model = build_model(arch)
+    model.load_state_dict(ckpt.get("ema") or ckpt["model"])
+    return model
+
+
 def fuse_conv_bn(conv: nn.Conv2d, bn: nn.BatchNorm2d) -> nn.Conv2d:
     """Fold BatchNorm into the preceding convolution (what a stock export does before tracing)."""
     fused = nn.Conv2d(conv.in_channels, conv.out_channels, conv.kernel_size, conv.stride, conv.padding,
@@ -285,7 +371,8 @@ def count_parameters(model: nn.Module) -> int:
 
 
 if __name__ == "__main__":
-    net = YOLOv8()
+    import sys
+    net = build_model(sys.argv[1] if len(sys.argv) > 1 else "v8n")
     print(f"parameters: {count_parameters(net):,}")
     net.eval()
     y, feats = net(torch.zeros(1, 3, 640, 640))
