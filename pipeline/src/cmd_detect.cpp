@@ -11,6 +11,7 @@
 #include "gapf/pipeline/commands.hpp"
 #include "cli_checks.hpp"
 #include "common_flags.hpp"
+#include "frame_source.hpp"
 #include "image_read.hpp"
 #include "gapf/pipeline/prefetch.hpp"
 #include "gapf/pipeline/resources.hpp"
@@ -113,11 +114,14 @@ class Runner {
     if (opt_.out.empty()) {
       std::cout << detect::detectionsToJson(f.record, dets, det_.info(), det_.config(), -1) << std::flush;
     } else {
-      s.json_file = f.stem + ".json";
+      // Output names stay unique even where a video frame's name meets an image's stem.
+      std::string stem = f.stem;
+      for (int k = 2; !stems_.insert(stem).second; ++k) stem = f.stem + "-" + std::to_string(k);
+      s.json_file = stem + ".json";
       writeOut(dir_ / s.json_file,
                           detect::detectionsToJson(f.record, dets, det_.info(), det_.config()));
       if (opt_.annotate) {
-        s.annotated_file = "annotated/" + f.stem + ".jpg";
+        s.annotated_file = "annotated/" + stem + ".jpg";
         std::vector<unsigned char> buf;
         if (!cv::imencode(".jpg", annotate(f.bgr, dets), buf)) {
           throw std::runtime_error("cannot encode annotated image for " + f.record.source);
@@ -162,6 +166,7 @@ class Runner {
   const detect::Detector& det_;
   std::vector<detect::SummaryFrame> frames_;
   std::vector<detect::SkippedFrame> skipped_;
+  std::set<std::string> stems_;
   fs::path dir_;
 };
 
@@ -181,7 +186,8 @@ void checkDetectOut(const DetectOptions& opt) {
                      "whole; give a new or empty folder");
 }
 
-void runImages(const std::vector<fs::path>& files, Runner& run) {
+// Returns the number of frames given to the detector (the next frame index).
+int runImages(const std::vector<fs::path>& files, Runner& run) {
   // Output stems: the file stem, or the whole file name where two inputs share a stem.
   std::map<std::string, int> stem_count;
   for (const auto& f : files) stem_count[f.stem().string()]++;
@@ -212,9 +218,12 @@ void runImages(const std::vector<fs::path>& files, Runner& run) {
     fr.stem = stem_count[f.stem().string()] > 1 ? f.filename().string() : f.stem().string();
     run.process(fr);
   }
+  return index;
 }
 
-void runVideo(const fs::path& path, Runner& run) {
+// Frame n of the video gets index first_index + n (a video alone: its frame number). Returns the
+// next index.
+int runVideo(const fs::path& path, Runner& run, int first_index = 0) {
   // FFmpeg first (quiet when the file is not a video); then the other backends that read files,
   // with OpenCV's own logging silenced while they probe (they print exceptions for non-video
   // files). Not CAP_ANY: its camera backends (gPhoto2, DC1394) scan the USB bus for a file name.
@@ -248,7 +257,7 @@ void runVideo(const fs::path& path, Runner& run) {
     }
     Frame fr;
     fr.bgr = img;
-    fr.record.index = n;
+    fr.record.index = first_index + n;
     fr.record.source = path.string();
     fr.record.video_frame = n;
     fr.record.size = img.size();
@@ -257,6 +266,7 @@ void runVideo(const fs::path& path, Runner& run) {
     fr.stem = stem + buf;
     run.process(fr);
   }
+  return first_index + n;
 }
 
 int detectInto(const DetectOptions& opt, const fs::path& input, Runner& run);
@@ -304,16 +314,30 @@ int runDetect(const DetectOptions& opt) {
 int detectInto(const DetectOptions& opt, const fs::path& input, Runner& run) {
   std::error_code ec;
   if (fs::is_directory(input, ec)) {
-    std::vector<fs::path> files;
+    // A camera's folder (DJI's DCIM/100MEDIA) holds photos and videos side by side: the images
+    // first, in name order, then each video's frames, videos in name order.
+    std::vector<fs::path> files, videos;
     for (const auto& e : fs::directory_iterator(input)) {
       // An image name whose status cannot be read (a symlink loop) is listed: reading it fails,
       // and it is skipped and counted with the reason.
       std::error_code status_ec;
-      if (isImageFile(e.path()) && (e.is_regular_file(status_ec) || status_ec)) files.push_back(e.path());
+      const bool listed = e.is_regular_file(status_ec) || status_ec;
+      if (isImageFile(e.path()) && listed) files.push_back(e.path());
+      else if (isVideo(e.path()) && listed) videos.push_back(e.path());
     }
     std::sort(files.begin(), files.end());
-    if (files.empty()) throw InputError("input folder " + opt.input + " holds no images (jpg, png, bmp, tif, webp)");
-    runImages(files, run);
+    std::sort(videos.begin(), videos.end());
+    if (files.empty() && videos.empty())
+      throw InputError("input folder " + opt.input + " holds no images (jpg, png, bmp, tif, webp) and no videos (mp4, mov, avi, mkv)");
+    int next = runImages(files, run);
+    for (const auto& v : videos) {
+      // One video that cannot be opened is skipped with the reason; the folder's other files go on.
+      try {
+        next = runVideo(v, run, next);
+      } catch (const InputError& e) {
+        run.skip(v.string(), -1, e.what());
+      }
+    }
   } else if (isImageFile(input)) {
     runImages({input}, run);
   } else {
@@ -329,7 +353,7 @@ void addDetectCommand(CLI::App& app, CommandContext& ctx) {
   auto* sub = app.add_subcommand("detect", "Detect trees, poles, signs and buildings (YOLOv8 ONNX) in frames");
   sub->add_option("--model", opt->model, "YOLOv8 detection model (.onnx, as ultralytics exports it), e.g. "
                                          "models/gapf-yolov8n.onnx (the default: the bundled one)");
-  sub->add_option("--input", opt->input, "An image, a folder of images, or a video")->required();
+  sub->add_option("--input", opt->input, "An image, a video, or a folder of images and videos (images first, then each video's frames)")->required();
   sub->add_option("--class-map", opt->class_map,
                   "Class map JSON (model class -> tree|pole|sign|building|discard), e.g. "
                   "detect/class-maps/coco80.json; default: classes named tree/pole/sign/building");

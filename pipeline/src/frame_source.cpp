@@ -27,6 +27,11 @@ bool isImage(const fs::path& p) {
   return ext.count(text::lower(p.extension().string())) > 0;
 }
 
+bool isVideo(const fs::path& p) {
+  static const std::set<std::string> ext{".mp4", ".mov", ".avi", ".mkv", ".m4v", ".mpg", ".mpeg"};
+  return ext.count(text::lower(p.extension().string())) > 0;
+}
+
 std::vector<fs::path> sortedEntries(const fs::path& dir) {
   std::vector<fs::path> out;
   for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path());

@@ -20,6 +20,7 @@ namespace gapf::pipeline {
 bool isFile(const std::filesystem::path& p);
 bool unreadableStatus(const std::filesystem::path& p);  // status fails, and not for a missing entry
 bool isImage(const std::filesystem::path& p);           // by extension: .jpg .jpeg .png .bmp .tif .tiff
+bool isVideo(const std::filesystem::path& p);           // by extension: .mp4 .mov .avi .mkv .m4v .mpg .mpeg
 std::vector<std::filesystem::path> sortedEntries(const std::filesystem::path& dir);
 
 // Only the reader (run's read-ahead thread, or the caller when it is off) calls pass, decode and

@@ -49,11 +49,6 @@ bool isDir(const fs::path& p) {
   return fs::is_directory(p, ec);
 }
 
-bool isVideo(const fs::path& p) {
-  static const std::set<std::string> ext{".mp4", ".mov", ".avi", ".mkv", ".m4v", ".mpg", ".mpeg"};
-  return ext.count(text::lower(p.extension().string())) > 0;
-}
-
 bool isSrt(const fs::path& p) { return text::lower(p.extension().string()) == ".srt"; }
 
 bool hasImages(const fs::path& dir) {

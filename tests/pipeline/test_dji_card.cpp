@@ -232,3 +232,24 @@ TEST_F(DjiCard, FramesTakenFromTheVideoBesideThemKeepItsSrt) {
     EXPECT_FALSE(seqs[0].telemetry_is_orphan_srt);
   }
 }
+
+TEST_F(DjiCard, DetectOnTheFolderTakesThePhotosThenEachVideosFrames) {
+  // gapf detect on a camera's folder: every photo and every frame of every video, indices running
+  // on across them, one record per frame; a video that cannot be opened is skipped with the reason.
+  const fs::path card = dir_ / "DCIM" / "100MEDIA";
+  writePhotos(card);
+  writeVideo(card / "DJI_0003.MP4");
+  fs::copy_file(kSrt, card / "DJI_0003.SRT");
+  std::ofstream(card / "DJI_0004.MP4") << "not a video";
+  const auto r = runGapf("detect --input " + card.string() + " --out " + (dir_ / "dets").string() + " --quiet");
+  EXPECT_EQ(r.exit_code, 1) << "one video is unreadable, so not every frame was processed: " << r.output;
+  const json summary = json::parse(slurp(dir_ / "dets" / "summary.json"));
+  ASSERT_EQ(summary["frames"].size(), 12u) << summary.dump();
+  EXPECT_EQ(summary["frames"][0]["source"], (card / "DJI_0001.JPG").string());
+  EXPECT_EQ(summary["frames"][2]["source"], (card / "DJI_0003.MP4").string());
+  for (std::size_t i = 0; i < summary["frames"].size(); ++i) EXPECT_EQ(summary["frames"][i]["index"], i);
+  EXPECT_EQ(summary["frames"][11]["video_frame"], 9);
+  EXPECT_TRUE(fs::exists(dir_ / "dets" / "DJI_0003_000009.json"));
+  ASSERT_EQ(summary["skipped"].size(), 1u) << summary.dump();
+  EXPECT_EQ(summary["skipped"][0]["source"], (card / "DJI_0004.MP4").string());
+}
