@@ -3,6 +3,8 @@
 #include "gapf/common/log.hpp"
 #include "gapf/mapping/params.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
@@ -232,15 +234,19 @@ double boxBottom(const Terrain* terrain, double ground_z, double x, double y, do
 // The image box of an axis-aligned building: walls of half-widths (hx, hy) up to the eaves at
 // `eave` above `bottom`, and, when `roof` > 0, a gable ridge `roof` higher along the longer side
 // (its two ends are the only points above the eaves). roof = 0 is the flat box of projectedBox.
+// The box is that of the building's outline inside the image, as a detector boxes what it sees:
+// where the outline crosses the image border, the box of the whole outline would reach further
+// along the border than the part in view (a tall building at the border leans out of the image),
+// and the fit would take that difference for height. The outline is the convex hull of the
+// projected corners (the building is convex), clipped to the image rectangle.
 std::optional<PixelBox> buildingBox(const Vec3& c, double bottom, double hx, double hy, double eave, double roof, const CameraIntrinsics& k,
                                     const Transform& T_W_C) {
   const Transform T_C_W = T_W_C.inverse();
-  PixelBox b{1e300, 1e300, -1e300, -1e300};
+  std::vector<Eigen::Vector2d> pts;
   auto add = [&](const Vec3& p) {
     const auto px = k.project(T_C_W * p);
     if (!px) return false;
-    b.x1 = std::min(b.x1, px->x()), b.x2 = std::max(b.x2, px->x());
-    b.y1 = std::min(b.y1, px->y()), b.y2 = std::max(b.y2, px->y());
+    pts.push_back(*px);
     return true;
   };
   for (int i = 0; i < 8; ++i) {
@@ -252,7 +258,42 @@ std::optional<PixelBox> buildingBox(const Vec3& c, double bottom, double hx, dou
     const Vec3 mid(c.x(), c.y(), bottom + eave + roof);
     if (!add(mid + half) || !add(mid - half)) return std::nullopt;
   }
-  return b;
+  auto boxOf = [](const std::vector<Eigen::Vector2d>& q) {
+    PixelBox b{1e300, 1e300, -1e300, -1e300};
+    for (const auto& p : q) {
+      b.x1 = std::min(b.x1, p.x()), b.x2 = std::max(b.x2, p.x());
+      b.y1 = std::min(b.y1, p.y()), b.y2 = std::max(b.y2, p.y());
+    }
+    return b;
+  };
+  const PixelBox whole = boxOf(pts);
+  const double w = k.width, h = k.height;
+  if (!(w > 0 && h > 0) || (whole.x1 >= 0.0 && whole.y1 >= 0.0 && whole.x2 <= w && whole.y2 <= h)) return whole;
+  // The hull's order from OpenCV (its points in float; the clip below in double, since the fit
+  // differentiates the box numerically with steps of a thousandth of a pixel).
+  std::vector<cv::Point2f> f;
+  for (const auto& p : pts) f.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  std::vector<int> order;
+  cv::convexHull(f, order, false, false);
+  std::vector<Eigen::Vector2d> poly;
+  for (int i : order) poly.push_back(pts[static_cast<std::size_t>(i)]);
+  // Sutherland-Hodgman against the four borders: keep side(p) >= 0.
+  auto clip = [&](const std::function<double(const Eigen::Vector2d&)>& side) {
+    std::vector<Eigen::Vector2d> out;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Eigen::Vector2d& a = poly[i];
+      const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
+      const double sa = side(a), sb = side(b);
+      if (sa >= 0.0) out.push_back(a);
+      if ((sa >= 0.0) != (sb >= 0.0)) out.push_back(a + (b - a) * (sa / (sa - sb)));
+    }
+    poly = std::move(out);
+  };
+  clip([](const Eigen::Vector2d& p) { return p.x(); });
+  clip([w](const Eigen::Vector2d& p) { return w - p.x(); });
+  clip([](const Eigen::Vector2d& p) { return p.y(); });
+  clip([h](const Eigen::Vector2d& p) { return h - p.y(); });
+  return poly.empty() ? whole : boxOf(poly);  // out of view: the whole box, which no box matches
 }
 
 // The building (x, y, hx, hy, eave height, gable rise) whose projected image boxes best match the
@@ -265,7 +306,12 @@ std::optional<PixelBox> buildingBox(const Vec3& c, double bottom, double hx, dou
 // shadow or a neighbour lies tens of pixels out, in every view from one side, and would pull a
 // least-squares fit into a wrong footprint and height. The height's sigma comes from the inlier
 // edges' residual variance and their (J^T J)^-1. std::nullopt when the views do not determine it.
-std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start,
+// A starting footprint of the fit: centre and half-widths on the ground.
+struct Footprint {
+  double x, y, hx, hy;
+};
+
+std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObservation*>& views, const Footprint& start,
                                            double ground_z, double h_start, double roof_start, const ParallaxConfig& cfg,
                                            const Terrain* terrain) {
   constexpr int kP = 6;
@@ -291,9 +337,8 @@ std::optional<ParallaxBox> fitBoxOverViews(const std::vector<const LiftedObserva
     t[5] = std::clamp(t[5], 0.0, 150.0);
   };
   V t;
-  const double half0 = std::max(1.0, start.shape == gapf::Shape::Box ? std::max(start.half_extents.x(), start.half_extents.y()) : start.radius);
   const double h0 = std::max(2.0, h_start);
-  t << start.p_W.x(), start.p_W.y(), half0, half0, h0 - roof_start, roof_start;
+  t << start.x, start.y, std::max(1.0, start.hx), std::max(1.0, start.hy), h0 - roof_start, roof_start;
   clampParams(t);
   Eigen::VectorXd r;
   if (!residuals(t, r) || r.size() < kP + 2) return std::nullopt;
@@ -412,10 +457,12 @@ void logViewResiduals(const std::vector<const LiftedObservation*>& views, const 
 // neighbour associated to the track is four outlier edges to the robust loss.
 std::optional<ParallaxBox> robustBoxFit(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start, double ground_z,
                                         double h_views, const ParallaxConfig& cfg, const Terrain* terrain) {
+  const double half0 = start.shape == gapf::Shape::Box ? std::max(start.half_extents.x(), start.half_extents.y()) : start.radius;
+  const Footprint fp{start.p_W.x(), start.p_W.y(), half0, half0};
   std::optional<ParallaxBox> b;
   for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0})
     for (double roof_share : {0.0, 0.25}) {  // a flat roof and a gable
-      const auto p = fitBoxOverViews(views, start, ground_z, h0, roof_share * h0, cfg, terrain);
+      const auto p = fitBoxOverViews(views, fp, ground_z, h0, roof_share * h0, cfg, terrain);
       if (p && (!b || p->cost < b->cost)) b = p;
     }
   return b;
@@ -429,7 +476,7 @@ bool acceptable(const ParallaxBox& p, const ParallaxConfig& cfg) {
 // One track's fused obstacle and, for buildings, its parallax fit (README "Fusion").
 struct TrackFusion {
   FusedObstacle f;
-  std::vector<std::size_t> views;  // the members the parallax fit used
+  std::vector<LiftedObservation> views;  // what the parallax fit used: one view per frame
   bool fit_tried = false;
   std::optional<ParallaxBox> fit;  // the least-cost fit, accepted or not
   bool fitted = false;             // the fit passed the gates and set the box
@@ -536,26 +583,40 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
     f.height_source = fused.height_measured ? "oblique views" : "class default";
     f.uncertainty = uncertaintyOf(tr, keep, fused, cfg_.uncertainty);
     if (tr.cls == ObstacleClass::Building && cfg_.parallax.enabled) {
-      // Heights from parallax: near-nadir views from positions far enough apart.
-      std::vector<const LiftedObservation*> views;
+      // Heights from parallax: near-nadir views from positions far enough apart. One view per
+      // frame: a track merged from several (one building's tracks) can hold two boxes of one
+      // frame, the detector's boxes of two parts of the building or of the whole and a part, and
+      // their union is the building's box in that frame (each edge from the box that reaches
+      // furthest, cut as that box's edge was). Apart, a part's inner edge is an outlier to the
+      // fit, but its other edges, short of the building's by a few pixels where the detector
+      // split it, are not, and pull the fit.
       bool near_nadir = true;
       double baseline = 0.0, above = 0.0;
+      std::vector<LiftedObservation>& views = out.views;
       for (std::size_t i = 0; i < tr.members.size(); ++i) {
         if (!keep[i]) continue;
         const LiftedObservation& m = tr.members[i];
         near_nadir = near_nadir && nearNadir(m);
-        for (const auto* v : views) baseline = std::max(baseline, (v->camera_W - m.camera_W).head<2>().norm());
-        above += m.camera_W.z() - fused.foot_W.z();
-        if (m.camera.width > 0) {
-          views.push_back(&m);
-          out.views.push_back(i);
+        if (m.camera.width <= 0) continue;
+        auto same = std::find_if(views.begin(), views.end(), [&](const LiftedObservation& v) { return v.frame_index == m.frame_index; });
+        if (same != views.end()) {
+          for (int e = 0; e < 4; ++e) {
+            const auto q = static_cast<std::size_t>(e);
+            if (e < 2 ? m.box_px[q] < same->box_px[q] : m.box_px[q] > same->box_px[q]) same->box_px[q] = m.box_px[q], same->edge_cut[q] = m.edge_cut[q];
+          }
+          continue;
         }
+        for (const auto& v : views) baseline = std::max(baseline, (v.camera_W - m.camera_W).head<2>().norm());
+        above += m.camera_W.z() - fused.foot_W.z();
+        views.push_back(m);
       }
       if (!views.empty()) above /= static_cast<double>(views.size());
       if (near_nadir && static_cast<int>(views.size()) >= cfg_.parallax.min_views && above > 0.0 &&
           baseline >= cfg_.parallax.min_baseline_ratio * above) {
         out.fit_tried = true;
-        out.fit = robustBoxFit(views, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax, terrain_.get());
+        std::vector<const LiftedObservation*> view_ptrs;
+        for (const auto& v : views) view_ptrs.push_back(&v);
+        out.fit = robustBoxFit(view_ptrs, f.obstacle, fused.foot_W.z(), fused.height, cfg_.parallax, terrain_.get());
         if (out.fit && acceptable(*out.fit, cfg_.parallax)) {
           const ParallaxBox& p = *out.fit;
           out.fitted = true;
@@ -708,7 +769,7 @@ std::vector<FusedObstacle> ObstacleFuser::obstacles() const {
                    tf.fitted ? "" : " (refused)");
         if (log::level() <= log::Level::Debug) {
           std::vector<const LiftedObservation*> views;
-          for (std::size_t m : tf.views) views.push_back(&tracks[i].members[m]);
+          for (const auto& v : tf.views) views.push_back(&v);
           logViewResiduals(views, *p, cfg_.parallax.border_px);
         }
       } else {

@@ -78,6 +78,35 @@ inline std::optional<Detection2D> boxOf(const gapf::Obstacle& o, const CameraInt
   return d;
 }
 
+// The detection box of a Box obstacle `o` as a detector boxes it: the part of its projection
+// inside the image (a building at the border leans out of the frame, and the box of the part in
+// view is shorter along the border than the whole projection's box clamped to it). From dense
+// samples of its 12 edges kept when they fall inside the image (the outline of the part in view is
+// made of those edges and the image border, which the samples reach within 2 mm on the edge);
+// std::nullopt when none falls inside.
+inline std::optional<Detection2D> boxInImage(const gapf::Obstacle& o, const CameraIntrinsics& k, const Transform& T_W_C) {
+  const Transform T_C_W = T_W_C.inverse();
+  Detection2D d{1e300, 1e300, -1e300, -1e300, o.cls, o.confidence};
+  bool any = false;
+  for (int a = 0; a < 8; ++a)
+    for (int b = a + 1; b < 8; ++b) {
+      if (__builtin_popcount(static_cast<unsigned>(a ^ b)) != 1) continue;  // an edge joins corners differing in one axis
+      const Vec3 pa = o.p_W + Vec3((a & 1) ? 1 : -1, (a & 2) ? 1 : -1, (a & 4) ? 1 : -1).cwiseProduct(o.half_extents);
+      const Vec3 pb = o.p_W + Vec3((b & 1) ? 1 : -1, (b & 2) ? 1 : -1, (b & 4) ? 1 : -1).cwiseProduct(o.half_extents);
+      const int n = std::max(1, static_cast<int>((pb - pa).norm() / 0.002));
+      for (int i = 0; i <= n; ++i) {
+        const auto px = k.project(T_C_W * (pa + (pb - pa) * (static_cast<double>(i) / n)));
+        if (!px) return std::nullopt;
+        if (px->x() < 0.0 || px->y() < 0.0 || px->x() > k.width || px->y() > k.height) continue;
+        any = true;
+        d.x1 = std::min(d.x1, px->x()), d.x2 = std::max(d.x2, px->x());
+        d.y1 = std::min(d.y1, px->y()), d.y2 = std::max(d.y2, px->y());
+      }
+    }
+  if (!any) return std::nullopt;
+  return d;
+}
+
 // The box of any point set (dense samples of a shape that has no gapf::Obstacle form).
 inline std::optional<Detection2D> boxOfPoints(const std::vector<Vec3>& pts, ObstacleClass cls, double conf,
                                               const CameraIntrinsics& k, const Transform& T_W_C) {

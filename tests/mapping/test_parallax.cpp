@@ -39,7 +39,8 @@ std::vector<FusedObstacle> mapBuilding(const gapf::Obstacle& truth, const std::v
   std::mt19937 rng(11);
   std::normal_distribution<double> n(0.0, noise_px);
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    auto d = test::boxOf(truth, kCamera, poses[i]);
+    // The detector sees the part inside the image only.
+    auto d = test::boxInImage(truth, kCamera, poses[i]);
     if (!d) continue;
     if (shadow.squaredNorm() > 0.0 && i % static_cast<std::size_t>(shadow_every) == 0) {
       // The shadow: the roof's outline moved along the sun's direction onto the ground.
@@ -55,7 +56,6 @@ std::vector<FusedObstacle> mapBuilding(const gapf::Obstacle& truth, const std::v
       }
       if (d->x2 <= 0 || d->y2 <= 0 || d->x1 >= kCamera.width || d->y1 >= kCamera.height) continue;
     }
-    // The detector sees the part inside the image only.
     d->x1 = std::max(0.0, d->x1 + n(rng));
     d->y1 = std::max(0.0, d->y1 + n(rng));
     d->x2 = std::min(static_cast<double>(kCamera.width), d->x2 + n(rng));
@@ -160,13 +160,11 @@ std::vector<FusedObstacle> fuseSplit(const gapf::Obstacle& truth, const std::vec
   ObstacleFuser fuser(fusion);
   const auto poses = survey();
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    auto d = test::boxOf(truth, kCamera, poses[i]);
+    // The detector sees the part inside the image only.
+    auto d = test::boxInImage(truth, kCamera, poses[i]);
     if (!d) continue;
     const bool move = std::find(moved.begin(), moved.end(), i) != moved.end();
     if (move && part < 1.0) d->x2 = d->x1 + part * (d->x2 - d->x1);
-    // The detector sees the part inside the image only.
-    d->x1 = std::max(0.0, d->x1), d->y1 = std::max(0.0, d->y1);
-    d->x2 = std::min(static_cast<double>(kCamera.width), d->x2), d->y2 = std::min(static_cast<double>(kCamera.height), d->y2);
     if (d->x2 - d->x1 < 4 || d->y2 - d->y1 < 4) continue;
     auto o = lifter.lift(*d, poses[i], static_cast<int>(i)).observation;
     if (!o) continue;
