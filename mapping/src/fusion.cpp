@@ -452,19 +452,34 @@ void logViewResiduals(const std::vector<const LiftedObservation*>& views, const 
   }
 }
 
-// The fit from several starting heights and roof shapes (the box's height and size trade off in
-// each view, so the cost has more than one valley): the one of least robust cost. A view of a
-// neighbour associated to the track is four outlier edges to the robust loss.
+// The fit from several starting heights, roof shapes and footprints (the box's height and size
+// trade off in each view, and the robust loss has a valley for every subset of edges it can call
+// outliers): the one of least robust cost. Footprints: the track's fused one (a square of its
+// radius) and the intersection of the views' ground boxes, which holds the base in every view and,
+// with views from both sides, is the footprint itself (a tall building's fused foot and radius are
+// poor near nadir). A view of a neighbour associated to the track is four outlier edges to the
+// robust loss.
 std::optional<ParallaxBox> robustBoxFit(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start, double ground_z,
                                         double h_views, const ParallaxConfig& cfg, const Terrain* terrain) {
   const double half0 = start.shape == gapf::Shape::Box ? std::max(start.half_extents.x(), start.half_extents.y()) : start.radius;
-  const Footprint fp{start.p_W.x(), start.p_W.y(), half0, half0};
+  std::vector<Footprint> footprints{{start.p_W.x(), start.p_W.y(), half0, half0}};
+  Eigen::AlignedBox2d both;
+  for (const LiftedObservation* v : views) {
+    if (v->ground_box.isEmpty()) continue;
+    if (both.isEmpty()) both = v->ground_box;
+    else if (const auto next = both.intersection(v->ground_box); !next.isEmpty()) both = next;  // a poor box does not empty it
+  }
+  if (!both.isEmpty()) {
+    const Eigen::Vector2d c = both.center(), half = 0.5 * both.sizes();
+    footprints.push_back({c.x(), c.y(), half.x(), half.y()});
+  }
   std::optional<ParallaxBox> b;
-  for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0})
-    for (double roof_share : {0.0, 0.25}) {  // a flat roof and a gable
-      const auto p = fitBoxOverViews(views, fp, ground_z, h0, roof_share * h0, cfg, terrain);
-      if (p && (!b || p->cost < b->cost)) b = p;
-    }
+  for (const Footprint& fp : footprints)
+    for (double h0 : {h_views, 6.0, 15.0, 30.0, 45.0})
+      for (double roof_share : {0.0, 0.25}) {  // a flat roof and a gable
+        const auto p = fitBoxOverViews(views, fp, ground_z, h0, roof_share * h0, cfg, terrain);
+        if (p && (!b || p->cost < b->cost)) b = p;
+      }
   return b;
 }
 
