@@ -7,6 +7,8 @@
 #include "gapf/common/obstacle.hpp"
 #include "obstacle_shapes.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -90,7 +92,7 @@ inline std::optional<Detection2D> boxInImage(const gapf::Obstacle& o, const Came
   bool any = false;
   for (int a = 0; a < 8; ++a)
     for (int b = a + 1; b < 8; ++b) {
-      if (__builtin_popcount(static_cast<unsigned>(a ^ b)) != 1) continue;  // an edge joins corners differing in one axis
+      if (std::popcount(static_cast<unsigned>(a ^ b)) != 1) continue;  // an edge joins corners differing in one axis
       const Vec3 pa = o.p_W + Vec3((a & 1) ? 1 : -1, (a & 2) ? 1 : -1, (a & 4) ? 1 : -1).cwiseProduct(o.half_extents);
       const Vec3 pb = o.p_W + Vec3((b & 1) ? 1 : -1, (b & 2) ? 1 : -1, (b & 4) ? 1 : -1).cwiseProduct(o.half_extents);
       const int n = std::max(1, static_cast<int>((pb - pa).norm() / 0.002));
