@@ -455,23 +455,31 @@ void logViewResiduals(const std::vector<const LiftedObservation*>& views, const 
 // The fit from several starting heights, roof shapes and footprints (the box's height and size
 // trade off in each view, and the robust loss has a valley for every subset of edges it can call
 // outliers): the one of least robust cost. Footprints: the track's fused one (a square of its
-// radius) and the intersection of the views' ground boxes, which holds the base in every view and,
-// with views from both sides, is the footprint itself (a tall building's fused foot and radius are
-// poor near nadir). A view of a neighbour associated to the track is four outlier edges to the
-// robust loss.
+// radius), and three from the views' ground boxes (the ground under each box's corners: a side
+// lies at the building's base where it is the box's near edge, further out where the roof leans
+// over it): their intersection (each side's innermost; seen from both sides, the footprint, but a
+// box the detector cut short pulls it in), their per-side median, and their union (outermost). A
+// view of a neighbour associated to the track is four outlier edges to the robust loss.
 std::optional<ParallaxBox> robustBoxFit(const std::vector<const LiftedObservation*>& views, const gapf::Obstacle& start, double ground_z,
                                         double h_views, const ParallaxConfig& cfg, const Terrain* terrain) {
   const double half0 = start.shape == gapf::Shape::Box ? std::max(start.half_extents.x(), start.half_extents.y()) : start.radius;
   std::vector<Footprint> footprints{{start.p_W.x(), start.p_W.y(), half0, half0}};
-  Eigen::AlignedBox2d both;
+  std::array<std::vector<double>, 4> sides;  // x min, y min, x max, y max
   for (const LiftedObservation* v : views) {
     if (v->ground_box.isEmpty()) continue;
-    if (both.isEmpty()) both = v->ground_box;
-    else if (const auto next = both.intersection(v->ground_box); !next.isEmpty()) both = next;  // a poor box does not empty it
+    for (int k = 0; k < 2; ++k) {
+      sides[static_cast<std::size_t>(k)].push_back(v->ground_box.min()[k]);
+      sides[static_cast<std::size_t>(k + 2)].push_back(v->ground_box.max()[k]);
+    }
   }
-  if (!both.isEmpty()) {
-    const Eigen::Vector2d c = both.center(), half = 0.5 * both.sizes();
-    footprints.push_back({c.x(), c.y(), half.x(), half.y()});
+  if (!sides[0].empty()) {
+    for (auto& sd : sides) std::sort(sd.begin(), sd.end());
+    const std::size_t n = sides[0].size();
+    auto footprint = [](double x1, double y1, double x2, double y2) { return Footprint{0.5 * (x1 + x2), 0.5 * (y1 + y2), 0.5 * (x2 - x1), 0.5 * (y2 - y1)}; };
+    const Footprint inner = footprint(sides[0][n - 1], sides[1][n - 1], sides[2][0], sides[3][0]);
+    if (inner.hx > 0.0 && inner.hy > 0.0) footprints.push_back(inner);
+    footprints.push_back(footprint(sides[0][n / 2], sides[1][n / 2], sides[2][(n - 1) / 2], sides[3][(n - 1) / 2]));
+    footprints.push_back(footprint(sides[0][0], sides[1][0], sides[2][n - 1], sides[3][n - 1]));
   }
   std::optional<ParallaxBox> b;
   for (const Footprint& fp : footprints)
