@@ -21,6 +21,7 @@ install(FILES ${PROJECT_BINARY_DIR}/gapfConfig.cmake ${PROJECT_BINARY_DIR}/gapfC
 # The bundled detector and the class maps: <prefix>/share/gapf, where `gapf run` and `gapf detect`
 # find the default model (pipeline/src/resources.cpp).
 install(FILES ${PROJECT_SOURCE_DIR}/models/gapf-yolov8n.onnx ${PROJECT_SOURCE_DIR}/models/gapf-yolov8n-320.onnx
+              ${PROJECT_SOURCE_DIR}/models/gapf-real-csp.onnx
               ${PROJECT_SOURCE_DIR}/models/names.txt
         DESTINATION ${CMAKE_INSTALL_DATADIR}/gapf/models COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/detect/class-maps/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gapf/class-maps

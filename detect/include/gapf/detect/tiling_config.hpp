@@ -33,8 +33,4 @@ struct TilingConfig {
 TilingConfig parseTiling(const std::string& text);
 std::string toString(const TilingConfig& cfg);
 
-// "off", "auto", or "CxR" (e.g. "3x2"); throws InputError otherwise.
-TilingConfig parseTiling(const std::string& text);
-std::string toString(const TilingConfig& cfg);
-
 }  // namespace gapf::detect
