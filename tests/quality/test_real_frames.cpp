@@ -145,8 +145,8 @@ TEST_P(RealFrames, AllFourPhotosStayAboveTheFloors) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, RealFrames, ::testing::ValuesIn(kSetups),
-                         [](const ::testing::TestParamInfo<Setup>& info) {
-                           std::string n = info.param.name;
+                         [](const ::testing::TestParamInfo<Setup>& param_info) {
+                           std::string n = param_info.param.name;
                            for (char& ch : n)
                              if (ch == '-') ch = '_';
                            return n;
