@@ -24,6 +24,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <ostream>
 
 using namespace gapf;
 namespace re = gapf::testing::real_eval;
@@ -56,6 +57,9 @@ const Setup kSetups[] = {
     {"real-csp", std::filesystem::path(GAPF_SOURCE_DIR) / "models/gapf-real-csp.onnx", "auto", {{0.86, 0.34, 0.12, 0.41}, 0.40}, {{0.56, 0.37, 0.14, 0.46}, 0.44}},
 };
 // ---------------------------------------------------------------------------------------------
+
+// gtest names a parameter in its output with this, not with the struct's bytes.
+void PrintTo(const Setup& setup, std::ostream* os) { *os << setup.name << " (--tiles " << setup.tiles << ")"; }
 
 const char* const kPhotos[] = {"DJI_0010", "DJI_0012", "DJI_0019", "DJI_0022"};
 bool heldOut(const std::string& stem) { return stem == "DJI_0010" || stem == "DJI_0022"; }
