@@ -115,33 +115,44 @@ def load_tfjs(folder: Path, name: str = "nanodet") -> tuple[dict, dict]:
     return tensors, nodes
 
 
-def conv_weights(tensors: dict, nodes: dict, index: int) -> tuple[np.ndarray, np.ndarray]:
-    """(weight OIHW, bias) of the graph's `convolution_<index>`: the filter is the Conv2D's second input
-    (HWIO); the bias is the constant added by the Add node that follows it."""
-    conv_name = "PartitionedCall/convolution" + ("" if index == 0 else f"_{index}")
-    w = tensors[nodes[conv_name]["input"][1]]
-    add = [n for n in nodes.values() if n["op"] == "Add" and n.get("input", [None])[0] == conv_name]
-    if len(add) != 1:
-        raise ValueError(f"no single bias for {conv_name}")
-    b = tensors[add[0]["input"][1]]
-    return np.ascontiguousarray(w.transpose(3, 2, 0, 1)), b
+class TfjsConvs:
+    """The convolutions of a NanoDet TF.js graph by their number (`convolution`, `convolution_1`, ...):
+    the filter is the Conv2D's second input (HWIO), the bias the constant that the Add node
+    following it adds."""
+
+    def __init__(self, folder: Path, name: str = "nanodet"):
+        self.tensors, nodes = load_tfjs(folder, name)
+        self.filter_of = {n["name"]: n["input"][1] for n in nodes.values() if n["op"] == "Conv2D"}
+        self.bias_of: dict[str, str] = {}
+        for n in nodes.values():
+            if n["op"] == "Add" and n.get("input", [None])[0] in self.filter_of:
+                if n["input"][0] in self.bias_of:
+                    raise ValueError(f"{name}: {n['input'][0]} has two biases")
+                self.bias_of[n["input"][0]] = n["input"][1]
+
+    def load_into(self, conv: nn.Conv2d, index: int) -> None:
+        conv_name = "PartitionedCall/convolution" + ("" if index == 0 else f"_{index}")
+        if conv_name not in self.filter_of or conv_name not in self.bias_of:
+            raise ValueError(f"no convolution with one bias named {conv_name}")
+        w = np.ascontiguousarray(self.tensors[self.filter_of[conv_name]].transpose(3, 2, 0, 1))
+        if tuple(w.shape) != tuple(conv.weight.shape):
+            raise ValueError(f"{conv_name}: shape {w.shape}, expected {tuple(conv.weight.shape)}")
+        with torch.no_grad():
+            conv.weight.copy_(torch.from_numpy(w))
+            conv.bias.copy_(torch.from_numpy(self.tensors[self.bias_of[conv_name]]))
 
 
-def load_backbone(folder: Path, rgb01_input: bool = False) -> CspBackbone:
+def load_backbone(folder: Path, rgb01_input: bool = False, convs: TfjsConvs | None = None) -> CspBackbone:
     """The pretrained backbone. NanoDet takes BGR normalised by its means and stds; with
     `rgb01_input` the first convolution is rewritten to take RGB in [0, 1] (what gapf detect feeds
     every model) and give the same activations (exactly, except in the zero padding of the frame's
     one-pixel border)."""
-    tensors, nodes = load_tfjs(folder)
+    convs = convs or TfjsConvs(folder)
     net = CspBackbone()
-    with torch.no_grad():
-        for i, conv in enumerate(net.convs_in_graph_order()):
-            w, b = conv_weights(tensors, nodes, i)
-            if tuple(w.shape) != tuple(conv.weight.shape):
-                raise ValueError(f"convolution_{i}: shape {w.shape}, expected {tuple(conv.weight.shape)}")
-            conv.weight.copy_(torch.from_numpy(w))
-            conv.bias.copy_(torch.from_numpy(b))
-        if rgb01_input:
+    for i, conv in enumerate(net.convs_in_graph_order()):
+        convs.load_into(conv, i)
+    if rgb01_input:
+        with torch.no_grad():
             fold_rgb01_input(net.stem.conv)
     return net
 
@@ -162,17 +173,14 @@ class NanoDetT(nn.Module):
 
     def __init__(self, folder: Path):
         super().__init__()
-        tensors, nodes = load_tfjs(folder)
-        self.backbone = load_backbone(folder)
+        weights = TfjsConvs(folder)
+        self.backbone = load_backbone(folder, convs=weights)
         self.lat = nn.ModuleList(ConvAct(c, 128, 1, act=False) for c in CspBackbone.out_channels)
         self.head3 = nn.ModuleList(ConvAct(128, 128) for _ in range(3))
         self.head1 = nn.ModuleList(ConvAct(128, 124, 1, act=False) for _ in range(3))
         convs = [m.conv for m in self.lat] + [c for pair in zip(self.head3, self.head1) for c in (pair[0].conv, pair[1].conv)]
-        with torch.no_grad():
-            for i, conv in zip(range(25, 34), convs):
-                w, b = conv_weights(tensors, nodes, i)
-                conv.weight.copy_(torch.from_numpy(w))
-                conv.bias.copy_(torch.from_numpy(b))
+        for i, conv in zip(range(25, 34), convs):  # the graph numbers the laterals, then the heads
+            weights.load_into(conv, i)
 
     def forward(self, x):
         feats = [lat(c) for lat, c in zip(self.lat, self.backbone(x))]

@@ -185,7 +185,62 @@ class Detect(nn.Module):
         return y if self.export else (y, x)
 
 
-class YOLOv8(nn.Module):
+def scaled_channels(c: int, width: float, max_channels: int = 1024) -> int:
+    """A layer's channels at a width multiple, rounded up to a multiple of 8 (yolov8.yaml's rule)."""
+    return int(math.ceil(min(c, max_channels) * width / 8) * 8)
+
+
+def scaled_repeats(k: int, depth: float) -> int:
+    """A C2f's bottleneck count at a depth multiple (yolov8.yaml's rule)."""
+    return max(round(k * depth), 1) if k > 1 else k
+
+
+def pan_head_layers(nc: int, c256: int, c512: int, c1024: int, n3: int) -> list:
+    """YOLOv8's PAN neck after SPPF and its Detect head, in layer order (yolov8.yaml layers 10-22).
+    Both architectures append these to their own backbone layers, so the indices stay those of
+    the stock layout for YOLOv8n (the export's node names, /model.22/...)."""
+    return [
+        nn.Upsample(None, 2, "nearest"),              # +0
+        Concat(1),                                    # +1  cat P4
+        C2f(c1024 + c512, c512, n3),                  # +2
+        nn.Upsample(None, 2, "nearest"),              # +3
+        Concat(1),                                    # +4  cat P3
+        C2f(c512 + c256, c256, n3),                   # +5  (P3/8 out)
+        Conv(c256, c256, 3, 2),                       # +6
+        Concat(1),                                    # +7  cat head P4
+        C2f(c256 + c512, c512, n3),                   # +8  (P4/16 out)
+        Conv(c512, c512, 3, 2),                       # +9
+        Concat(1),                                    # +10 cat head P5
+        C2f(c512 + c1024, c1024, n3),                 # +11 (P5/32 out)
+        Detect(nc, (c256, c512, c1024)),              # +12
+    ]
+
+
+def pan_head_forward(m: nn.ModuleList, first: int, p3, p4, p5):
+    """Runs pan_head_layers placed at m[first:]: the neck over (P3, P4, P5), then Detect."""
+    def at(i):
+        return m[first + i]
+
+    h4 = at(2)(at(1)([at(0)(p5), p4]))
+    h3 = at(5)(at(4)([at(3)(h4), p3]))
+    h4 = at(8)(at(7)([at(6)(h3), h4]))
+    h5 = at(11)(at(10)([at(9)(h4), p5]))
+    return at(12)([h3, h4, h5])
+
+
+class _Detector(nn.Module):
+    """What train.py, loss.py and export.py use of either architecture: `model` (the layer list,
+    Detect last), `nc`, `names`, `stride`."""
+
+    def _set_layers(self, layers: list, nc: int) -> None:
+        self.model = nn.ModuleList(layers)
+        self.nc = nc
+        self.names = {i: name for i, name in enumerate(CLASS_NAMES[:nc])}
+        self.stride = torch.tensor(STRIDES, dtype=torch.float32)
+        self.model[-1].bias_init()
+
+
+class YOLOv8(_Detector):
     """Layer list of the published yolov8.yaml at a given (depth, width) multiple."""
 
     arch = "v8n"
@@ -195,11 +250,10 @@ class YOLOv8(nn.Module):
         super().__init__()
 
         def ch(c):
-            c = min(c, max_channels) * width
-            return int(math.ceil(c / 8) * 8)
+            return scaled_channels(c, width, max_channels)
 
         def n(k):
-            return max(round(k * depth), 1) if k > 1 else k
+            return scaled_repeats(k, depth)
 
         c64, c128, c256, c512, c1024 = ch(64), ch(128), ch(256), ch(512), ch(1024)
         layers = [
@@ -213,25 +267,9 @@ class YOLOv8(nn.Module):
             Conv(c512, c1024, 3, 2),                      # 7  P5/32
             C2f(c1024, c1024, n(3), True),                # 8
             SPPF(c1024, c1024, 5),                        # 9
-            nn.Upsample(None, 2, "nearest"),              # 10
-            Concat(1),                                    # 11 cat backbone P4
-            C2f(c1024 + c512, c512, n(3)),                # 12
-            nn.Upsample(None, 2, "nearest"),              # 13
-            Concat(1),                                    # 14 cat backbone P3
-            C2f(c512 + c256, c256, n(3)),                 # 15 (P3/8 out)
-            Conv(c256, c256, 3, 2),                       # 16
-            Concat(1),                                    # 17 cat head P4
-            C2f(c256 + c512, c512, n(3)),                 # 18 (P4/16 out)
-            Conv(c512, c512, 3, 2),                       # 19
-            Concat(1),                                    # 20 cat head P5
-            C2f(c512 + c1024, c1024, n(3)),               # 21 (P5/32 out)
-            Detect(nc, (c256, c512, c1024)),              # 22
+            *pan_head_layers(nc, c256, c512, c1024, n(3)),  # 10-22
         ]
-        self.model = nn.ModuleList(layers)
-        self.nc = nc
-        self.names = {i: name for i, name in enumerate(CLASS_NAMES[:nc])}
-        self.stride = torch.tensor(STRIDES, dtype=torch.float32)
-        self.model[-1].bias_init()
+        self._set_layers(layers, nc)
 
     def forward(self, x):
         m = self.model
@@ -245,14 +283,10 @@ class YOLOv8(nn.Module):
         x7 = m[7](p4)
         x8 = m[8](x7)
         p5 = m[9](x8)
-        h12 = m[12](m[11]([m[10](p5), p4]))
-        h15 = m[15](m[14]([m[13](h12), p3]))
-        h18 = m[18](m[17]([m[16](h15), h12]))
-        h21 = m[21](m[20]([m[19](h18), p5]))
-        return m[22]([h15, h18, h21])
+        return pan_head_forward(m, 10, p3, p4, p5)
 
 
-class YOLOv8Csp(nn.Module):
+class YOLOv8Csp(_Detector):
     """YOLOv8n's neck and head on NanoDet-t's COCO-pretrained CSP backbone (csp_backbone.py).
 
     The backbone's C3/C4/C5 (128/256/512 channels at strides 8/16/32) are brought to the widths
@@ -267,13 +301,7 @@ class YOLOv8Csp(nn.Module):
         super().__init__()
         from csp_backbone import CspBackbone
 
-        def ch(c):
-            return int(math.ceil(c * width / 8) * 8)
-
-        def n(k):
-            return max(round(k * depth), 1) if k > 1 else k
-
-        c256, c512, c1024 = ch(256), ch(512), ch(1024)
+        c256, c512, c1024 = (scaled_channels(c, width) for c in (256, 512, 1024))
         b3, b4, b5 = CspBackbone.out_channels
         self.backbone = CspBackbone()
         layers = [
@@ -281,25 +309,9 @@ class YOLOv8Csp(nn.Module):
             Conv(b4, c512, 1),                            # 1  C4 -> P4
             Conv(b5, c1024, 1),                           # 2  C5 -> P5
             SPPF(c1024, c1024, 5),                        # 3
-            nn.Upsample(None, 2, "nearest"),              # 4
-            Concat(1),                                    # 5
-            C2f(c1024 + c512, c512, n(3)),                # 6
-            nn.Upsample(None, 2, "nearest"),              # 7
-            Concat(1),                                    # 8
-            C2f(c512 + c256, c256, n(3)),                 # 9  (P3/8 out)
-            Conv(c256, c256, 3, 2),                       # 10
-            Concat(1),                                    # 11
-            C2f(c256 + c512, c512, n(3)),                 # 12 (P4/16 out)
-            Conv(c512, c512, 3, 2),                       # 13
-            Concat(1),                                    # 14
-            C2f(c512 + c1024, c1024, n(3)),               # 15 (P5/32 out)
-            Detect(nc, (c256, c512, c1024)),              # 16
+            *pan_head_layers(nc, c256, c512, c1024, scaled_repeats(3, depth)),  # 4-16
         ]
-        self.model = nn.ModuleList(layers)
-        self.nc = nc
-        self.names = {i: name for i, name in enumerate(CLASS_NAMES[:nc])}
-        self.stride = torch.tensor(STRIDES, dtype=torch.float32)
-        self.model[-1].bias_init()
+        self._set_layers(layers, nc)
 
     def frozen_parameters(self, stages: int) -> list:
         """Parameters of the stem and the first `stages - 1` CSP blocks (stages 0: none)."""
@@ -309,12 +321,7 @@ class YOLOv8Csp(nn.Module):
     def forward(self, x):
         m = self.model
         c3, c4, c5 = self.backbone(x)
-        p3, p4, p5 = m[0](c3), m[1](c4), m[3](m[2](c5))
-        h6 = m[6](m[5]([m[4](p5), p4]))
-        h9 = m[9](m[8]([m[7](h6), p3]))
-        h12 = m[12](m[11]([m[10](h9), h6]))
-        h15 = m[15](m[14]([m[13](h12), p5]))
-        return m[16]([h9, h12, h15])
+        return pan_head_forward(m, 4, m[0](c3), m[1](c4), m[3](m[2](c5)))
 
 
 ARCHS = {"v8n": YOLOv8, "csp": YOLOv8Csp}

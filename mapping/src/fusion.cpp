@@ -278,7 +278,7 @@ std::optional<PixelBox> buildingBox(const Vec3& c, double bottom, double hx, dou
   std::vector<Eigen::Vector2d> poly;
   for (int i : order) poly.push_back(pts[static_cast<std::size_t>(i)]);
   // Sutherland-Hodgman against the four borders: keep side(p) >= 0.
-  auto clip = [&](const std::function<double(const Eigen::Vector2d&)>& side) {
+  auto clip = [&](auto side) {  // a template, not std::function: the fit calls this per residual
     std::vector<Eigen::Vector2d> out;
     for (std::size_t i = 0; i < poly.size(); ++i) {
       const Eigen::Vector2d& a = poly[i];
